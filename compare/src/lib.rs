@@ -1,0 +1,1 @@
+//! Scenarios, observables and the comparison harness (in progress: nothing here works yet).

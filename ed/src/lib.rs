@@ -1,0 +1,1 @@
+//! Event-driven engine for hard, inelastic, rough disks (in progress).

@@ -1,0 +1,306 @@
+//! Scene validation and its errors.
+
+use crate::{Material, Scene, Vec2};
+use std::collections::HashMap;
+
+/// Relative tolerance for contacts: two disks (or a disk and a wall) count as
+/// overlapping when they interpenetrate by more than this fraction of the
+/// contact distance. It admits exact contacts computed in floating point
+/// (packings built disk on disk) and nothing a simulation could notice.
+pub const CONTACT_TOLERANCE: f64 = 1e-10;
+
+/// What makes a scene ill-posed. Each message names the particle or wall, the
+/// value found and what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// A number that must be finite is NaN or infinite.
+    #[error("{what} is {value}, expected a finite number")]
+    NonFinite {
+        /// Which quantity, e.g. "disk 3 velocity x".
+        what: String,
+        /// The value found.
+        value: f64,
+    },
+    /// A disk radius that is zero or negative.
+    #[error("disk {disk} has radius {value} m, expected a positive radius")]
+    Radius {
+        /// Disk index.
+        disk: usize,
+        /// The radius found, m.
+        value: f64,
+    },
+    /// A disk mass that is zero or negative.
+    #[error("disk {disk} has mass {value} kg, expected a positive mass")]
+    Mass {
+        /// Disk index.
+        disk: usize,
+        /// The mass found, kg.
+        value: f64,
+    },
+    /// A material parameter out of its range.
+    #[error("{owner}: {param} = {value} is out of range, expected {expected}")]
+    MaterialRange {
+        /// "disk-disk material" or "wall 'left'".
+        owner: String,
+        /// "eps", "mu" or "beta0".
+        param: &'static str,
+        /// The value found.
+        value: f64,
+        /// The allowed range, e.g. "0 <= eps <= 1".
+        expected: &'static str,
+    },
+    /// Two disks interpenetrate.
+    #[error("disks {i} and {j} overlap by {overlap:e} m (centres {distance:e} m apart, radii sum {contact:e} m), expected no overlap")]
+    Overlap {
+        /// First disk.
+        i: usize,
+        /// Second disk.
+        j: usize,
+        /// Interpenetration depth, m.
+        overlap: f64,
+        /// Centre distance, m.
+        distance: f64,
+        /// Sum of radii, m.
+        contact: f64,
+    },
+    /// A disk crosses a wall.
+    #[error("disk {disk} crosses wall '{wall}' by {penetration:e} m (centre {distance:e} m from the wall, radius {radius:e} m), expected it inside the walls")]
+    OutsideWall {
+        /// Disk index.
+        disk: usize,
+        /// Wall name.
+        wall: String,
+        /// Depth of the crossing, m.
+        penetration: f64,
+        /// Signed distance of the centre from the wall line, m.
+        distance: f64,
+        /// The disk radius, m.
+        radius: f64,
+    },
+    /// The domain is degenerate.
+    #[error("domain is {width} m x {height} m, expected positive width and height")]
+    Domain {
+        /// Width, m.
+        width: f64,
+        /// Height, m.
+        height: f64,
+    },
+    /// A periodic direction too short for the disks in it.
+    #[error("periodic {axis} length {length} m is less than two largest diameters ({min} m), expected a longer periodic cell")]
+    PeriodTooShort {
+        /// "x" or "y".
+        axis: &'static str,
+        /// The periodic length, m.
+        length: f64,
+        /// The minimum, m.
+        min: f64,
+    },
+    /// A wall across a periodic direction.
+    #[error("wall '{wall}' cuts the periodic {axis} direction, expected walls only along non-periodic directions")]
+    WallAcrossPeriodic {
+        /// Wall name.
+        wall: String,
+        /// "x" or "y".
+        axis: &'static str,
+    },
+    /// A wall with a zero normal.
+    #[error("wall '{wall}' has a zero normal, expected a unit normal")]
+    WallNormal {
+        /// Wall name.
+        wall: String,
+    },
+}
+
+fn finite(what: impl FnOnce() -> String, value: f64) -> Result<(), SceneError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(SceneError::NonFinite {
+            what: what(),
+            value,
+        })
+    }
+}
+
+fn finite_vec(what: &dyn Fn() -> String, v: Vec2) -> Result<(), SceneError> {
+    finite(|| format!("{} x", what()), v.x)?;
+    finite(|| format!("{} y", what()), v.y)
+}
+
+/// Checks a material's ranges; `owner` names it in the message.
+pub(crate) fn validate_material(owner: &dyn Fn() -> String, m: &Material) -> Result<(), SceneError> {
+    finite(|| format!("{} eps", owner()), m.eps)?;
+    finite(|| format!("{} mu", owner()), m.mu)?;
+    finite(|| format!("{} beta0", owner()), m.beta0)?;
+    let range = |param, value, expected| SceneError::MaterialRange {
+        owner: owner(),
+        param,
+        value,
+        expected,
+    };
+    if !(0.0..=1.0).contains(&m.eps) {
+        return Err(range("eps", m.eps, "0 <= eps <= 1"));
+    }
+    if m.mu < 0.0 {
+        return Err(range("mu", m.mu, "mu >= 0"));
+    }
+    if !(-1.0..=1.0).contains(&m.beta0) {
+        return Err(range("beta0", m.beta0, "-1 <= beta0 <= 1"));
+    }
+    Ok(())
+}
+
+pub(crate) fn validate(scene: &Scene) -> Result<(), SceneError> {
+    finite_vec(&|| "domain min".into(), scene.domain.min)?;
+    finite_vec(&|| "domain max".into(), scene.domain.max)?;
+    let size = scene.domain.size();
+    if size.x <= 0.0 || size.y <= 0.0 {
+        return Err(SceneError::Domain {
+            width: size.x,
+            height: size.y,
+        });
+    }
+    finite_vec(&|| "gravity".into(), scene.gravity)?;
+    if let Some(y) = scene.outflow_y {
+        finite(|| "outflow level".into(), y)?;
+    }
+    validate_material(&|| "disk-disk material".into(), &scene.material)?;
+
+    for (k, d) in scene.disks.iter().enumerate() {
+        finite_vec(&|| format!("disk {k} position"), d.pos)?;
+        finite_vec(&|| format!("disk {k} velocity"), d.vel)?;
+        finite(|| format!("disk {k} spin"), d.spin)?;
+        finite(|| format!("disk {k} radius"), d.radius())?;
+        finite(|| format!("disk {k} mass"), d.mass)?;
+        if d.radius() <= 0.0 {
+            return Err(SceneError::Radius {
+                disk: k,
+                value: d.radius(),
+            });
+        }
+        if d.mass <= 0.0 {
+            return Err(SceneError::Mass {
+                disk: k,
+                value: d.mass,
+            });
+        }
+    }
+
+    for w in &scene.walls {
+        finite_vec(&|| format!("wall '{}' point", w.name), w.point())?;
+        finite_vec(&|| format!("wall '{}' normal", w.name), w.normal())?;
+        if w.normal().length_squared() < 0.5 {
+            return Err(SceneError::WallNormal {
+                wall: w.name.clone(),
+            });
+        }
+        validate_material(&|| format!("wall '{}'", w.name), &w.material)?;
+        let n = w.normal();
+        for (axis, periodic, comp) in [("x", scene.periodic.x, n.x), ("y", scene.periodic.y, n.y)] {
+            if periodic && comp.abs() > 1e-12 {
+                return Err(SceneError::WallAcrossPeriodic {
+                    wall: w.name.clone(),
+                    axis,
+                });
+            }
+        }
+        for (k, d) in scene.disks.iter().enumerate() {
+            let dist = w.distance(d.pos);
+            let pen = d.radius() - dist;
+            if pen > CONTACT_TOLERANCE * d.radius() {
+                return Err(SceneError::OutsideWall {
+                    disk: k,
+                    wall: w.name.clone(),
+                    penetration: pen,
+                    distance: dist,
+                    radius: d.radius(),
+                });
+            }
+        }
+    }
+
+    let a_max = scene.max_radius();
+    for (axis, periodic, length) in [("x", scene.periodic.x, size.x), ("y", scene.periodic.y, size.y)] {
+        if periodic && length < 4.0 * a_max {
+            return Err(SceneError::PeriodTooShort {
+                axis,
+                length,
+                min: 4.0 * a_max,
+            });
+        }
+    }
+    check_overlaps(scene, a_max)
+}
+
+/// Finds the first overlapping pair with a hash grid of cell size `2 a_max`:
+/// O(N) for any packing.
+fn check_overlaps(scene: &Scene, a_max: f64) -> Result<(), SceneError> {
+    if scene.disks.len() < 2 {
+        return Ok(());
+    }
+    let cell = 2.0 * a_max;
+    let size = scene.domain.size();
+    // Number of cells per periodic direction (so wrapping neighbours are found).
+    let nper = |len: f64| ((len / cell).floor() as i64).max(1);
+    let (nx, ny) = (nper(size.x), nper(size.y));
+    let key = |p: Vec2| -> (i64, i64) {
+        let rel = p - scene.domain.min;
+        let mut cx = (rel.x / cell).floor() as i64;
+        let mut cy = (rel.y / cell).floor() as i64;
+        if scene.periodic.x {
+            cx = cx.rem_euclid(nx);
+        }
+        if scene.periodic.y {
+            cy = cy.rem_euclid(ny);
+        }
+        (cx, cy)
+    };
+    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for (k, d) in scene.disks.iter().enumerate() {
+        grid.entry(key(d.pos)).or_default().push(k);
+    }
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for (&(cx, cy), members) in &grid {
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let (mut ox, mut oy) = (cx + dx, cy + dy);
+                if scene.periodic.x {
+                    ox = ox.rem_euclid(nx);
+                }
+                if scene.periodic.y {
+                    oy = oy.rem_euclid(ny);
+                }
+                let Some(others) = grid.get(&(ox, oy)) else {
+                    continue;
+                };
+                for &i in members {
+                    for &j in others {
+                        if i < j {
+                            let (a, b) = (&scene.disks[i], &scene.disks[j]);
+                            let contact = a.radius() + b.radius();
+                            let distance = scene.separation(a.pos, b.pos).length();
+                            let overlap = contact - distance;
+                            if overlap > CONTACT_TOLERANCE * contact {
+                                pairs.push((i, j));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Report the lowest pair so the message does not depend on hash order.
+    if let Some(&(i, j)) = pairs.iter().min() {
+        let (a, b) = (&scene.disks[i], &scene.disks[j]);
+        let contact = a.radius() + b.radius();
+        let distance = scene.separation(a.pos, b.pos).length();
+        return Err(SceneError::Overlap {
+            i,
+            j,
+            overlap: contact - distance,
+            distance,
+            contact,
+        });
+    }
+    Ok(())
+}
