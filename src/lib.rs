@@ -5,3 +5,4 @@
 
 pub use ed;
 pub use scene;
+pub use dem;

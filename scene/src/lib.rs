@@ -21,6 +21,7 @@ mod error;
 mod material;
 mod snapshot;
 mod wall;
+pub mod packing;
 
 pub use disk::{Disk, Q_DISK};
 pub use error::SceneError;
