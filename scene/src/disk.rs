@@ -36,7 +36,11 @@ impl Disk {
     /// A disk at rest whose mass is `density * pi * radius^2` (a cylinder of
     /// unit length; `density` in kg/m^3 gives kg/m).
     pub fn with_density(pos: Vec2, radius: f64, density: f64) -> Self {
-        Self::new(pos, radius, density * std::f64::consts::PI * radius * radius)
+        Self::new(
+            pos,
+            radius,
+            density * std::f64::consts::PI * radius * radius,
+        )
     }
 
     /// The same disk with velocity `vel`.

@@ -50,7 +50,7 @@ pub enum SceneError {
         expected: &'static str,
     },
     /// Two disks interpenetrate.
-    #[error("disks {i} and {j} overlap by {overlap:e} m (centres {distance:e} m apart, radii sum {contact:e} m), expected no overlap")]
+    #[error("disks {i} and {j} overlap by {overlap:.3e} m (centres {distance:.6e} m apart, radii sum {contact:.6e} m), expected no overlap")]
     Overlap {
         /// First disk.
         i: usize,
@@ -64,7 +64,7 @@ pub enum SceneError {
         contact: f64,
     },
     /// A disk crosses a wall.
-    #[error("disk {disk} crosses wall '{wall}' by {penetration:e} m (centre {distance:e} m from the wall, radius {radius:e} m), expected it inside the walls")]
+    #[error("disk {disk} crosses wall '{wall}' by {penetration:.3e} m (centre {distance:.6e} m from the wall, radius {radius:.6e} m), expected it inside the walls")]
     OutsideWall {
         /// Disk index.
         disk: usize,
@@ -128,7 +128,10 @@ fn finite_vec(what: &dyn Fn() -> String, v: Vec2) -> Result<(), SceneError> {
 }
 
 /// Checks a material's ranges; `owner` names it in the message.
-pub(crate) fn validate_material(owner: &dyn Fn() -> String, m: &Material) -> Result<(), SceneError> {
+pub(crate) fn validate_material(
+    owner: &dyn Fn() -> String,
+    m: &Material,
+) -> Result<(), SceneError> {
     finite(|| format!("{} eps", owner()), m.eps)?;
     finite(|| format!("{} mu", owner()), m.mu)?;
     finite(|| format!("{} beta0", owner()), m.beta0)?;
@@ -220,7 +223,10 @@ pub(crate) fn validate(scene: &Scene) -> Result<(), SceneError> {
     }
 
     let a_max = scene.max_radius();
-    for (axis, periodic, length) in [("x", scene.periodic.x, size.x), ("y", scene.periodic.y, size.y)] {
+    for (axis, periodic, length) in [
+        ("x", scene.periodic.x, size.x),
+        ("y", scene.periodic.y, size.y),
+    ] {
         if periodic && length < 4.0 * a_max {
             return Err(SceneError::PeriodTooShort {
                 axis,

@@ -19,9 +19,9 @@
 mod disk;
 mod error;
 mod material;
+pub mod packing;
 mod snapshot;
 mod wall;
-pub mod packing;
 
 pub use disk::{Disk, Q_DISK};
 pub use error::SceneError;

@@ -50,7 +50,12 @@ impl Wall {
     }
 
     /// A vertical wall at `x`; `facing_right` means the domain lies at larger x.
-    pub fn vertical(name: impl Into<String>, x: f64, facing_right: bool, material: Material) -> Self {
+    pub fn vertical(
+        name: impl Into<String>,
+        x: f64,
+        facing_right: bool,
+        material: Material,
+    ) -> Self {
         let n = if facing_right { Vec2::X } else { Vec2::NEG_X };
         Self::new(name, Vec2::new(x, 0.0), n, material, WallRole::Side)
     }
