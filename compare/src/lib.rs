@@ -5,4 +5,10 @@
 //!   order, energies);
 #![warn(missing_docs)]
 
+pub mod error;
 pub mod observables;
+pub mod render;
+
+pub use error::CompareError;
+pub mod output;
+pub mod params;

@@ -1,0 +1,102 @@
+//! The crate's error type: every failure of a scenario run, a sweep or the
+//! command line, with a message that says what was wrong and what was
+//! expected, and the process exit status it maps to.
+
+use std::path::{Path, PathBuf};
+
+/// Everything that can go wrong in `compare`.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// A `--set key=value` or `--grid` key that the scenario does not have.
+    #[error("unknown parameter '{key}' for scenario {scenario}; known parameters: {known}")]
+    UnknownParam {
+        /// The key given.
+        key: String,
+        /// The scenario name.
+        scenario: String,
+        /// The known keys, comma-separated.
+        known: String,
+    },
+    /// A value that does not parse or is out of range.
+    #[error("bad value '{value}' for parameter '{key}': expected {expected}")]
+    BadValue {
+        /// The key.
+        key: String,
+        /// The value given.
+        value: String,
+        /// What is allowed, e.g. "a number in [0, 1]".
+        expected: String,
+    },
+    /// A malformed `key=value` (or `key=v1,v2`) argument.
+    #[error("malformed argument '{arg}': expected {expected}")]
+    Malformed {
+        /// The argument given.
+        arg: String,
+        /// The expected form.
+        expected: &'static str,
+    },
+    /// Parameters that are each valid but not together.
+    #[error("inconsistent parameters: {0}")]
+    Inconsistent(String),
+    /// A scenario name that does not exist.
+    #[error("unknown scenario '{name}'; known scenarios: {known}")]
+    UnknownScenario {
+        /// The name given.
+        name: String,
+        /// The known names, comma-separated.
+        known: String,
+    },
+    /// A file could not be read or written.
+    #[error("cannot access {path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A CSV file could not be written.
+    #[error("cannot write CSV {path}: {source}")]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: csv::Error,
+    },
+    /// PNG encoding failed.
+    #[error("cannot encode PNG: {0}")]
+    Png(String),
+    /// The parameters could not be written as TOML.
+    #[error("cannot write parameters as TOML: {0}")]
+    Toml(String),
+}
+
+impl CompareError {
+    /// An I/O error on `path`.
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
+    /// A CSV error on `path`.
+    pub fn csv(path: &Path, source: csv::Error) -> Self {
+        Self::Csv {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
+    /// The process exit status for this error: 2 for bad user input (as for
+    /// command-line usage errors), 1 for a run that failed.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::UnknownParam { .. }
+            | Self::BadValue { .. }
+            | Self::Malformed { .. }
+            | Self::Inconsistent(_)
+            | Self::UnknownScenario { .. } => 2,
+            _ => 1,
+        }
+    }
+}

@@ -1,0 +1,373 @@
+//! `key=value` parameters of a scenario: a table that names each settable
+//! field of the scenario's parameter struct, its unit, its allowed range and
+//! a one-line help, and applies textual values to it.
+//!
+//! Values are plain numbers in the key's unit (listed by `compare params
+//! SCENARIO`), or numbers with an explicit unit suffix of the same
+//! dimension: lengths in `m`, `mm` or `um`, times in `s`, `ms` or `us`
+//! (`t_end=0.045s` and `t_end=45ms` and `t_end=45` are the same when the
+//! key's unit is ms). Out-of-range or unparsable values are refused with a
+//! message naming the key, the value and the allowed range.
+
+use crate::error::CompareError;
+use std::fmt;
+
+/// The unit a parameter is stored in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unit {
+    /// No dimension.
+    None,
+    /// Millimetres.
+    Mm,
+    /// Milliseconds.
+    Ms,
+    /// Seconds.
+    S,
+    /// Metres per second.
+    MPerS,
+    /// Pixels per millimetre.
+    PxPerMm,
+}
+
+impl Unit {
+    /// How the unit is written.
+    pub fn symbol(&self) -> &'static str {
+        match self {
+            Unit::None => "",
+            Unit::Mm => "mm",
+            Unit::Ms => "ms",
+            Unit::S => "s",
+            Unit::MPerS => "m/s",
+            Unit::PxPerMm => "px/mm",
+        }
+    }
+
+    /// Splits an optional unit suffix off `text` and returns the number in
+    /// this unit. `None` if the text does not parse or the suffix has the
+    /// wrong dimension.
+    fn parse(&self, text: &str) -> Option<f64> {
+        let t = text.trim();
+        let split = t
+            .find(|c: char| c.is_ascii_alphabetic() && c != 'e' && c != 'E')
+            .unwrap_or(t.len());
+        // "1e-5s": 'e' belongs to the number; a trailing letter run is the suffix.
+        let (num, suffix) = t.split_at(split);
+        let x: f64 = num.trim().parse().ok()?;
+        if suffix.is_empty() {
+            return Some(x);
+        }
+        // Factor from the suffix to SI, and from this unit to SI.
+        let (to_si, dim) = match suffix {
+            "m" => (1.0, 'L'),
+            "mm" => (1e-3, 'L'),
+            "um" => (1e-6, 'L'),
+            "s" => (1.0, 'T'),
+            "ms" => (1e-3, 'T'),
+            "us" => (1e-6, 'T'),
+            _ => return None,
+        };
+        let (unit_si, unit_dim) = match self {
+            Unit::Mm => (1e-3, 'L'),
+            Unit::Ms => (1e-3, 'T'),
+            Unit::S => (1.0, 'T'),
+            _ => return None,
+        };
+        (dim == unit_dim).then_some(x * to_si / unit_si)
+    }
+}
+
+/// An interval of allowed values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Lower end.
+    pub lo: f64,
+    /// Whether `lo` itself is allowed.
+    pub lo_closed: bool,
+    /// Upper end (may be infinite).
+    pub hi: f64,
+    /// Whether `hi` itself is allowed.
+    pub hi_closed: bool,
+}
+
+impl Range {
+    /// `[lo, hi]`.
+    pub const fn closed(lo: f64, hi: f64) -> Self {
+        Self {
+            lo,
+            lo_closed: true,
+            hi,
+            hi_closed: true,
+        }
+    }
+
+    /// `(lo, hi]`.
+    pub const fn left_open(lo: f64, hi: f64) -> Self {
+        Self {
+            lo,
+            lo_closed: false,
+            hi,
+            hi_closed: true,
+        }
+    }
+
+    /// Whether `x` is inside.
+    pub fn contains(&self, x: f64) -> bool {
+        let above = if self.lo_closed {
+            x >= self.lo
+        } else {
+            x > self.lo
+        };
+        let below = if self.hi_closed {
+            x <= self.hi
+        } else {
+            x < self.hi
+        };
+        above && below
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}{}, {}{}",
+            if self.lo_closed { "[" } else { "(" },
+            self.lo,
+            self.hi,
+            if self.hi_closed { "]" } else { ")" }
+        )
+    }
+}
+
+/// How a parameter reaches into the parameter struct `P`.
+pub enum Access<P> {
+    /// A real number in a range.
+    F64(fn(&mut P) -> &mut f64, Range),
+    /// A whole number in `[lo, hi]`.
+    Int(fn(&mut P) -> &mut u64, u64, u64),
+    /// A count in `[lo, hi]`.
+    Count(fn(&mut P) -> &mut usize, usize, usize),
+    /// One of a list of words; the setter parses it.
+    Choice(
+        fn(&mut P, &str) -> Result<(), String>,
+        &'static [&'static str],
+    ),
+}
+
+/// One settable parameter.
+pub struct Param<P> {
+    /// The key used with `--set key=value`.
+    pub key: &'static str,
+    /// The unit of plain numbers.
+    pub unit: Unit,
+    /// One-line meaning.
+    pub help: &'static str,
+    /// Where it is stored and what is allowed.
+    pub access: Access<P>,
+}
+
+impl<P> Param<P> {
+    /// The allowed values, as said in messages.
+    pub fn expected(&self) -> String {
+        let unit = match self.unit {
+            Unit::None => String::new(),
+            u => format!(" {}", u.symbol()),
+        };
+        match &self.access {
+            Access::F64(_, r) => format!("a number in {r}{unit}"),
+            Access::Int(_, lo, hi) => format!("a whole number in [{lo}, {hi}]"),
+            Access::Count(_, lo, hi) => format!("a whole number in [{lo}, {hi}]"),
+            Access::Choice(_, words) => format!("one of {}", words.join(", ")),
+        }
+    }
+
+    /// Sets the parameter in `p` from `value`.
+    pub fn apply(&self, p: &mut P, value: &str) -> Result<(), CompareError> {
+        let bad = || CompareError::BadValue {
+            key: self.key.into(),
+            value: value.into(),
+            expected: self.expected(),
+        };
+        match &self.access {
+            Access::F64(get, range) => {
+                let x = self.unit.parse(value).ok_or_else(bad)?;
+                if !x.is_finite() || !range.contains(x) {
+                    return Err(bad());
+                }
+                *get(p) = x;
+            }
+            Access::Int(get, lo, hi) => {
+                let x: u64 = value.trim().parse().map_err(|_| bad())?;
+                if x < *lo || x > *hi {
+                    return Err(bad());
+                }
+                *get(p) = x;
+            }
+            Access::Count(get, lo, hi) => {
+                let x: usize = value.trim().parse().map_err(|_| bad())?;
+                if x < *lo || x > *hi {
+                    return Err(bad());
+                }
+                *get(p) = x;
+            }
+            Access::Choice(set, _) => set(p, value.trim()).map_err(|_| bad())?,
+        }
+        Ok(())
+    }
+}
+
+/// Splits `key=value`.
+pub fn split_assignment(arg: &str) -> Result<(String, String), CompareError> {
+    match arg.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() && !v.trim().is_empty() => {
+            Ok((k.trim().to_string(), v.trim().to_string()))
+        }
+        _ => Err(CompareError::Malformed {
+            arg: arg.into(),
+            expected: "key=value",
+        }),
+    }
+}
+
+/// Applies `key=value` settings in order to `p` using `table`.
+pub fn apply_all<P>(
+    table: &[Param<P>],
+    scenario: &str,
+    p: &mut P,
+    settings: &[(String, String)],
+) -> Result<(), CompareError> {
+    for (key, value) in settings {
+        let Some(param) = table.iter().find(|q| q.key == key) else {
+            return Err(CompareError::UnknownParam {
+                key: key.clone(),
+                scenario: scenario.into(),
+                known: table.iter().map(|q| q.key).collect::<Vec<_>>().join(", "),
+            });
+        };
+        param.apply(p, value)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Default, Debug)]
+    struct P {
+        x: f64,
+        t: f64,
+        n: usize,
+        s: u64,
+        w: String,
+    }
+
+    fn table() -> Vec<Param<P>> {
+        vec![
+            Param {
+                key: "x",
+                unit: Unit::None,
+                help: "",
+                access: Access::F64(|p| &mut p.x, Range::closed(0.0, 1.0)),
+            },
+            Param {
+                key: "t",
+                unit: Unit::Ms,
+                help: "",
+                access: Access::F64(|p| &mut p.t, Range::left_open(0.0, f64::INFINITY)),
+            },
+            Param {
+                key: "n",
+                unit: Unit::None,
+                help: "",
+                access: Access::Count(|p| &mut p.n, 1, 100),
+            },
+            Param {
+                key: "s",
+                unit: Unit::None,
+                help: "",
+                access: Access::Int(|p| &mut p.s, 0, u64::MAX),
+            },
+            Param {
+                key: "w",
+                unit: Unit::None,
+                help: "",
+                access: Access::Choice(
+                    |p, v| {
+                        if v == "a" || v == "b" {
+                            p.w = v.into();
+                            Ok(())
+                        } else {
+                            Err("no".into())
+                        }
+                    },
+                    &["a", "b"],
+                ),
+            },
+        ]
+    }
+
+    fn set(args: &[&str]) -> Result<P, CompareError> {
+        let mut p = P::default();
+        let s: Vec<_> = args
+            .iter()
+            .map(|a| split_assignment(a))
+            .collect::<Result<_, _>>()?;
+        apply_all(&table(), "demo", &mut p, &s)?;
+        Ok(p)
+    }
+
+    #[test]
+    fn values_and_unit_suffixes() {
+        let p = set(&["x=0.25", "t=0.045s", "n=7", "s=123", "w=b"]).unwrap();
+        assert_eq!(p.x, 0.25);
+        assert!((p.t - 45.0).abs() < 1e-12);
+        assert_eq!((p.n, p.s, p.w.as_str()), (7, 123, "b"));
+        assert!((set(&["t=250us"]).unwrap().t - 0.25).abs() < 1e-12);
+        assert_eq!(set(&["t=1e-3ms"]).unwrap().t, 1e-3);
+        assert_eq!(set(&["t=2e1"]).unwrap().t, 20.0);
+    }
+
+    #[test]
+    fn bad_values_name_key_value_and_range() {
+        let e = set(&["x=1.5"]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "bad value '1.5' for parameter 'x': expected a number in [0, 1]"
+        );
+        assert_eq!(e.exit_code(), 2);
+        let e = set(&["t=0"]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "bad value '0' for parameter 't': expected a number in (0, inf] ms"
+        );
+        // A length suffix on a time is refused, as is an unknown suffix.
+        assert!(set(&["t=3mm"]).is_err());
+        assert!(set(&["t=3h"]).is_err());
+        assert!(set(&["x=nan"]).is_err());
+        assert!(set(&["x=2mm"]).is_err());
+        assert_eq!(
+            set(&["n=0"]).unwrap_err().to_string(),
+            "bad value '0' for parameter 'n': expected a whole number in [1, 100]"
+        );
+        assert!(set(&["n=2.5"]).is_err());
+        assert_eq!(
+            set(&["w=c"]).unwrap_err().to_string(),
+            "bad value 'c' for parameter 'w': expected one of a, b"
+        );
+    }
+
+    #[test]
+    fn unknown_keys_and_malformed_arguments() {
+        let e = set(&["y=1"]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "unknown parameter 'y' for scenario demo; known parameters: x, t, n, s, w"
+        );
+        assert_eq!(e.exit_code(), 2);
+        let e = set(&["x"]).unwrap_err();
+        assert_eq!(e.to_string(), "malformed argument 'x': expected key=value");
+        assert!(set(&["=3"]).is_err());
+        assert!(set(&["x="]).is_err());
+    }
+}
