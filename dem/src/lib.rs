@@ -1,1 +1,182 @@
-//! Soft-sphere DEM reference on rapier2d (in progress: nothing here works yet).
+//! The soft-sphere DEM reference of the suite, on rapier2d-f64
+//! (physics.md sections 6 and 7).
+//!
+//! Two modes over one [`Engine`]:
+//!
+//! - [`DemMode::SpringDashpot`] (default), the granular reference: rapier's
+//!   collision detection (BVH broad phase and parry2d narrow phase, see
+//!   `detect`) finds the contacts; our own law ([`law`]) gives the forces: a
+//!   linear spring-dashpot normal force with `k_n`, `gamma_n` from `t_c` and
+//!   `eps`, a Cundall-Strack tangential spring with dashpot and the Coulomb
+//!   cap, history kept per contact while it lasts; a second-order velocity
+//!   Verlet integrator moves the disks (module `soft`).
+//! - [`DemMode::RapierNative`]: rapier's own impulse solver with restitution
+//!   and friction coefficients on the same scene (module `native`), to
+//!   measure how far a game-physics solver sits from the granular model.
+//!
+//! Both produce the scene crate's [`scene::Snapshot`] and, when a contact
+//! ends, a [`scene::CollisionRecord`] (plus a fuller [`ContactSummary`]).
+//! Everything is f64 and deterministic: the same scene and parameters give
+//! the same bits.
+#![warn(missing_docs)]
+
+mod detect;
+mod error;
+pub mod impact;
+pub mod law;
+mod native;
+mod observer;
+mod params;
+mod soft;
+
+pub use error::DemError;
+pub use observer::{ContactForce, ContactSummary, Observer, Stats};
+pub use params::{DemMode, DemParams, TangentialRescale};
+
+use scene::{Material, Scene, Snapshot};
+
+enum Inner {
+    Soft(Box<soft::Soft>),
+    Native(Box<native::Native>),
+}
+
+/// A DEM simulation of one scene.
+pub struct Engine {
+    inner: Inner,
+    params: DemParams,
+}
+
+impl Engine {
+    /// Validates `scene` and `params` and builds the engine at `t = 0`.
+    pub fn new(scene: &Scene, params: DemParams) -> Result<Engine, DemError> {
+        params.validate()?;
+        scene.validate()?;
+        let inner = match params.mode {
+            DemMode::SpringDashpot => Inner::Soft(Box::new(soft::Soft::new(scene, &params)?)),
+            DemMode::RapierNative => {
+                // The same material rules as the spring-dashpot mode.
+                law::ContactLaw::new(
+                    &scene.material,
+                    params.t_c,
+                    false,
+                    Default::default(),
+                    &|| "disk-disk material".into(),
+                )?;
+                for w in &scene.walls {
+                    law::ContactLaw::new(
+                        &w.material,
+                        params.t_c,
+                        false,
+                        Default::default(),
+                        &|| format!("wall '{}'", w.name),
+                    )?;
+                }
+                Inner::Native(Box::new(native::Native::new(scene, &params)?))
+            }
+        };
+        Ok(Engine { inner, params })
+    }
+
+    /// The parameters the engine was built with.
+    pub fn params(&self) -> &DemParams {
+        &self.params
+    }
+
+    /// Advances one time step `dt`, reporting contacts that ended and disks
+    /// that left. An error means the state became non-finite.
+    pub fn step(&mut self, obs: &mut impl Observer) -> Result<(), DemError> {
+        match &mut self.inner {
+            Inner::Soft(s) => s.step(obs),
+            Inner::Native(s) => s.step(obs),
+        }
+    }
+
+    /// Steps until the time is within half a step of `t` (s); does nothing
+    /// if `t` is not ahead.
+    pub fn run_until(&mut self, t: f64, obs: &mut impl Observer) -> Result<(), DemError> {
+        if !t.is_finite() {
+            return Err(DemError::Param {
+                key: "run_until time",
+                value: t,
+                expected: "a finite time, s",
+            });
+        }
+        let dt = self.dt();
+        while self.time() + 0.5 * dt <= t {
+            self.step(obs)?;
+        }
+        Ok(())
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        match &self.inner {
+            Inner::Soft(s) => s.time(),
+            Inner::Native(s) => s.time(),
+        }
+    }
+
+    /// The time step, s.
+    pub fn dt(&self) -> f64 {
+        match &self.inner {
+            Inner::Soft(s) => s.dt(),
+            Inner::Native(s) => s.dt(),
+        }
+    }
+
+    /// The state of every disk still in the simulation (positions wrapped into
+    /// the periodic cell).
+    pub fn snapshot(&self) -> Snapshot {
+        match &self.inner {
+            Inner::Soft(s) => s.snapshot(),
+            Inner::Native(s) => s.snapshot(),
+        }
+    }
+
+    /// The current contacts with their forces, for observables and the
+    /// contact virial. In the rapier-native mode: the contacts that received
+    /// an impulse in the last step, force = impulse / dt.
+    pub fn contacts(&self) -> impl Iterator<Item = ContactForce> + '_ {
+        let (a, b) = match &self.inner {
+            Inner::Soft(s) => (Some(s.contacts()), None),
+            Inner::Native(s) => (None, Some(s.contacts().into_iter())),
+        };
+        a.into_iter().flatten().chain(b.into_iter().flatten())
+    }
+
+    /// Removes wall `wall` (e.g. the pipe's bottom). Its live contacts end at
+    /// once and are reported at the next step.
+    pub fn remove_wall(&mut self, wall: usize) -> Result<(), DemError> {
+        match &mut self.inner {
+            Inner::Soft(s) => s.remove_wall(wall),
+            Inner::Native(s) => s.remove_wall(wall),
+        }
+    }
+
+    /// Replaces the disk-disk material and every wall's material (one per
+    /// wall of the scene, removed ones included, in scene order). Contact
+    /// histories are kept.
+    pub fn set_materials(&mut self, disk: Material, walls: &[Material]) -> Result<(), DemError> {
+        match &mut self.inner {
+            Inner::Soft(s) => s.set_materials(disk, walls),
+            Inner::Native(s) => s.set_materials(disk, walls),
+        }
+    }
+
+    /// Counters of the run.
+    pub fn stats(&self) -> Stats {
+        match &self.inner {
+            Inner::Soft(s) => s.stats(),
+            Inner::Native(s) => s.stats(),
+        }
+    }
+
+    /// Normal stiffness `k_n = m_i (pi^2 + ln^2 eps_w) / t_c^2` of disk `i`
+    /// against wall `wall`, N/m (spring-dashpot mode only).
+    pub fn wall_stiffness(&self, i: usize, wall: usize) -> Option<f64> {
+        match &self.inner {
+            Inner::Soft(s) => s.wall_stiffness(i, wall),
+            Inner::Native(_) => None,
+        }
+    }
+}

@@ -1,0 +1,272 @@
+//! Contact detection through rapier2d: its BVH broad phase and parry2d's
+//! narrow phase, run as a [`CollisionPipeline`] on colliders that have no
+//! rigid bodies (we integrate the motion ourselves, physics.md section 7).
+//!
+//! The detection runs with a prediction distance `skin` and returns every
+//! pair whose surfaces are closer than it: a Verlet list. The engine repeats
+//! it only when some disk has moved more than `skin / 2` since the last run,
+//! so any pair that can touch before the next run is in the list (two disks
+//! each moving less than `skin / 2` close a gap by less than `skin`); the
+//! overlaps themselves are recomputed exactly every step from the positions.
+//!
+//! Periodic directions: rapier knows no periodicity, so a disk within
+//! `2 a_max + skin` of a periodic boundary gets a ghost collider one period
+//! away (and a corner ghost when it is near two boundaries). Ghosts collide
+//! with real disks only; a reported disk-ghost pair is the pair of the two
+//! disks, whose geometry the engine takes from the minimum image.
+
+use rapier2d_f64::prelude::{
+    ActiveCollisionTypes, BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet,
+    CollisionPipeline, Group, InteractionGroups, InteractionTestMode, IslandManager, NarrowPhase,
+    RigidBodySet, SharedShape,
+};
+use scene::{Partner, Scene, Vec2};
+
+const KIND_DISK: u128 = 0;
+const KIND_GHOST: u128 = 1;
+const KIND_WALL: u128 = 2;
+
+fn tag(kind: u128, index: usize) -> u128 {
+    (kind << 64) | index as u128
+}
+
+fn untag(data: u128) -> (u128, usize) {
+    (data >> 64, (data & u128::from(u64::MAX)) as usize)
+}
+
+const G_DISK: Group = Group::GROUP_1;
+const G_GHOST: Group = Group::GROUP_2;
+const G_WALL: Group = Group::GROUP_3;
+
+/// The rapier collision world mirroring the disks and walls.
+pub(crate) struct Detector {
+    pipeline: CollisionPipeline,
+    islands: IslandManager,
+    broad: BroadPhaseBvh,
+    narrow: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    disks: Vec<Option<ColliderHandle>>,
+    radii: Vec<f64>,
+    walls: Vec<Option<ColliderHandle>>,
+    /// Ghost slots per disk: index `3 * (sx + 1) + (sy + 1)` for shifts
+    /// `sx, sy` in `{-1, 0, 1}` (the `(0, 0)` slot is unused).
+    ghosts: Vec<[Option<ColliderHandle>; 9]>,
+    ghost_enabled: Vec<u16>,
+    skin: f64,
+    periodic: [bool; 2],
+    min: Vec2,
+    size: Vec2,
+    cutoff: f64,
+    /// Number of detections run.
+    pub runs: u64,
+}
+
+impl Detector {
+    /// Colliders for every disk and wall of `scene`; `skin` is the prediction
+    /// distance, m.
+    pub(crate) fn new(scene: &Scene, skin: f64) -> Self {
+        let mut colliders = ColliderSet::with_capacity(scene.disks.len() + scene.walls.len());
+        let disk_groups =
+            InteractionGroups::new(G_DISK, G_DISK | G_GHOST | G_WALL, InteractionTestMode::And);
+        let wall_groups = InteractionGroups::new(G_WALL, G_DISK, InteractionTestMode::And);
+        let disks = scene
+            .disks
+            .iter()
+            .enumerate()
+            .map(|(k, d)| {
+                Some(
+                    colliders.insert(
+                        ColliderBuilder::ball(d.radius())
+                            .translation(d.pos)
+                            .active_collision_types(ActiveCollisionTypes::all())
+                            .collision_groups(disk_groups)
+                            .user_data(tag(KIND_DISK, k))
+                            .build(),
+                    ),
+                )
+            })
+            .collect();
+        let walls = scene
+            .walls
+            .iter()
+            .enumerate()
+            .map(|(k, w)| {
+                Some(
+                    colliders.insert(
+                        ColliderBuilder::new(SharedShape::new(w.shape))
+                            .position(w.pose)
+                            .active_collision_types(ActiveCollisionTypes::all())
+                            .collision_groups(wall_groups)
+                            .user_data(tag(KIND_WALL, k))
+                            .build(),
+                    ),
+                )
+            })
+            .collect();
+        let n = scene.disks.len();
+        Self {
+            pipeline: CollisionPipeline::new(),
+            islands: IslandManager::new(),
+            broad: BroadPhaseBvh::new(),
+            narrow: NarrowPhase::new(),
+            bodies: RigidBodySet::new(),
+            colliders,
+            disks,
+            radii: scene.disks.iter().map(|d| d.radius()).collect(),
+            walls,
+            ghosts: vec![[None; 9]; n],
+            ghost_enabled: vec![0; n],
+            skin,
+            periodic: [scene.periodic.x, scene.periodic.y],
+            min: scene.domain.min,
+            size: scene.domain.size(),
+            cutoff: 2.0 * scene.max_radius() + skin,
+            runs: 0,
+        }
+    }
+
+    /// Removes a disk's collider and ghosts (it left the simulation).
+    pub(crate) fn remove_disk(&mut self, k: usize) {
+        if let Some(h) = self.disks[k].take() {
+            self.colliders
+                .remove(h, &mut self.islands, &mut self.bodies, false);
+        }
+        for slot in self.ghosts[k].iter_mut() {
+            if let Some(h) = slot.take() {
+                self.colliders
+                    .remove(h, &mut self.islands, &mut self.bodies, false);
+            }
+        }
+        self.ghost_enabled[k] = 0;
+    }
+
+    /// Removes a wall's collider.
+    pub(crate) fn remove_wall(&mut self, w: usize) {
+        if let Some(h) = self.walls[w].take() {
+            self.colliders
+                .remove(h, &mut self.islands, &mut self.bodies, false);
+        }
+    }
+
+    /// Shifts (in periods) of the ghosts disk position `p` needs, as a bit
+    /// set over the slots.
+    fn ghost_slots(&self, p: Vec2) -> u16 {
+        let mut shifts = [[false; 3]; 2];
+        for axis in 0..2 {
+            shifts[axis][1] = true;
+            if self.periodic[axis] {
+                let rel = p[axis] - self.min[axis];
+                // Near the lower boundary: an image one period up (+1).
+                shifts[axis][2] = rel < self.cutoff;
+                // Near the upper boundary: an image one period down (-1).
+                shifts[axis][0] = rel >= self.size[axis] - self.cutoff;
+            }
+        }
+        let mut bits = 0u16;
+        for (ix, &ox) in shifts[0].iter().enumerate() {
+            for (iy, &oy) in shifts[1].iter().enumerate() {
+                if ox && oy && !(ix == 1 && iy == 1) {
+                    bits |= 1 << (3 * ix + iy);
+                }
+            }
+        }
+        bits
+    }
+
+    /// Moves every collider to `pos` (wrapped into the periodic cell) and
+    /// runs rapier's broad and narrow phase. Fills `out` with every pair
+    /// closer than the skin, sorted and without duplicates.
+    pub(crate) fn detect(&mut self, pos: &[Vec2], out: &mut Vec<(u32, Partner)>) {
+        self.runs += 1;
+        let ghost_groups = InteractionGroups::new(G_GHOST, G_DISK, InteractionTestMode::And);
+        for (k, &p) in pos.iter().enumerate() {
+            let Some(h) = self.disks[k] else { continue };
+            if let Some(c) = self.colliders.get_mut(h) {
+                c.set_translation(p);
+            }
+            if !(self.periodic[0] || self.periodic[1]) {
+                continue;
+            }
+            let need = self.ghost_slots(p);
+            if need == 0 && self.ghost_enabled[k] == 0 {
+                continue;
+            }
+            for slot in 0..9 {
+                let wanted = need & (1 << slot) != 0;
+                let (sx, sy) = ((slot / 3) as f64 - 1.0, (slot % 3) as f64 - 1.0);
+                let at = p + Vec2::new(sx * self.size.x, sy * self.size.y);
+                match (self.ghosts[k][slot], wanted) {
+                    (Some(g), _) => {
+                        let c = &mut self.colliders[g];
+                        if wanted {
+                            c.set_translation(at);
+                        }
+                        if c.is_enabled() != wanted {
+                            c.set_enabled(wanted);
+                        }
+                    }
+                    (None, true) => {
+                        self.ghosts[k][slot] = Some(
+                            self.colliders.insert(
+                                ColliderBuilder::ball(self.radii[k])
+                                    .translation(at)
+                                    .active_collision_types(ActiveCollisionTypes::all())
+                                    .collision_groups(ghost_groups)
+                                    .user_data(tag(KIND_GHOST, k))
+                                    .build(),
+                            ),
+                        );
+                    }
+                    (None, false) => {}
+                }
+            }
+            self.ghost_enabled[k] = need;
+        }
+
+        self.pipeline.step(
+            self.skin,
+            &mut self.islands,
+            &mut self.broad,
+            &mut self.narrow,
+            &mut self.bodies,
+            &mut self.colliders,
+            &(),
+            &(),
+        );
+
+        out.clear();
+        for pair in self.narrow.contact_pairs() {
+            if !pair.manifolds.iter().any(|m| !m.points.is_empty()) {
+                continue;
+            }
+            let (Some(c1), Some(c2)) = (
+                self.colliders.get(pair.collider1),
+                self.colliders.get(pair.collider2),
+            ) else {
+                continue;
+            };
+            let (k1, i1) = untag(c1.user_data);
+            let (k2, i2) = untag(c2.user_data);
+            let entry = match (k1, k2) {
+                (KIND_WALL, KIND_DISK) => (i2 as u32, Partner::Wall(i1)),
+                (KIND_DISK, KIND_WALL) => (i1 as u32, Partner::Wall(i2)),
+                (KIND_DISK | KIND_GHOST, KIND_DISK | KIND_GHOST) if i1 != i2 => {
+                    (i1.min(i2) as u32, Partner::Disk(i1.max(i2)))
+                }
+                _ => continue,
+            };
+            out.push(entry);
+        }
+        out.sort_unstable_by_key(|&(i, p)| key(i, p));
+        out.dedup();
+    }
+}
+
+/// A total order on pairs: by disk, then disks before walls, then index.
+pub(crate) fn key(i: u32, p: Partner) -> (u32, u8, usize) {
+    match p {
+        Partner::Disk(j) => (i, 0, j),
+        Partner::Wall(w) => (i, 1, w),
+    }
+}

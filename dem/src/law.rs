@@ -1,0 +1,275 @@
+//! The contact force law of the soft-sphere reference (physics.md section 6).
+//!
+//! Normal: a linear spring-dashpot on the overlap `delta`,
+//! `F_n = k_n delta + gamma_n d(delta)/dt` with
+//! `k_n = m_ij (pi^2 + ln^2 eps) / t_c^2` and `gamma_n = -2 m_ij ln(eps) / t_c`,
+//! so that a binary collision lasts exactly `t_c` and leaves with
+//! `v_n' = -eps v_n`.
+//!
+//! Tangential: a Cundall-Strack spring on the elongation `xi` (integrated from
+//! the tangential contact velocity while the contact lasts) with a dashpot,
+//! `F_t = -k_t xi - gamma_t v_t`, capped by Coulomb at `mu max(F_n, 0)`; at the
+//! cap the spring is rescaled so that the force sits at the limit: by default
+//! spring plus dashpot, `-k_t xi - gamma_t v_t = F_t` (Luding, Granular
+//! Matter 10, 235 (2008); the spring alone, `k_t |xi| = mu F_n`, lets the
+//! dashpot charge the spring and is kept as an option, see
+//! [`TangentialRescale`]). With the contact
+//! point's effective mass `m_t = m_ij q / (1 + q)` a sticking contact rebounds
+//! with `v_t' = -beta0 v_t`:
+//!
+//! - `beta0 > 0`: `k_t = m_t (pi^2 + ln^2 beta0) / t_c^2`,
+//!   `gamma_t = -2 m_t ln(beta0) / t_c` (half a damped period in `t_c`);
+//! - `beta0 <= 0`: an undamped spring with `w_t t_c = arccos(-beta0)`,
+//!   `k_t = m_t (arccos(-beta0) / t_c)^2` (`beta0 = -1`: `k_t = 0`).
+//!
+//! Every coefficient is proportional to the pair's reduced mass (walls:
+//! `m_ij = m_i`), so a [`ContactLaw`] stores them per unit reduced mass and
+//! `t_c` is the same for every pair.
+
+use crate::{DemError, TangentialRescale};
+use scene::{Material, Q_DISK};
+use std::f64::consts::PI;
+
+/// The coefficients of one material, per unit reduced mass `m_ij`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLaw {
+    /// `k_n / m_ij`, 1/s^2.
+    pub kn: f64,
+    /// `gamma_n / m_ij`, 1/s.
+    pub gn: f64,
+    /// `k_t / m_ij`, 1/s^2.
+    pub kt: f64,
+    /// `gamma_t / m_ij`, 1/s.
+    pub gt: f64,
+    /// Coulomb friction coefficient.
+    pub mu: f64,
+    /// Cut the attractive normal force (`F_n >= 0`).
+    pub clip: bool,
+    /// How the tangential spring is rescaled on sliding.
+    pub rescale: TangentialRescale,
+}
+
+/// The force of one contact at one instant, in the contact frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactForce1 {
+    /// Normal force on disk `i` (along `n`, positive repulsive), N.
+    pub f_n: f64,
+    /// Tangential force on disk `i` (along `t`), N.
+    pub f_t: f64,
+    /// The updated tangential spring elongation, m.
+    pub xi: f64,
+    /// The force's edge value (overlap and elongation zero, same velocities):
+    /// the part that jumps when the contact starts or ends. Normal, N.
+    pub edge_n: f64,
+    /// Tangential edge value, N.
+    pub edge_t: f64,
+    /// True if the Coulomb cap acted.
+    pub sliding: bool,
+}
+
+impl ContactLaw {
+    /// The law of `material` for contact duration `t_c`. `owner` names the
+    /// material in errors. `eps = 0` (infinite damping) is refused.
+    pub fn new(
+        material: &Material,
+        t_c: f64,
+        clip: bool,
+        rescale: TangentialRescale,
+        owner: &dyn Fn() -> String,
+    ) -> Result<Self, DemError> {
+        let Material { eps, mu, beta0 } = *material;
+        let bad = |param, value, expected| DemError::Material {
+            owner: owner(),
+            param,
+            value,
+            expected,
+        };
+        if !(eps > 0.0 && eps <= 1.0) {
+            return Err(bad(
+                "eps",
+                eps,
+                "0 < eps <= 1 (eps = 0 needs an infinite dashpot)",
+            ));
+        }
+        if !(mu >= 0.0 && mu.is_finite()) {
+            return Err(bad("mu", mu, "a finite mu >= 0"));
+        }
+        if !(-1.0..=1.0).contains(&beta0) {
+            return Err(bad("beta0", beta0, "-1 <= beta0 <= 1"));
+        }
+        let le = eps.ln();
+        let kn = (PI * PI + le * le) / (t_c * t_c);
+        let gn = -2.0 * le / t_c;
+        // Contact-point effective mass per unit reduced mass: q / (1 + q).
+        let mt = Q_DISK / (1.0 + Q_DISK);
+        let (kt, gt) = if mu == 0.0 {
+            (0.0, 0.0)
+        } else if beta0 > 0.0 {
+            let lb = beta0.ln();
+            (mt * (PI * PI + lb * lb) / (t_c * t_c), -2.0 * mt * lb / t_c)
+        } else {
+            let w = (-beta0).acos() / t_c;
+            (mt * w * w, 0.0)
+        };
+        Ok(Self {
+            kn,
+            gn,
+            kt,
+            gt,
+            mu,
+            clip,
+            rescale,
+        })
+    }
+
+    /// Normal stiffness of a pair of reduced mass `m_ij`, N/m.
+    pub fn k_n(&self, m_ij: f64) -> f64 {
+        self.kn * m_ij
+    }
+
+    /// Evaluates the law for a pair of reduced mass `m_ij` at overlap
+    /// `delta > 0`, normal and tangential contact velocities `vn`, `vt`
+    /// (`vn < 0` approaching) and spring elongation `xi` (already advanced to
+    /// this instant).
+    #[inline]
+    pub fn force(&self, m_ij: f64, delta: f64, vn: f64, vt: f64, xi: f64) -> ContactForce1 {
+        let mut f_n = m_ij * (self.kn * delta - self.gn * vn);
+        let mut edge_n = -m_ij * self.gn * vn;
+        if self.clip {
+            f_n = f_n.max(0.0);
+            edge_n = edge_n.max(0.0);
+        }
+        let cap = self.mu * f_n.max(0.0);
+        let trial = -m_ij * (self.kt * xi + self.gt * vt);
+        let (f_t, xi, sliding) = if trial.abs() > cap {
+            let f_t = cap.copysign(trial);
+            let xi = if self.kt == 0.0 {
+                xi
+            } else {
+                match self.rescale {
+                    // Spring plus dashpot at the limit: -k_t xi - gamma_t v_t = F_t.
+                    TangentialRescale::SpringDashpot => -(f_t / m_ij + self.gt * vt) / self.kt,
+                    // The spring alone at the limit: -k_t xi = F_t.
+                    TangentialRescale::Spring => -f_t / (m_ij * self.kt),
+                }
+            };
+            (f_t, xi, true)
+        } else {
+            (trial, xi, false)
+        };
+        let edge_cap = self.mu * edge_n.max(0.0);
+        let edge_trial = -m_ij * self.gt * vt;
+        let edge_t = edge_trial.clamp(-edge_cap, edge_cap);
+        ContactForce1 {
+            f_n,
+            f_t,
+            xi,
+            edge_n,
+            edge_t,
+            sliding,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law(m: Material) -> ContactLaw {
+        ContactLaw::new(&m, 1e-5, false, TangentialRescale::Spring, &|| {
+            "test".into()
+        })
+        .unwrap()
+    }
+
+    /// The normal oscillator `m delta'' = -k delta - gamma delta'` has
+    /// frequency `w = sqrt(k/m - eta^2) = pi / t_c` and decay
+    /// `exp(-eta t_c) = eps` (physics.md section 6).
+    #[test]
+    fn normal_coefficients_give_t_c_and_eps() {
+        for eps in [0.5, 0.9, 0.98, 1.0] {
+            let l = law(Material::new(eps, 0.5, 0.5));
+            let eta = l.gn / 2.0;
+            let w = (l.kn - eta * eta).sqrt();
+            // Pure algebra in f64: agreement to round-off (1e-12 relative).
+            assert!(
+                (w * 1e-5 - PI).abs() < 1e-12,
+                "eps {eps}: w t_c = {}",
+                w * 1e-5
+            );
+            assert!(((-eta * 1e-5).exp() - eps).abs() < 1e-12);
+        }
+    }
+
+    /// The tangential oscillator with `m_t = m_ij / 3` rebounds with
+    /// `beta0` after `t_c`: `beta = -exp(-eta_t t_c) [cos(w_t t_c) -
+    /// (eta_t / w_t) sin(w_t t_c)]`.
+    #[test]
+    fn tangential_coefficients_give_beta0() {
+        for beta0 in [-0.9, -0.5, 0.0, 0.3, 0.5, 0.9, 1.0] {
+            let l = law(Material::new(0.9, 0.5, beta0));
+            let mt = Q_DISK / (1.0 + Q_DISK);
+            let eta = l.gt / (2.0 * mt);
+            let w = (l.kt / mt - eta * eta).sqrt();
+            let t = 1e-5;
+            let beta = -(-eta * t).exp() * ((w * t).cos() - eta / w * (w * t).sin());
+            // Round-off only (1e-12).
+            assert!((beta - beta0).abs() < 1e-12, "beta0 {beta0}: got {beta}");
+        }
+        let smooth = law(Material::new(0.9, 0.5, -1.0));
+        assert_eq!((smooth.kt, smooth.gt), (0.0, 0.0));
+    }
+
+    #[test]
+    fn coulomb_cap_rescales_the_spring() {
+        let l = law(Material::new(0.9, 0.5, 0.5));
+        let (m, delta) = (1e-3, 1e-7);
+        // A large elongation: the trial force exceeds mu F_n.
+        let f = l.force(m, delta, 0.0, 0.0, 1e-3);
+        assert!(f.sliding);
+        assert!((f.f_t.abs() - 0.5 * f.f_n).abs() <= 1e-12 * f.f_n);
+        // The spring alone sits at the limit.
+        assert!((m * l.kt * f.xi.abs() - 0.5 * f.f_n).abs() <= 1e-12 * f.f_n);
+        assert!(f.f_t < 0.0 && f.xi > 0.0);
+        // Spring plus dashpot at the limit: re-evaluating with the rescaled
+        // spring gives exactly the capped force.
+        let l2 = ContactLaw {
+            rescale: TangentialRescale::SpringDashpot,
+            ..l
+        };
+        let vt = 0.3;
+        let f2 = l2.force(m, delta, 0.0, vt, 1e-3);
+        let again = -m * (l2.kt * f2.xi + l2.gt * vt);
+        assert!(
+            (again - f2.f_t).abs() <= 1e-9 * f2.f_n,
+            "{again} vs {}",
+            f2.f_t
+        );
+    }
+
+    #[test]
+    fn attractive_normal_force_only_without_clipping() {
+        let mut l = law(Material::new(0.5, 0.0, -1.0));
+        // Separating fast at small overlap: the dashpot wins.
+        let f = l.force(1.0, 1e-9, 1.0, 0.0, 0.0);
+        assert!(f.f_n < 0.0);
+        l.clip = true;
+        assert_eq!(l.force(1.0, 1e-9, 1.0, 0.0, 0.0).f_n, 0.0);
+    }
+
+    #[test]
+    fn zero_restitution_is_refused() {
+        let e = ContactLaw::new(
+            &Material::new(0.0, 0.5, 0.5),
+            1e-5,
+            false,
+            TangentialRescale::SpringDashpot,
+            &|| "disk-disk material".into(),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "disk-disk material: eps = 0 cannot be used by the spring-dashpot contact law, expected 0 < eps <= 1 (eps = 0 needs an infinite dashpot)"
+        );
+    }
+}

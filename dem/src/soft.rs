@@ -1,0 +1,655 @@
+//! The spring-dashpot engine: rapier finds the contacts, the law of
+//! [`crate::law`] gives the forces, velocity Verlet moves the disks.
+//!
+//! Integrator (velocity Verlet with a predicted velocity, physics.md
+//! section 6 for the forces):
+//!
+//! ```text
+//! v(n+1/2) = v(n) + a(n) dt/2          w(n+1/2) = w(n) + alpha(n) dt/2
+//! x(n+1)   = x(n) + v(n+1/2) dt
+//! v*       = v(n) + a(n) dt            (predicted v(n+1), for the dashpots)
+//! a(n+1)   = F(x(n+1), v*) / m + g
+//! v(n+1)   = v(n+1/2) + a(n+1) dt/2
+//! ```
+//!
+//! The dashpot forces depend on the velocity, so they are evaluated with the
+//! second-order prediction `v*` (the half-step velocity would make the
+//! scheme first order). The tangential elongation advances by the trapezoid
+//! rule on the contact-point velocity, `xi += dt (v_t(n) + v_t(n+1)) / 2`.
+//!
+//! Edge correction: the dashpot force jumps from zero to `-gamma v_n` when
+//! the overlap appears (and back at the end), at a time inside the step. The
+//! trapezoid rule of the Verlet kicks then misses an impulse of order
+//! `gamma v dt`, a first-order error in `eps`. The step in which a contact
+//! starts therefore closes with its edge force weighted by `2 tau / dt`
+//! (`tau`: time since the onset, `delta / (-v_n)`), and the step in which it
+//! ends closes with the previous edge force weighted by `2 s / dt - 1` (`s`:
+//! the part of the step still in contact). Both make that step's impulse
+//! exact to `O(dt^2)`, which restores second order for impacts
+//! (docs/dem.md, "Integrator").
+
+use crate::detect::{key, Detector};
+use crate::law::ContactLaw;
+use crate::observer::{ContactForce, ContactSummary, Observer, Stats};
+use crate::{DemError, DemParams, TangentialRescale};
+use scene::{Material, Partner, Scene, Snapshot, Vec2};
+
+/// One live contact's history.
+#[derive(Debug, Clone, Copy)]
+struct Contact {
+    t_start: f64,
+    normal_start: Vec2,
+    normal: Vec2,
+    overlap: f64,
+    max_overlap: f64,
+    xi: f64,
+    vt_prev: f64,
+    /// Force on `i` at the last step (used by that step's opening kick), N.
+    f_prev: Vec2,
+    /// Edge force components (normal, tangential) at the last step, N.
+    edge_prev: (f64, f64),
+    /// Power `F . v_c` at the last step, W.
+    p_prev: f64,
+    impulse: Vec2,
+    /// Work of the contact force on the relative motion, J.
+    work: f64,
+    steps: u64,
+}
+
+/// A candidate pair of the Verlet list, with its contact history if the
+/// two touch.
+#[derive(Debug, Clone, Copy)]
+struct Pair {
+    i: u32,
+    partner: Partner,
+    m_ij: f64,
+    contact: Option<Contact>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct WallGeom {
+    point: Vec2,
+    normal: Vec2,
+    present: bool,
+}
+
+pub(crate) struct Soft {
+    pos: Vec<Vec2>,
+    vel: Vec<Vec2>,
+    spin: Vec<f64>,
+    radius: Vec<f64>,
+    mass: Vec<f64>,
+    inv_mass: Vec<f64>,
+    inv_inertia: Vec<f64>,
+    alive: Vec<bool>,
+    alive_ids: Vec<usize>,
+    force: Vec<Vec2>,
+    torque: Vec<f64>,
+    force_c: Vec<Vec2>,
+    torque_c: Vec<f64>,
+    vel_p: Vec<Vec2>,
+    spin_p: Vec<f64>,
+    disp: Vec<Vec2>,
+    pairs: Vec<Pair>,
+    keys: Vec<(u32, Partner)>,
+    ended: Vec<ContactSummary>,
+    pending: Vec<ContactSummary>,
+    disk_law: ContactLaw,
+    wall_laws: Vec<ContactLaw>,
+    walls: Vec<WallGeom>,
+    wall_names: Vec<String>,
+    gravity: Vec2,
+    periodic: [bool; 2],
+    min: Vec2,
+    size: Vec2,
+    outflow: Option<f64>,
+    detector: Detector,
+    skin: f64,
+    dt: f64,
+    t_c: f64,
+    time: f64,
+    edge: bool,
+    clip: bool,
+    rescale: TangentialRescale,
+    stats: Stats,
+}
+
+fn laws(
+    disk: &Material,
+    walls: &[Material],
+    names: &[String],
+    t_c: f64,
+    clip: bool,
+    rescale: TangentialRescale,
+) -> Result<(ContactLaw, Vec<ContactLaw>), DemError> {
+    let d = ContactLaw::new(disk, t_c, clip, rescale, &|| "disk-disk material".into())?;
+    let w = walls
+        .iter()
+        .zip(names)
+        .map(|(m, name)| ContactLaw::new(m, t_c, clip, rescale, &|| format!("wall '{name}'")))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((d, w))
+}
+
+impl Soft {
+    pub(crate) fn new(scene: &Scene, params: &DemParams) -> Result<Self, DemError> {
+        let wall_names: Vec<String> = scene.walls.iter().map(|w| w.name.clone()).collect();
+        let wall_mats: Vec<Material> = scene.walls.iter().map(|w| w.material).collect();
+        let (disk_law, wall_laws) = laws(
+            &scene.material,
+            &wall_mats,
+            &wall_names,
+            params.t_c,
+            params.clip_attractive,
+            params.tangential_rescale,
+        )?;
+        let n = scene.disks.len();
+        let min_radius = scene
+            .disks
+            .iter()
+            .map(|d| d.radius())
+            .fold(f64::INFINITY, f64::min);
+        let skin = if n == 0 {
+            0.0
+        } else {
+            params.skin_fraction * min_radius
+        };
+        let detector = Detector::new(scene, skin);
+        let mut s = Self {
+            pos: scene.disks.iter().map(|d| d.pos).collect(),
+            vel: scene.disks.iter().map(|d| d.vel).collect(),
+            spin: scene.disks.iter().map(|d| d.spin).collect(),
+            radius: scene.disks.iter().map(|d| d.radius()).collect(),
+            mass: scene.disks.iter().map(|d| d.mass).collect(),
+            inv_mass: scene.disks.iter().map(|d| 1.0 / d.mass).collect(),
+            inv_inertia: scene.disks.iter().map(|d| 1.0 / d.inertia()).collect(),
+            alive: vec![true; n],
+            alive_ids: (0..n).collect(),
+            force: vec![Vec2::ZERO; n],
+            torque: vec![0.0; n],
+            force_c: vec![Vec2::ZERO; n],
+            torque_c: vec![0.0; n],
+            vel_p: vec![Vec2::ZERO; n],
+            spin_p: vec![0.0; n],
+            disp: vec![Vec2::ZERO; n],
+            pairs: Vec::new(),
+            keys: Vec::new(),
+            ended: Vec::new(),
+            pending: Vec::new(),
+            disk_law,
+            wall_laws,
+            walls: scene
+                .walls
+                .iter()
+                .map(|w| WallGeom {
+                    point: w.point(),
+                    normal: w.normal(),
+                    present: true,
+                })
+                .collect(),
+            wall_names,
+            gravity: scene.gravity,
+            periodic: [scene.periodic.x, scene.periodic.y],
+            min: scene.domain.min,
+            size: scene.domain.size(),
+            outflow: scene.outflow_y,
+            detector,
+            skin,
+            dt: params.dt(),
+            t_c: params.t_c,
+            time: 0.0,
+            edge: params.edge_correction,
+            clip: params.clip_attractive,
+            rescale: params.tangential_rescale,
+            stats: Stats::default(),
+        };
+        s.redetect();
+        s.forces(true);
+        Ok(s)
+    }
+
+    pub(crate) fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub(crate) fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    pub(crate) fn stats(&self) -> Stats {
+        Stats {
+            detections: self.detector.runs,
+            ..self.stats
+        }
+    }
+
+    /// Wraps `p` into the periodic cell.
+    fn wrap(&self, mut p: Vec2) -> Vec2 {
+        for axis in 0..2 {
+            if self.periodic[axis] {
+                let rel = (p[axis] - self.min[axis]).rem_euclid(self.size[axis]);
+                p[axis] = self.min[axis] + rel;
+            }
+        }
+        p
+    }
+
+    /// Minimum-image separation.
+    #[inline]
+    fn separation(&self, mut d: Vec2) -> Vec2 {
+        if self.periodic[0] {
+            d.x -= self.size.x * (d.x / self.size.x).round();
+        }
+        if self.periodic[1] {
+            d.y -= self.size.y * (d.y / self.size.y).round();
+        }
+        d
+    }
+
+    /// Runs rapier's detection at the current positions and rebuilds the
+    /// Verlet list, carrying every live contact's history over.
+    fn redetect(&mut self) {
+        for &k in &self.alive_ids {
+            let p = self.wrap(self.pos[k]);
+            self.pos[k] = p;
+            self.disp[k] = Vec2::ZERO;
+        }
+        let mut keys = std::mem::take(&mut self.keys);
+        self.detector.detect(&self.pos, &mut keys);
+        let old = std::mem::take(&mut self.pairs);
+        let mut pairs = Vec::with_capacity(keys.len() + 8);
+        let mut o = old.iter().peekable();
+        for &(i, partner) in &keys {
+            let k = key(i, partner);
+            let mut contact = None;
+            while let Some(p) = o.peek() {
+                let pk = key(p.i, p.partner);
+                if pk < k {
+                    // A live contact the detection no longer reports (only
+                    // possible with a zero skin): keep it so its end is seen.
+                    if p.contact.is_some() {
+                        pairs.push(**p);
+                    }
+                    o.next();
+                } else {
+                    if pk == k {
+                        contact = p.contact;
+                        o.next();
+                    }
+                    break;
+                }
+            }
+            if let Partner::Wall(w) = partner {
+                if !self.walls[w].present {
+                    continue;
+                }
+            }
+            let iu = i as usize;
+            let m_ij = match partner {
+                Partner::Disk(j) => self.mass[iu] * self.mass[j] / (self.mass[iu] + self.mass[j]),
+                Partner::Wall(_) => self.mass[iu],
+            };
+            pairs.push(Pair {
+                i,
+                partner,
+                m_ij,
+                contact,
+            });
+        }
+        pairs.extend(o.filter(|p| p.contact.is_some()).copied());
+        pairs.sort_by_key(|p| key(p.i, p.partner));
+        self.pairs = pairs;
+        self.keys = keys;
+    }
+
+    /// Evaluates every contact at the current positions: opening forces into
+    /// `force`/`torque`, closing forces (with the edge corrections) into
+    /// `force_c`/`torque_c`, and the contacts that ended into `ended`.
+    /// `init`: the state at t = 0, no step to close.
+    fn forces(&mut self, init: bool) {
+        for &k in &self.alive_ids {
+            self.force[k] = Vec2::ZERO;
+            self.torque[k] = 0.0;
+            self.force_c[k] = Vec2::ZERO;
+            self.torque_c[k] = 0.0;
+        }
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let time = self.time;
+        let mut pairs = std::mem::take(&mut self.pairs);
+        for p in pairs.iter_mut() {
+            let i = p.i as usize;
+            let (vi, wi) = if init {
+                (self.vel[i], self.spin[i])
+            } else {
+                (self.vel_p[i], self.spin_p[i])
+            };
+            let ri = self.radius[i];
+            // Geometry: normal, overlap, partner velocity and spin term.
+            let (n, delta, vj, rwj, law) = match p.partner {
+                Partner::Disk(j) => {
+                    let d = self.separation(self.pos[i] - self.pos[j]);
+                    let s = ri + self.radius[j];
+                    let d2 = d.length_squared();
+                    if p.contact.is_none() && d2 >= s * s {
+                        continue;
+                    }
+                    let dist = d2.sqrt();
+                    let (vj, wj) = if init {
+                        (self.vel[j], self.spin[j])
+                    } else {
+                        (self.vel_p[j], self.spin_p[j])
+                    };
+                    (d / dist, s - dist, vj, self.radius[j] * wj, &self.disk_law)
+                }
+                Partner::Wall(w) => {
+                    let g = &self.walls[w];
+                    let dist = g.normal.dot(self.pos[i] - g.point);
+                    if p.contact.is_none() && dist >= ri {
+                        continue;
+                    }
+                    (g.normal, ri - dist, Vec2::ZERO, 0.0, &self.wall_laws[w])
+                }
+            };
+            let t = Vec2::new(-n.y, n.x);
+            let vc = vi - vj - (ri * wi + rwj) * t;
+            let vn = vc.dot(n);
+            let vt = vc.dot(t);
+            let j = match p.partner {
+                Partner::Disk(j) => Some(j),
+                Partner::Wall(_) => None,
+            };
+
+            if delta > 0.0 {
+                let (onset, tau, xi, mut c) = match p.contact {
+                    Some(c) => (false, dt, c.xi + half * (c.vt_prev + vt), c),
+                    None => {
+                        let tau = if init {
+                            0.0
+                        } else if vn < 0.0 {
+                            (delta / -vn).min(dt)
+                        } else {
+                            dt
+                        };
+                        self.stats.contacts_begun += 1;
+                        let c = Contact {
+                            t_start: time - tau,
+                            normal_start: n,
+                            normal: n,
+                            overlap: delta,
+                            max_overlap: 0.0,
+                            xi: 0.0,
+                            vt_prev: vt,
+                            f_prev: Vec2::ZERO,
+                            edge_prev: (0.0, 0.0),
+                            p_prev: 0.0,
+                            impulse: Vec2::ZERO,
+                            work: 0.0,
+                            steps: 0,
+                        };
+                        (true, tau, vt * tau, c)
+                    }
+                };
+                let f = law.force(p.m_ij, delta, vn, vt, xi);
+                let force = f.f_n * n + f.f_t * t;
+                let (fn_c, ft_c) = if onset && self.edge && !init {
+                    let wgt = 2.0 * tau / dt - 1.0;
+                    (f.f_n + wgt * f.edge_n, f.f_t + wgt * f.edge_t)
+                } else {
+                    (f.f_n, f.f_t)
+                };
+                let force_c = fn_c * n + ft_c * t;
+                self.force[i] += force;
+                self.torque[i] -= ri * f.f_t;
+                self.force_c[i] += force_c;
+                self.torque_c[i] -= ri * ft_c;
+                if let Some(j) = j {
+                    let rj = self.radius[j];
+                    self.force[j] -= force;
+                    self.torque[j] -= rj * f.f_t;
+                    self.force_c[j] -= force_c;
+                    self.torque_c[j] -= rj * ft_c;
+                }
+                if !init {
+                    c.impulse += (c.f_prev + force_c) * half;
+                    c.work += (c.p_prev + force_c.dot(vc)) * half;
+                    c.steps += 1;
+                }
+                c.f_prev = force;
+                c.edge_prev = (f.edge_n, f.edge_t);
+                c.p_prev = force.dot(vc);
+                c.vt_prev = vt;
+                c.xi = f.xi;
+                c.normal = n;
+                c.overlap = delta;
+                c.max_overlap = c.max_overlap.max(delta);
+                p.contact = Some(c);
+            } else if let Some(mut c) = p.contact.take() {
+                // The overlap closed during this step, `tau_out` ago.
+                let tau_out = if vn > 0.0 { (-delta / vn).min(dt) } else { 0.0 };
+                let wgt = if self.edge {
+                    2.0 * (dt - tau_out) / dt - 1.0
+                } else {
+                    0.0
+                };
+                let tp = Vec2::new(-c.normal.y, c.normal.x);
+                let (en, et) = c.edge_prev;
+                let force_c = wgt * (en * c.normal + et * tp);
+                self.force_c[i] += force_c;
+                self.torque_c[i] -= ri * wgt * et;
+                if let Some(j) = j {
+                    self.force_c[j] -= force_c;
+                    self.torque_c[j] -= self.radius[j] * wgt * et;
+                }
+                c.impulse += (c.f_prev + force_c) * half;
+                c.work += (c.p_prev + force_c.dot(vc)) * half;
+                self.ended
+                    .push(summary(p.i as usize, p.partner, &c, time - tau_out));
+            }
+        }
+        self.pairs = pairs;
+    }
+
+    /// Removes disk `k` (fell through the outflow) and ends its contacts.
+    fn exit(&mut self, k: usize) {
+        self.alive[k] = false;
+        self.detector.remove_disk(k);
+        let time = self.time;
+        let ended = &mut self.ended;
+        self.pairs.retain(|p| {
+            let involved = p.i as usize == k || p.partner == Partner::Disk(k);
+            if involved {
+                if let Some(c) = &p.contact {
+                    ended.push(summary(p.i as usize, p.partner, c, time));
+                }
+            }
+            !involved
+        });
+        self.alive_ids.retain(|&d| d != k);
+        self.stats.exits += 1;
+    }
+
+    pub(crate) fn step(&mut self, obs: &mut impl Observer) -> Result<(), DemError> {
+        for s in self.pending.drain(..) {
+            obs.on_collision(&s.record());
+            obs.on_contact(&s);
+        }
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let g = self.gravity;
+        let mut max_disp2: f64 = 0.0;
+        for &k in &self.alive_ids {
+            let a = self.force[k] * self.inv_mass[k] + g;
+            let alpha = self.torque[k] * self.inv_inertia[k];
+            let v = self.vel[k];
+            let vh = v + a * half;
+            self.vel_p[k] = v + a * dt;
+            self.vel[k] = vh;
+            self.pos[k] += vh * dt;
+            let dk = self.disp[k] + vh * dt;
+            self.disp[k] = dk;
+            max_disp2 = max_disp2.max(dk.length_squared());
+            let w = self.spin[k];
+            self.spin_p[k] = w + alpha * dt;
+            self.spin[k] = w + alpha * half;
+        }
+        self.stats.steps += 1;
+        self.time = self.stats.steps as f64 * dt;
+
+        let mut exits = Vec::new();
+        if let Some(y) = self.outflow {
+            exits.extend(
+                self.alive_ids
+                    .iter()
+                    .copied()
+                    .filter(|&k| self.pos[k].y < y),
+            );
+            for &k in &exits {
+                self.exit(k);
+            }
+        }
+
+        if max_disp2 > 0.25 * self.skin * self.skin || self.skin == 0.0 {
+            self.redetect();
+        }
+        self.forces(false);
+
+        let mut bad = None;
+        for &k in &self.alive_ids {
+            let v = self.vel[k] + (self.force_c[k] * self.inv_mass[k] + g) * half;
+            self.vel[k] = v;
+            let w = self.spin[k] + self.torque_c[k] * self.inv_inertia[k] * half;
+            self.spin[k] = w;
+            if bad.is_none() && !(v.is_finite() && w.is_finite() && self.pos[k].is_finite()) {
+                bad = Some(k);
+            }
+        }
+        self.stats.contacts_ended += self.ended.len() as u64;
+        for s in self.ended.drain(..) {
+            obs.on_collision(&s.record());
+            obs.on_contact(&s);
+        }
+        for k in exits {
+            obs.on_exit(k, self.time);
+        }
+        match bad {
+            Some(disk) => Err(DemError::NonFinite {
+                disk,
+                time: self.time,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    pub(crate) fn snapshot(&self) -> Snapshot {
+        let mut s = Snapshot {
+            time: self.time,
+            ..Default::default()
+        };
+        for &k in &self.alive_ids {
+            s.id.push(k);
+            s.pos.push(self.wrap(self.pos[k]));
+            s.vel.push(self.vel[k]);
+            s.spin.push(self.spin[k]);
+            s.radius.push(self.radius[k]);
+            s.mass.push(self.mass[k]);
+        }
+        s
+    }
+
+    pub(crate) fn contacts(&self) -> impl Iterator<Item = ContactForce> + '_ {
+        self.pairs.iter().filter_map(move |p| {
+            let c = p.contact.as_ref()?;
+            let i = p.i as usize;
+            let reach = match p.partner {
+                Partner::Disk(j) => self.radius[i] + self.radius[j] - c.overlap,
+                Partner::Wall(_) => self.radius[i] - c.overlap,
+            };
+            Some(ContactForce {
+                i,
+                partner: p.partner,
+                normal: c.normal,
+                overlap: c.overlap,
+                force: c.f_prev,
+                branch: c.normal * reach,
+            })
+        })
+    }
+
+    pub(crate) fn remove_wall(&mut self, w: usize) -> Result<(), DemError> {
+        if w >= self.walls.len() || !self.walls[w].present {
+            return Err(DemError::NoSuchWall {
+                index: w,
+                count: self.walls.len(),
+            });
+        }
+        self.walls[w].present = false;
+        self.detector.remove_wall(w);
+        let time = self.time;
+        let (pending, force, torque, radius) = (
+            &mut self.pending,
+            &mut self.force,
+            &mut self.torque,
+            &self.radius,
+        );
+        self.pairs.retain(|p| {
+            if p.partner != Partner::Wall(w) {
+                return true;
+            }
+            if let Some(c) = &p.contact {
+                let i = p.i as usize;
+                // Take the wall's force out of the pending opening kick.
+                force[i] -= c.f_prev;
+                let t = Vec2::new(-c.normal.y, c.normal.x);
+                torque[i] += radius[i] * c.f_prev.dot(t);
+                pending.push(summary(i, p.partner, c, time));
+            }
+            false
+        });
+        self.stats.contacts_ended += self.pending.len() as u64;
+        Ok(())
+    }
+
+    pub(crate) fn set_materials(
+        &mut self,
+        disk: Material,
+        walls: &[Material],
+    ) -> Result<(), DemError> {
+        if walls.len() != self.walls.len() {
+            return Err(DemError::WallCount {
+                found: walls.len(),
+                expected: self.walls.len(),
+            });
+        }
+        let (d, w) = laws(
+            &disk,
+            walls,
+            &self.wall_names,
+            self.t_c,
+            self.clip,
+            self.rescale,
+        )?;
+        self.disk_law = d;
+        self.wall_laws = w;
+        Ok(())
+    }
+
+    /// Normal stiffness `k_n` of disk `i` against wall `w`, N/m.
+    pub(crate) fn wall_stiffness(&self, i: usize, w: usize) -> Option<f64> {
+        Some(self.wall_laws.get(w)?.k_n(*self.mass.get(i)?))
+    }
+}
+
+fn summary(i: usize, partner: Partner, c: &Contact, t_end: f64) -> ContactSummary {
+    ContactSummary {
+        i,
+        partner,
+        t_start: c.t_start,
+        t_end,
+        normal_start: c.normal_start,
+        impulse: c.impulse,
+        energy_lost: -c.work,
+        max_overlap: c.max_overlap,
+        steps: c.steps,
+    }
+}
