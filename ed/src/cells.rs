@@ -1,0 +1,268 @@
+//! The cell list: a uniform grid over the scene's domain with doubly linked
+//! membership lists.
+//!
+//! Cells are at least one largest diameter wide in each direction, so any
+//! two disks in contact sit in the same or in adjacent cells (the 3 x 3
+//! stencil). In a periodic direction the grid tiles the periodic length
+//! exactly and wraps; a neighbour across the boundary comes with the image
+//! shift (a multiple of the period) to add to its position, which also makes
+//! grids only two cells across correct (the two neighbours are the same
+//! cell seen through different images). In an open direction the first and
+//! last rows (columns) extend to infinity, so disks may fly above the top of
+//! a pipe or below its bottom without leaving the grid.
+//!
+//! Membership is logical: a disk changes cell only at its cell-crossing
+//! events (the engine predicts them with [`crate::predict::interval_exit`]
+//! on [`Grid::bounds`]), never by re-binning positions.
+
+use scene::Vec2;
+
+/// Marks the end of a list.
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// Grid geometry.
+#[derive(Debug, Clone)]
+pub(crate) struct Grid {
+    origin: Vec2,
+    width: Vec2,
+    /// Cells per direction.
+    pub n: [usize; 2],
+    periodic: [bool; 2],
+    period: Vec2,
+}
+
+/// A cell as (column, row).
+pub(crate) type Coords = [usize; 2];
+
+impl Grid {
+    /// A grid over `[min, max]` with cells at least `min_cell` wide, and at
+    /// most about `max_cells` cells (wider cells then).
+    pub fn new(min: Vec2, max: Vec2, periodic: [bool; 2], min_cell: f64, max_cells: usize) -> Self {
+        let size = max - min;
+        let count = |len: f64, cell: f64| -> usize {
+            if cell > 0.0 {
+                ((len / cell).floor() as usize).clamp(1, 1 << 20)
+            } else {
+                1
+            }
+        };
+        let mut cell = min_cell;
+        let mut n = [count(size.x, cell), count(size.y, cell)];
+        while n[0] * n[1] > max_cells.max(1) {
+            cell *= 1.25;
+            n = [count(size.x, cell), count(size.y, cell)];
+        }
+        Self {
+            origin: min,
+            width: Vec2::new(size.x / n[0] as f64, size.y / n[1] as f64),
+            n,
+            periodic,
+            period: size,
+        }
+    }
+
+    /// Total number of cells.
+    pub fn len(&self) -> usize {
+        self.n[0] * self.n[1]
+    }
+
+    /// Linear index of a cell.
+    #[inline]
+    pub fn index(&self, c: Coords) -> usize {
+        c[1] * self.n[0] + c[0]
+    }
+
+    /// Wraps a position into the periodic cell in periodic directions.
+    pub fn wrap(&self, mut p: Vec2) -> Vec2 {
+        for a in 0..2 {
+            if self.periodic[a] {
+                let (lo, len) = (self.origin[a], self.period[a]);
+                let mut x = lo + (p[a] - lo).rem_euclid(len);
+                if x >= lo + len {
+                    x = lo;
+                }
+                p[a] = x;
+            }
+        }
+        p
+    }
+
+    /// The cell containing position `p` (already wrapped); open directions
+    /// clamp to the unbounded edge cells.
+    pub fn coords_of(&self, p: Vec2) -> Coords {
+        let mut c = [0; 2];
+        for (a, ca) in c.iter_mut().enumerate() {
+            let k = ((p[a] - self.origin[a]) / self.width[a]).floor();
+            *ca = if k <= 0.0 {
+                0
+            } else {
+                (k as usize).min(self.n[a] - 1)
+            };
+        }
+        c
+    }
+
+    /// Bounds `[lo, hi)` of cell `k` along axis `a` (infinite at open edges;
+    /// the last periodic cell ends exactly at the period).
+    #[inline]
+    pub fn bounds(&self, a: usize, k: usize) -> (f64, f64) {
+        let n = self.n[a];
+        let lo = self.origin[a] + k as f64 * self.width[a];
+        let hi = if k + 1 == n {
+            self.origin[a] + self.period[a]
+        } else {
+            self.origin[a] + (k + 1) as f64 * self.width[a]
+        };
+        if self.periodic[a] {
+            (lo, hi)
+        } else {
+            (
+                if k == 0 { f64::NEG_INFINITY } else { lo },
+                if k + 1 == n { f64::INFINITY } else { hi },
+            )
+        }
+    }
+
+    /// Steps one cell from `k` along axis `a` (`forward`: towards larger
+    /// coordinates). Returns the new index and the image shift (0 or
+    /// `+-period`) to add to positions seen from `k`; `None` past an open edge.
+    #[inline]
+    pub fn step(&self, a: usize, k: usize, forward: bool) -> Option<(usize, f64)> {
+        let n = self.n[a];
+        if forward {
+            if k + 1 < n {
+                Some((k + 1, 0.0))
+            } else if self.periodic[a] {
+                Some((0, self.period[a]))
+            } else {
+                None
+            }
+        } else if k > 0 {
+            Some((k - 1, 0.0))
+        } else if self.periodic[a] {
+            Some((n - 1, -self.period[a]))
+        } else {
+            None
+        }
+    }
+
+    /// The cell at offset `d` in `{-1, 0, 1}` along axis `a` from `k`, with
+    /// its image shift; `None` past an open edge.
+    #[inline]
+    pub fn offset(&self, a: usize, k: usize, d: i32) -> Option<(usize, f64)> {
+        match d {
+            0 => Some((k, 0.0)),
+            1 => self.step(a, k, true),
+            _ => self.step(a, k, false),
+        }
+    }
+
+    /// The period vector (domain size) along periodic axes.
+    pub fn period(&self, a: usize) -> f64 {
+        self.period[a]
+    }
+
+    /// Whether axis `a` is periodic.
+    pub fn is_periodic(&self, a: usize) -> bool {
+        self.periodic[a]
+    }
+}
+
+/// Doubly linked membership lists, one per cell.
+#[derive(Debug, Clone)]
+pub(crate) struct Lists {
+    pub head: Vec<u32>,
+    pub next: Vec<u32>,
+    prev: Vec<u32>,
+}
+
+impl Lists {
+    pub fn new(n_cells: usize, n_particles: usize) -> Self {
+        Self {
+            head: vec![NONE; n_cells],
+            next: vec![NONE; n_particles],
+            prev: vec![NONE; n_particles],
+        }
+    }
+
+    /// Puts particle `i` at the front of cell `c`'s list.
+    pub fn insert(&mut self, c: usize, i: usize) {
+        let h = self.head[c];
+        self.next[i] = h;
+        self.prev[i] = NONE;
+        if h != NONE {
+            self.prev[h as usize] = i as u32;
+        }
+        self.head[c] = i as u32;
+    }
+
+    /// Takes particle `i` out of cell `c`'s list.
+    pub fn remove(&mut self, c: usize, i: usize) {
+        let (p, n) = (self.prev[i], self.next[i]);
+        if p == NONE {
+            self.head[c] = n;
+        } else {
+            self.next[p as usize] = n;
+        }
+        if n != NONE {
+            self.prev[n as usize] = p;
+        }
+        self.next[i] = NONE;
+        self.prev[i] = NONE;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn periodic_grid_tiles_and_wraps() {
+        let g = Grid::new(Vec2::ZERO, Vec2::new(10.0, 5.0), [true, false], 1.5, 1000);
+        assert_eq!(g.n, [6, 3]);
+        assert_eq!(g.bounds(0, 5).1, 10.0);
+        assert_eq!(g.step(0, 5, true), Some((0, 10.0)));
+        assert_eq!(g.step(0, 0, false), Some((5, -10.0)));
+        // Open in y: edges unbounded, no step past them.
+        assert_eq!(g.bounds(1, 0).0, f64::NEG_INFINITY);
+        assert_eq!(g.bounds(1, 2).1, f64::INFINITY);
+        assert_eq!(g.step(1, 2, true), None);
+        assert_eq!(g.coords_of(Vec2::new(9.99, 100.0)), [5, 2]);
+        assert_eq!(g.coords_of(Vec2::new(0.0, -100.0)), [0, 0]);
+        assert_eq!(g.wrap(Vec2::new(-1e-17, 0.0)).x, 0.0);
+        assert_eq!(g.wrap(Vec2::new(12.5, 0.0)).x, 2.5);
+    }
+
+    #[test]
+    fn grid_respects_the_cell_budget() {
+        let g = Grid::new(
+            Vec2::ZERO,
+            Vec2::new(1000.0, 1000.0),
+            [false, false],
+            1.0,
+            1000,
+        );
+        assert!(g.len() <= 1000 && g.len() > 400);
+    }
+
+    #[test]
+    fn lists_insert_and_remove() {
+        let mut l = Lists::new(2, 4);
+        for i in 0..4 {
+            l.insert(i % 2, i);
+        }
+        l.remove(0, 2);
+        l.remove(1, 1);
+        let collect = |l: &Lists, c: usize| {
+            let mut v = vec![];
+            let mut k = l.head[c];
+            while k != NONE {
+                v.push(k);
+                k = l.next[k as usize];
+            }
+            v
+        };
+        assert_eq!(collect(&l, 0), vec![0]);
+        assert_eq!(collect(&l, 1), vec![3]);
+    }
+}

@@ -1,0 +1,858 @@
+//! The engine loop: ties prediction, rules, cells and the queue together.
+//!
+//! The loop is DynamO's defensive one, in Smallenburg's one-pending-event-
+//! per-particle layout (docs/ed.md has the full design):
+//!
+//! 1. take the earliest slot from the queue;
+//! 2. validate its event (a pair event records the partner's collision
+//!    counter; a changed counter means the partner's trajectory changed, the
+//!    event is stale, and the particle is re-predicted instead);
+//! 3. bring the particles involved up to date (each carries its own time:
+//!    delayed state update, physics.md section 2);
+//! 4. process: Walton's rule ([`crate::rules`], physics.md section 3) with
+//!    the TC model (section 4), a cell crossing, or an exit;
+//! 5. re-predict the particles involved ([`crate::predict`]) and reschedule.
+//!
+//! Each particle's slot holds the earlier of two things: its best
+//! *trajectory* event (pair, wall, outflow) and its next cell crossing. A
+//! crossing keeps the best trajectory event (still valid, or stale and
+//! caught when it comes up) and only scans the three newly adjacent cells.
+//!
+//! A collapse guard counts events per window and stops the run with
+//! [`EdError::InelasticCollapse`] when their rate runs away.
+
+use scene::{CollisionRecord, Material, Partner, Scene, Snapshot, Vec2};
+
+use crate::cells::{Grid, Lists, NONE};
+use crate::predict;
+use crate::queue::{EventQueue, Queue};
+use crate::rules::{self, Body};
+use crate::{Axis, EdError, EdParams, Event, EventKind, Observer};
+
+/// The hot part of a particle's state (one cache line).
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Kin {
+    /// Position at time `t`, in the frame of its cell (wrapped), m.
+    pos: Vec2,
+    /// Velocity at time `t`, m/s.
+    vel: Vec2,
+    /// The particle's own time, s.
+    t: f64,
+    /// Radius, m.
+    radius: f64,
+    /// Collision counter for invalidation: bumped whenever the trajectory
+    /// changes (collision, exit).
+    version: u32,
+    /// Linear index of its cell.
+    cell: u32,
+}
+
+/// A particle's best trajectory event.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pend {
+    None,
+    Pair { j: u32, version: u32 },
+    Wall(u32),
+    Outflow,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    time: f64,
+    what: Pend,
+}
+
+impl Pending {
+    const NONE: Pending = Pending {
+        time: f64::INFINITY,
+        what: Pend::None,
+    };
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Crossing {
+    time: f64,
+    axis: u8,
+    forward: bool,
+}
+
+impl Crossing {
+    const NONE: Crossing = Crossing {
+        time: f64::INFINITY,
+        axis: 0,
+        forward: false,
+    };
+}
+
+#[derive(Debug, Clone)]
+struct WallState {
+    normal: Vec2,
+    /// `n . p0`: the wall line is `n . r = offset`.
+    offset: f64,
+    material: Material,
+    active: bool,
+}
+
+/// Collapse-guard bookkeeping.
+#[derive(Debug, Clone, Copy)]
+struct GuardState {
+    start: f64,
+    events: u64,
+    window: u64,
+}
+
+/// Counters of what the engine has done.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Events processed: collisions, cell crossings and exits (stale events
+    /// not included).
+    pub events: u64,
+    /// Disk-disk collisions.
+    pub pair_collisions: u64,
+    /// Disk-wall collisions.
+    pub wall_collisions: u64,
+    /// Cell crossings.
+    pub cell_crossings: u64,
+    /// Events found stale (a partner's trajectory had changed) and dropped.
+    pub stale_events: u64,
+    /// Disks that left through the outflow level.
+    pub exits: u64,
+}
+
+impl Stats {
+    /// Pair plus wall collisions.
+    pub fn collisions(&self) -> u64 {
+        self.pair_collisions + self.wall_collisions
+    }
+}
+
+/// An overlap found by [`Engine::check`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Overlap {
+    /// The disk (for pairs, the lower index).
+    pub i: usize,
+    /// The other disk or the wall.
+    pub partner: Partner,
+    /// Interpenetration depth, m (`> 0`).
+    pub depth: f64,
+    /// Contact distance: sum of radii, or the radius for a wall, m.
+    pub contact: f64,
+}
+
+impl Overlap {
+    /// Depth relative to the contact distance.
+    pub fn relative(&self) -> f64 {
+        self.depth / self.contact
+    }
+}
+
+/// The event-driven engine for hard, inelastic, rough disks.
+#[derive(Debug, Clone)]
+pub struct Engine {
+    params: EdParams,
+    g: Vec2,
+    half_g: Vec2,
+    walls: Vec<WallState>,
+    disk_material: Material,
+    outflow_y: Option<f64>,
+    grid: Grid,
+    lists: Lists,
+    coords: Vec<[usize; 2]>,
+    kin: Vec<Kin>,
+    spin: Vec<f64>,
+    mass: Vec<f64>,
+    last: Vec<f64>,
+    collisions: Vec<u64>,
+    active: Vec<bool>,
+    pending: Vec<Pending>,
+    crossing: Vec<Crossing>,
+    queue: Queue,
+    now: f64,
+    stats: Stats,
+    n_active: usize,
+    guard: GuardState,
+}
+
+/// Accumulates the earliest candidate and notices non-finite times.
+struct Best {
+    pend: Pending,
+    nan: bool,
+}
+
+impl Best {
+    #[inline]
+    fn consider(&mut self, time: f64, what: Pend) {
+        if time < self.pend.time {
+            self.pend = Pending { time, what };
+        } else if time.is_nan() {
+            self.nan = true;
+        }
+    }
+}
+
+impl Engine {
+    /// Builds an engine from a scene (validated first) at time 0.
+    pub fn new(scene: &Scene, params: EdParams) -> Result<Engine, EdError> {
+        params.validate()?;
+        scene.validate()?;
+        if let (Some(y), true) = (scene.outflow_y, scene.periodic.y) {
+            return Err(EdError::OutflowPeriodicY { outflow_y: y });
+        }
+        let n = scene.disks.len();
+        let periodic = [scene.periodic.x, scene.periodic.y];
+        let grid = Grid::new(
+            scene.domain.min,
+            scene.domain.max,
+            periodic,
+            2.0 * scene.max_radius(),
+            4 * n + 4096,
+        );
+        let lists = Lists::new(grid.len(), n);
+        let walls = scene
+            .walls
+            .iter()
+            .map(|w| WallState {
+                normal: w.normal(),
+                offset: w.normal().dot(w.point()),
+                material: w.material,
+                active: true,
+            })
+            .collect();
+        let mut e = Engine {
+            params,
+            g: scene.gravity,
+            half_g: 0.5 * scene.gravity,
+            walls,
+            disk_material: scene.material,
+            outflow_y: scene.outflow_y,
+            queue: Queue::new(params.queue, n),
+            grid,
+            lists,
+            coords: vec![[0, 0]; n],
+            kin: Vec::with_capacity(n),
+            spin: scene.disks.iter().map(|d| d.spin).collect(),
+            mass: scene.disks.iter().map(|d| d.mass).collect(),
+            last: vec![f64::NEG_INFINITY; n],
+            collisions: vec![0; n],
+            active: vec![true; n],
+            pending: vec![Pending::NONE; n],
+            crossing: vec![Crossing::NONE; n],
+            now: 0.0,
+            stats: Stats::default(),
+            n_active: n,
+            guard: GuardState {
+                start: 0.0,
+                events: 0,
+                window: 0,
+            },
+        };
+        e.guard.window = e.guard_window();
+        for (i, d) in scene.disks.iter().enumerate() {
+            let pos = e.grid.wrap(d.pos);
+            let c = e.grid.coords_of(pos);
+            let cell = e.grid.index(c);
+            e.coords[i] = c;
+            e.lists.insert(cell, i);
+            e.kin.push(Kin {
+                pos,
+                vel: d.vel,
+                t: 0.0,
+                radius: d.radius(),
+                version: 0,
+                cell: cell as u32,
+            });
+        }
+        for i in 0..n {
+            e.predict(i)?;
+        }
+        Ok(e)
+    }
+
+    // ----------------------------------------------------------------- API
+
+    /// Processes the next event (skipping stale ones, which are counted in
+    /// [`Stats::stale_events`]) and returns it; `None` if nothing will ever
+    /// happen again.
+    pub fn step(&mut self, obs: &mut impl Observer) -> Result<Option<Event>, EdError> {
+        loop {
+            let Some((slot, time)) = self.queue.first() else {
+                return Ok(None);
+            };
+            if let Some(ev) = self.process(slot, time, obs)? {
+                return Ok(Some(ev));
+            }
+        }
+    }
+
+    /// Processes every event earlier than `t` and leaves the engine at
+    /// `time() == t`.
+    pub fn run_until(&mut self, t: f64, obs: &mut impl Observer) -> Result<(), EdError> {
+        if !(t.is_finite() && t >= self.now) {
+            return Err(EdError::TargetTime {
+                target: t,
+                now: self.now,
+            });
+        }
+        while let Some((slot, time)) = self.queue.first() {
+            if time >= t {
+                break;
+            }
+            self.process(slot, time, obs)?;
+        }
+        self.now = t;
+        Ok(())
+    }
+
+    /// Current simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.now
+    }
+
+    /// The parameters the engine runs with.
+    pub fn params(&self) -> &EdParams {
+        &self.params
+    }
+
+    /// The state of every active disk at [`Engine::time`], positions wrapped
+    /// into the periodic cell. Does not change the engine.
+    pub fn snapshot(&self) -> Snapshot {
+        let mut s = Snapshot {
+            time: self.now,
+            ..Snapshot::default()
+        };
+        for i in (0..self.kin.len()).filter(|&i| self.active[i]) {
+            let (p, v) = self.state_at(i);
+            s.id.push(i);
+            s.pos.push(self.grid.wrap(p));
+            s.vel.push(v);
+            s.spin.push(self.spin[i]);
+            s.radius.push(self.kin[i].radius);
+            s.mass.push(self.mass[i]);
+        }
+        s
+    }
+
+    /// Every overlapping disk pair and disk-wall pair at [`Engine::time`],
+    /// with its depth. The search bins the current positions afresh, so it
+    /// does not rely on the engine's own cell bookkeeping.
+    pub fn check(&self) -> Vec<Overlap> {
+        let mut out = Vec::new();
+        let n = self.kin.len();
+        let mut lists = Lists::new(self.grid.len(), n);
+        let mut pos = vec![Vec2::ZERO; n];
+        let mut coords = vec![[0usize; 2]; n];
+        for i in (0..n).filter(|&i| self.active[i]) {
+            pos[i] = self.grid.wrap(self.state_at(i).0);
+            coords[i] = self.grid.coords_of(pos[i]);
+            lists.insert(self.grid.index(coords[i]), i);
+            let a = self.kin[i].radius;
+            for (w, wall) in self.walls.iter().enumerate().filter(|(_, w)| w.active) {
+                let depth = a - (wall.normal.dot(pos[i]) - wall.offset);
+                if depth > 0.0 {
+                    out.push(Overlap {
+                        i,
+                        partner: Partner::Wall(w),
+                        depth,
+                        contact: a,
+                    });
+                }
+            }
+        }
+        for i in (0..n).filter(|&i| self.active[i]) {
+            for dy in -1..=1 {
+                let Some((cy, sy)) = self.grid.offset(1, coords[i][1], dy) else {
+                    continue;
+                };
+                for dx in -1..=1 {
+                    let Some((cx, sx)) = self.grid.offset(0, coords[i][0], dx) else {
+                        continue;
+                    };
+                    let shift = Vec2::new(sx, sy);
+                    let mut j = lists.head[self.grid.index([cx, cy])];
+                    while j != NONE {
+                        let ju = j as usize;
+                        if ju > i {
+                            let s = self.kin[i].radius + self.kin[ju].radius;
+                            let depth = s - (pos[i] - pos[ju] - shift).length();
+                            if depth > 0.0 {
+                                out.push(Overlap {
+                                    i,
+                                    partner: Partner::Disk(ju),
+                                    depth,
+                                    contact: s,
+                                });
+                            }
+                        }
+                        j = lists.next[ju];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Collisions (pair and wall) disk `id` has had; 0 for an unknown id.
+    pub fn collision_count(&self, id: usize) -> u64 {
+        self.collisions.get(id).copied().unwrap_or(0)
+    }
+
+    /// Time of disk `id`'s last collision, s; `None` if it has had none (or
+    /// the id is unknown).
+    pub fn last_collision_time(&self, id: usize) -> Option<f64> {
+        self.last.get(id).copied().filter(|t| t.is_finite())
+    }
+
+    /// Whether disk `id` is still in the simulation (not exited).
+    pub fn is_active(&self, id: usize) -> bool {
+        self.active.get(id).copied().unwrap_or(false)
+    }
+
+    /// What the engine has done so far.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Disks still in the simulation.
+    pub fn n_active(&self) -> usize {
+        self.n_active
+    }
+
+    /// Removes wall `wall` (e.g. the bottom of the pipe at t = 0) and
+    /// re-predicts the disks whose next event was with it.
+    pub fn remove_wall(&mut self, wall: usize) -> Result<(), EdError> {
+        let n_walls = self.walls.len();
+        let w = self
+            .walls
+            .get_mut(wall)
+            .ok_or(EdError::WallIndex { wall, n_walls })?;
+        w.active = false;
+        for i in 0..self.kin.len() {
+            if self.active[i] && self.pending[i].what == Pend::Wall(wall as u32) {
+                self.predict(i)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Replaces the disk-disk material and every wall's material (one per
+    /// wall, in scene order), e.g. to switch dissipation on at t = 0.
+    /// Trajectories do not change, so nothing is re-predicted.
+    pub fn set_materials(&mut self, disk: Material, walls: &[Material]) -> Result<(), EdError> {
+        if walls.len() != self.walls.len() {
+            return Err(EdError::WallMaterialCount {
+                given: walls.len(),
+                expected: self.walls.len(),
+            });
+        }
+        crate::error::check_material(|| "disk-disk material".into(), &disk)?;
+        for (k, m) in walls.iter().enumerate() {
+            crate::error::check_material(|| format!("wall {k}"), m)?;
+        }
+        self.disk_material = disk;
+        for (w, m) in self.walls.iter_mut().zip(walls) {
+            w.material = *m;
+        }
+        Ok(())
+    }
+
+    // ---------------------------------------------------------- the loop
+
+    /// Processes the event of `slot` at `time`: `Some` for a real event,
+    /// `None` for a stale one.
+    fn process(
+        &mut self,
+        i: usize,
+        time: f64,
+        obs: &mut impl Observer,
+    ) -> Result<Option<Event>, EdError> {
+        debug_assert!(time >= self.now, "event at {time} before now {}", self.now);
+        self.now = time;
+        self.tick_guard()?;
+        let pend = self.pending[i];
+        if pend.time <= self.crossing[i].time {
+            match pend.what {
+                Pend::Pair { j, version } => {
+                    let j = j as usize;
+                    if self.active[j] && self.kin[j].version == version {
+                        self.collide_pair(i, j, obs)?;
+                        return Ok(Some(self.event(i, EventKind::Pair { partner: j })));
+                    }
+                }
+                Pend::Wall(w) => {
+                    let w = w as usize;
+                    if self.walls[w].active {
+                        self.collide_wall(i, w, obs)?;
+                        return Ok(Some(self.event(i, EventKind::Wall { wall: w })));
+                    }
+                }
+                Pend::Outflow => {
+                    self.exit(i, obs);
+                    return Ok(Some(self.event(i, EventKind::Outflow)));
+                }
+                Pend::None => {}
+            }
+            self.stats.stale_events += 1;
+            self.predict(i)?;
+            Ok(None)
+        } else {
+            let c = self.crossing[i];
+            self.cross(i, c)?;
+            let axis = if c.axis == 0 { Axis::X } else { Axis::Y };
+            Ok(Some(self.event(
+                i,
+                EventKind::CellCrossing {
+                    axis,
+                    forward: c.forward,
+                },
+            )))
+        }
+    }
+
+    fn event(&mut self, particle: usize, kind: EventKind) -> Event {
+        self.stats.events += 1;
+        Event {
+            time: self.now,
+            particle,
+            kind,
+        }
+    }
+
+    fn guard_window(&self) -> u64 {
+        let k = self.params.collapse_guard.window_events_per_particle;
+        ((k * self.n_active as f64).ceil() as u64).max(64)
+    }
+
+    fn tick_guard(&mut self) -> Result<(), EdError> {
+        let g = self.params.collapse_guard;
+        if !g.enabled {
+            return Ok(());
+        }
+        self.guard.events += 1;
+        if self.guard.events < self.guard.window {
+            return Ok(());
+        }
+        let window_s = self.now - self.guard.start;
+        let n = self.n_active.max(1);
+        let rate_hz = self.guard.events as f64 / (n as f64 * window_s);
+        if rate_hz > g.max_event_rate_hz || rate_hz.is_nan() {
+            return Err(EdError::InelasticCollapse {
+                time: self.now,
+                events: self.guard.events,
+                n_active: n,
+                window_s,
+                rate_hz,
+                max_rate_hz: g.max_event_rate_hz,
+            });
+        }
+        self.guard = GuardState {
+            start: self.now,
+            events: 0,
+            window: self.guard_window(),
+        };
+        Ok(())
+    }
+
+    // ------------------------------------------------------ state helpers
+
+    /// Position and velocity of `i` at the current time, without storing.
+    #[inline]
+    fn state_at(&self, i: usize) -> (Vec2, Vec2) {
+        let k = &self.kin[i];
+        let dt = self.now - k.t;
+        (
+            k.pos + k.vel * dt + self.half_g * (dt * dt),
+            k.vel + self.g * dt,
+        )
+    }
+
+    /// Brings `i` up to date (delayed update).
+    #[inline]
+    fn advance(&mut self, i: usize) {
+        let (p, v) = self.state_at(i);
+        let k = &mut self.kin[i];
+        k.pos = p;
+        k.vel = v;
+        k.t = self.now;
+    }
+
+    fn body(&self, i: usize) -> Body {
+        Body {
+            vel: self.kin[i].vel,
+            spin: self.spin[i],
+            mass: self.mass[i],
+            radius: self.kin[i].radius,
+        }
+    }
+
+    /// Minimum-image separation along periodic axes.
+    fn min_image(&self, mut d: Vec2) -> Vec2 {
+        for a in 0..2 {
+            if self.grid.is_periodic(a) {
+                let p = self.grid.period(a);
+                d[a] -= p * (d[a] / p).round();
+            }
+        }
+        d
+    }
+
+    /// The TC model: elastic and smooth if `i` (or `j`) collided less than
+    /// `t_c` ago (physics.md section 4).
+    fn effective(&self, m: Material, i: usize, j: Option<usize>) -> Material {
+        let t_c = self.params.t_c;
+        let recent = |k: usize| self.now - self.last[k] < t_c;
+        if t_c > 0.0 && (recent(i) || j.is_some_and(recent)) {
+            Material::ELASTIC_SMOOTH
+        } else {
+            m
+        }
+    }
+
+    fn check_finite(&self, i: usize) -> Result<(), EdError> {
+        let k = &self.kin[i];
+        if k.pos.is_finite() && k.vel.is_finite() && self.spin[i].is_finite() {
+            Ok(())
+        } else {
+            Err(EdError::NonFinite {
+                what: "state after a collision",
+                particle: i,
+                time: self.now,
+            })
+        }
+    }
+
+    // ---------------------------------------------------------- handlers
+
+    fn collide_pair(&mut self, i: usize, j: usize, obs: &mut impl Observer) -> Result<(), EdError> {
+        self.advance(i);
+        self.advance(j);
+        let dr = self.min_image(self.kin[i].pos - self.kin[j].pos);
+        let normal = dr / dr.length();
+        let m = self.effective(self.disk_material, i, Some(j));
+        let o = rules::pair(normal, &self.body(i), &self.body(j), &m);
+        self.kin[i].vel = o.i.vel;
+        self.kin[j].vel = o.j.vel;
+        self.spin[i] = o.i.spin;
+        self.spin[j] = o.j.spin;
+        for k in [i, j] {
+            self.kin[k].version = self.kin[k].version.wrapping_add(1);
+            self.collisions[k] += 1;
+            self.last[k] = self.now;
+        }
+        self.stats.pair_collisions += 1;
+        debug_assert!(
+            {
+                let s = self.kin[i].radius + self.kin[j].radius;
+                s - dr.length() <= 1e-8 * s
+            },
+            "pair {i}-{j} overlaps by more than 1e-8 of contact after a collision at t = {}",
+            self.now
+        );
+        self.check_finite(i)?;
+        self.check_finite(j)?;
+        obs.on_collision(&CollisionRecord {
+            time: self.now,
+            i,
+            partner: Partner::Disk(j),
+            normal,
+            impulse: o.impulse,
+            energy_lost: o.energy_lost,
+        });
+        self.predict(i)?;
+        self.predict(j)
+    }
+
+    fn collide_wall(&mut self, i: usize, w: usize, obs: &mut impl Observer) -> Result<(), EdError> {
+        self.advance(i);
+        let normal = self.walls[w].normal;
+        let m = self.effective(self.walls[w].material, i, None);
+        let o = rules::wall(normal, &self.body(i), &m);
+        self.kin[i].vel = o.i.vel;
+        self.spin[i] = o.i.spin;
+        self.kin[i].version = self.kin[i].version.wrapping_add(1);
+        self.collisions[i] += 1;
+        self.last[i] = self.now;
+        self.stats.wall_collisions += 1;
+        debug_assert!(
+            {
+                let a = self.kin[i].radius;
+                let gap = normal.dot(self.kin[i].pos) - self.walls[w].offset - a;
+                -gap <= 1e-8 * a
+            },
+            "disk {i} crosses wall {w} by more than 1e-8 of its radius after a collision at t = {}",
+            self.now
+        );
+        self.check_finite(i)?;
+        obs.on_collision(&CollisionRecord {
+            time: self.now,
+            i,
+            partner: Partner::Wall(w),
+            normal,
+            impulse: o.impulse,
+            energy_lost: o.energy_lost,
+        });
+        self.predict(i)
+    }
+
+    fn exit(&mut self, i: usize, obs: &mut impl Observer) {
+        self.lists.remove(self.kin[i].cell as usize, i);
+        self.active[i] = false;
+        self.kin[i].version = self.kin[i].version.wrapping_add(1);
+        self.n_active -= 1;
+        self.pending[i] = Pending::NONE;
+        self.crossing[i] = Crossing::NONE;
+        self.queue.set(i, f64::INFINITY);
+        self.stats.exits += 1;
+        obs.on_exit(i, self.now);
+    }
+
+    /// A cell crossing: move lists, shift into the new cell's frame, scan
+    /// only the newly adjacent cells, keep the best trajectory event.
+    fn cross(&mut self, i: usize, c: Crossing) -> Result<(), EdError> {
+        self.stats.cell_crossings += 1;
+        let a = c.axis as usize;
+        let b = 1 - a;
+        let old = self.coords[i];
+        let Some((k, shift)) = self.grid.step(a, old[a], c.forward) else {
+            // Never predicted through an open edge; be defensive anyway.
+            return self.predict(i);
+        };
+        self.kin[i].pos[a] -= shift;
+        let mut coords = old;
+        coords[a] = k;
+        let cell = self.grid.index(coords);
+        self.lists.remove(self.kin[i].cell as usize, i);
+        self.lists.insert(cell, i);
+        self.kin[i].cell = cell as u32;
+        self.coords[i] = coords;
+
+        let (r, v) = self.state_at(i);
+        let mut best = Best {
+            pend: self.pending[i],
+            nan: false,
+        };
+        if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
+            for d in -1..=1 {
+                let Some((kb, sb)) = self.grid.offset(b, coords[b], d) else {
+                    continue;
+                };
+                let mut cc = [0; 2];
+                cc[a] = ka;
+                cc[b] = kb;
+                let mut s = Vec2::ZERO;
+                s[a] = sa;
+                s[b] = sb;
+                self.scan(i, r, v, self.grid.index(cc), s, &mut best);
+            }
+        }
+        self.schedule(i, r, v, best)
+    }
+
+    // -------------------------------------------------------- prediction
+
+    /// Full prediction of `i`'s next events from its state now.
+    fn predict(&mut self, i: usize) -> Result<(), EdError> {
+        let (r, v) = self.state_at(i);
+        let a = self.kin[i].radius;
+        let mut best = Best {
+            pend: Pending::NONE,
+            nan: false,
+        };
+        for (w, wall) in self.walls.iter().enumerate() {
+            if wall.active {
+                let gap = wall.normal.dot(r) - wall.offset - a;
+                if let Some(dt) =
+                    predict::wall_time(gap, wall.normal.dot(v), wall.normal.dot(self.g))
+                {
+                    best.consider(self.now + dt, Pend::Wall(w as u32));
+                }
+            }
+        }
+        if let Some(level) = self.outflow_y {
+            if let Some(dt) = predict::outflow_time(r.y, v.y, self.g.y, level) {
+                best.consider(self.now + dt, Pend::Outflow);
+            }
+        }
+        let c = self.coords[i];
+        for dy in -1..=1 {
+            let Some((cy, sy)) = self.grid.offset(1, c[1], dy) else {
+                continue;
+            };
+            for dx in -1..=1 {
+                let Some((cx, sx)) = self.grid.offset(0, c[0], dx) else {
+                    continue;
+                };
+                self.scan(
+                    i,
+                    r,
+                    v,
+                    self.grid.index([cx, cy]),
+                    Vec2::new(sx, sy),
+                    &mut best,
+                );
+            }
+        }
+        self.schedule(i, r, v, best)
+    }
+
+    /// Pair candidates of `i` (at `r`, `v` now) in cell `cell`, whose
+    /// members appear shifted by `shift` (periodic images).
+    #[inline]
+    fn scan(&self, i: usize, r: Vec2, v: Vec2, cell: usize, shift: Vec2, best: &mut Best) {
+        let ai = self.kin[i].radius;
+        let mut j = self.lists.head[cell];
+        while j != NONE {
+            let ju = j as usize;
+            let k = &self.kin[ju];
+            if ju != i {
+                let dt = self.now - k.t;
+                let rj = k.pos + k.vel * dt + self.half_g * (dt * dt) + shift;
+                let vj = k.vel + self.g * dt;
+                let horizon = best.pend.time - self.now;
+                if let Some(t) = predict::pair_time_within(r - rj, v - vj, ai + k.radius, horizon) {
+                    best.consider(
+                        self.now + t,
+                        Pend::Pair {
+                            j,
+                            version: k.version,
+                        },
+                    );
+                }
+            }
+            j = self.lists.next[ju];
+        }
+    }
+
+    /// Stores the best trajectory event, predicts the next crossing, and
+    /// sets the slot to the earlier of the two.
+    fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: Best) -> Result<(), EdError> {
+        let mut cross = Crossing::NONE;
+        let mut nan = best.nan;
+        for a in 0..2 {
+            let (lo, hi) = self.grid.bounds(a, self.coords[i][a]);
+            if let Some((dt, forward)) = predict::interval_exit(r[a], v[a], self.g[a], lo, hi) {
+                let t = self.now + dt;
+                if t < cross.time {
+                    cross = Crossing {
+                        time: t,
+                        axis: a as u8,
+                        forward,
+                    };
+                } else if t.is_nan() {
+                    nan = true;
+                }
+            }
+        }
+        if nan {
+            return Err(EdError::NonFinite {
+                what: "predicted event time",
+                particle: i,
+                time: self.now,
+            });
+        }
+        self.pending[i] = best.pend;
+        self.crossing[i] = cross;
+        self.queue.set(i, best.pend.time.min(cross.time));
+        Ok(())
+    }
+}

@@ -1,0 +1,129 @@
+//! The engine's errors.
+//!
+//! Every message says what was wrong and what was expected. An error from
+//! [`crate::Engine::step`] or [`crate::Engine::run_until`] leaves the engine
+//! in an unspecified (but memory-safe) state: stop the run.
+
+use scene::SceneError;
+
+/// What can go wrong when building or running the event-driven engine.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EdError {
+    /// The scene failed [`scene::Scene::validate`].
+    #[error("invalid scene: {0}")]
+    Scene(#[from] SceneError),
+
+    /// A parameter of [`crate::EdParams`] out of its range.
+    #[error("engine parameter {param} = {value} is out of range, expected {expected}")]
+    Param {
+        /// Which parameter, e.g. "t_c".
+        param: &'static str,
+        /// The value found.
+        value: f64,
+        /// The allowed range.
+        expected: &'static str,
+    },
+
+    /// An outflow level was set in a scene that is periodic in y.
+    #[error("the scene has an outflow level at y = {outflow_y} m but is periodic in y, expected an outflow only in a scene open in y")]
+    OutflowPeriodicY {
+        /// The outflow level, m.
+        outflow_y: f64,
+    },
+
+    /// The event rate ran away: the collapse guard stopped the run.
+    #[error(
+        "inelastic collapse suspected at t = {time:e} s: {events} events among {n_active} particles \
+         within {window_s:e} s of simulated time, i.e. {rate_hz:e} events per particle per second, \
+         above the ceiling of {max_rate_hz:e}; set EdParams::t_c > 0 (the TC model, physics.md \
+         section 4) or, if the rate is physical, raise collapse_guard.max_event_rate_hz"
+    )]
+    InelasticCollapse {
+        /// Simulated time at which the guard fired, s.
+        time: f64,
+        /// Events processed in the window (collisions, crossings, stale events).
+        events: u64,
+        /// Active particles during the window.
+        n_active: usize,
+        /// Simulated time the window spanned, s.
+        window_s: f64,
+        /// The measured rate, events per particle per second.
+        rate_hz: f64,
+        /// The configured ceiling, events per particle per second.
+        max_rate_hz: f64,
+    },
+
+    /// A predicted event time, or a particle state, is not a finite number.
+    #[error("non-finite {what} for particle {particle} at t = {time:e} s, expected finite numbers (the state has overflowed or been corrupted)")]
+    NonFinite {
+        /// What was not finite, e.g. "pair event time".
+        what: &'static str,
+        /// The particle concerned.
+        particle: usize,
+        /// Simulated time, s.
+        time: f64,
+    },
+
+    /// `run_until` was asked to go back in time, or to a non-finite time.
+    #[error("cannot run until t = {target} s from t = {now} s, expected a finite time not before the current one")]
+    TargetTime {
+        /// The requested time, s.
+        target: f64,
+        /// The engine's current time, s.
+        now: f64,
+    },
+
+    /// A wall index that does not exist.
+    #[error("wall index {wall} is out of range, expected an index below {n_walls}")]
+    WallIndex {
+        /// The index given.
+        wall: usize,
+        /// The number of walls.
+        n_walls: usize,
+    },
+
+    /// `set_materials` was given the wrong number of wall materials.
+    #[error("{given} wall materials given, expected one per wall ({expected})")]
+    WallMaterialCount {
+        /// How many were given.
+        given: usize,
+        /// How many walls there are.
+        expected: usize,
+    },
+
+    /// A material parameter out of its range.
+    #[error("{owner}: {param} = {value} is out of range, expected {expected}")]
+    Material {
+        /// "disk-disk material" or "wall 3".
+        owner: String,
+        /// "eps", "mu" or "beta0".
+        param: &'static str,
+        /// The value found.
+        value: f64,
+        /// The allowed range.
+        expected: &'static str,
+    },
+}
+
+/// Checks a material's ranges (the same rules as scene validation).
+pub(crate) fn check_material(
+    owner: impl Fn() -> String,
+    m: &scene::Material,
+) -> Result<(), EdError> {
+    let bad = |param, value, expected| EdError::Material {
+        owner: owner(),
+        param,
+        value,
+        expected,
+    };
+    if !(0.0..=1.0).contains(&m.eps) {
+        return Err(bad("eps", m.eps, "0 <= eps <= 1"));
+    }
+    if !(m.mu >= 0.0 && m.mu.is_finite()) {
+        return Err(bad("mu", m.mu, "a finite mu >= 0"));
+    }
+    if !(-1.0..=1.0).contains(&m.beta0) {
+        return Err(bad("beta0", m.beta0, "-1 <= beta0 <= 1"));
+    }
+    Ok(())
+}

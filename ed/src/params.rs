@@ -1,0 +1,112 @@
+//! Engine configuration: [`EdParams`] and its parts.
+//!
+//! A plain struct with `Default`, read with serde (`deny_unknown_fields`);
+//! every field documents its meaning, unit and default.
+
+use serde::{Deserialize, Serialize};
+
+use crate::EdError;
+
+/// Which event-queue implementation orders the events (see `docs/ed.md`).
+/// Both give the identical event sequence: the order is total (time, then
+/// particle index).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QueueKind {
+    /// `std::collections::BinaryHeap` with lazy deletion: the reference.
+    BinaryHeap,
+    /// A complete binary (tournament) tree over particles, one pending event
+    /// per particle, `O(log N)` update without allocation. The default.
+    #[default]
+    Tournament,
+}
+
+/// The collapse guard: stops a run whose event rate runs away (inelastic
+/// collapse, physics.md section 4) instead of letting it hang.
+///
+/// The run is cut into windows of `window_events_per_particle * N_active`
+/// events (at least 64); at the end of each window the mean rate
+/// `events / (N_active * window duration)` must not exceed
+/// `max_event_rate_hz`, else the run stops with
+/// [`EdError::InelasticCollapse`]. Events are everything the loop pops:
+/// collisions, cell crossings, stale events, exits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollapseGuard {
+    /// Whether the guard is on. Default `true`.
+    pub enabled: bool,
+    /// Window length, in events per active particle. Default 50.
+    pub window_events_per_particle: f64,
+    /// Ceiling on the mean event rate over a window, in events per active
+    /// particle per second of simulated time (Hz). Default `1e9`: three
+    /// orders of magnitude above the most active particles of the seed
+    /// paper's pipe (about `3e5` collisions per particle per second), and
+    /// far above any rate in reduced units; a collapsing cluster drives the
+    /// rate to infinity, so it crosses any finite ceiling.
+    pub max_event_rate_hz: f64,
+}
+
+impl Default for CollapseGuard {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            window_events_per_particle: 50.0,
+            max_event_rate_hz: 1e9,
+        }
+    }
+}
+
+/// Parameters of the event-driven engine.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EdParams {
+    /// Contact duration of the TC model, s (physics.md section 4): a
+    /// collision is elastic and smooth when either partner collided less
+    /// than `t_c` ago (for walls: when the disk did). `0` switches the TC
+    /// model off. Default `0`.
+    pub t_c: f64,
+    /// The event queue implementation. Default [`QueueKind::Tournament`].
+    pub queue: QueueKind,
+    /// The collapse guard. Default: on, see [`CollapseGuard::default`].
+    pub collapse_guard: CollapseGuard,
+}
+
+impl Default for EdParams {
+    fn default() -> Self {
+        Self {
+            t_c: 0.0,
+            queue: QueueKind::default(),
+            collapse_guard: CollapseGuard::default(),
+        }
+    }
+}
+
+impl EdParams {
+    /// Checks every range; the engine calls this when it is built.
+    pub fn validate(&self) -> Result<(), EdError> {
+        let bad = |param, value, expected| EdError::Param {
+            param,
+            value,
+            expected,
+        };
+        if !(self.t_c >= 0.0 && self.t_c.is_finite()) {
+            return Err(bad("t_c", self.t_c, "a finite t_c >= 0 s"));
+        }
+        let g = &self.collapse_guard;
+        if !(g.window_events_per_particle > 0.0 && g.window_events_per_particle.is_finite()) {
+            return Err(bad(
+                "collapse_guard.window_events_per_particle",
+                g.window_events_per_particle,
+                "a finite number > 0",
+            ));
+        }
+        if g.max_event_rate_hz <= 0.0 || g.max_event_rate_hz.is_nan() {
+            return Err(bad(
+                "collapse_guard.max_event_rate_hz",
+                g.max_event_rate_hz,
+                "a rate > 0 Hz",
+            ));
+        }
+        Ok(())
+    }
+}

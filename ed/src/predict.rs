@@ -1,0 +1,272 @@
+//! Event-time prediction: pure functions of the free-flight state.
+//!
+//! Between events a disk moves on a parabola, `r(t) = r0 + v0 t + g t^2/2`
+//! (physics.md section 2). Every function here returns the time *from now*
+//! (`>= 0`) until the event, or `None` if it never happens.
+//!
+//! - **Pairs.** All disks feel the same `g`, so the relative motion is a
+//!   straight line and contact solves `|dr + dv t|^2 = s^2`. We use the
+//!   cancellation-free root of physics.md section 2,
+//!   `t = (|dr|^2 - s^2) / (-b + sqrt(b^2 - |dv|^2 (|dr|^2 - s^2)))`,
+//!   `b = dr.dv`, and its round-off rule (Bannerman, Strobl, Formella and
+//!   Pöschel, Comp. Part. Mech. 1, 191 (2014)): a pair found overlapping
+//!   and approaching collides at once, one overlapping and separating gets
+//!   no event.
+//! - **Levels.** Walls `n.(r - p0) = a`, cell boundaries and the outflow
+//!   level are all "a coordinate reaches a level" problems for
+//!   `x(t) = x0 + v t + a t^2 / 2`, solved once in [`exit_up`] with the
+//!   stable root of each case (linear when the acceleration along the
+//!   direction is zero, quadratic otherwise). Mirroring (`x -> -x`) turns a
+//!   downward crossing into an upward one, so one function serves both.
+//!   The same round-off rule holds: a disk already past a level and moving
+//!   outwards crosses at once; one past it and moving back gets the later
+//!   root (or none).
+
+use scene::Vec2;
+
+/// Time until two disks touch.
+///
+/// `dr = r_i - r_j`, `dv = v_i - v_j` (now), `s = a_i + a_j`. Returns
+/// `Some(0.0)` for an overlapping, approaching pair and `None` for a
+/// separating one (overlapping or not) or one that misses.
+#[inline]
+pub fn pair_time(dr: Vec2, dv: Vec2, s: f64) -> Option<f64> {
+    pair_time_within(dr, dv, s, f64::INFINITY)
+}
+
+/// [`pair_time`] restricted to contacts before `horizon` (s from now):
+/// returns `None` for later ones, and rejects most of them before the
+/// square root with the lower bound `t >= c / (-2 b)` (because
+/// `sqrt(b^2 - |dv|^2 c) <= -b` for `c >= 0`).
+#[inline]
+pub fn pair_time_within(dr: Vec2, dv: Vec2, s: f64, horizon: f64) -> Option<f64> {
+    let b = dr.dot(dv);
+    if b >= 0.0 {
+        // Separating (or sliding past at constant distance): never, whether
+        // or not the pair overlaps (the round-off rule).
+        return None;
+    }
+    let c = dr.length_squared() - s * s;
+    if c <= 0.0 {
+        // Overlapping (by round-off) and approaching: collide at once.
+        return Some(0.0);
+    }
+    if c >= -2.0 * b * horizon {
+        return None;
+    }
+    let disc = b * b - dv.length_squared() * c;
+    if disc <= 0.0 {
+        return None;
+    }
+    let t = c / (disc.sqrt() - b);
+    (t < horizon).then_some(t)
+}
+
+/// First time `t >= 0` at which `x(t) = v t + a t^2 / 2` reaches the level
+/// `h` moving upwards (`x' > 0` there), or `0` if the level is already
+/// passed (`h <= 0`) and `v > 0`. `None` if it never does.
+///
+/// Roots of `a t^2 / 2 + v t - h = 0`, each case with its
+/// cancellation-free form (the product of the roots is `-2 h / a`):
+///
+/// - `a = 0`: `t = h / v` for `v > 0`.
+/// - `a < 0` (decelerating): only for `v > 0` and `D = v^2 + 2 a h >= 0`;
+///   the smaller root `2 h / (v + sqrt(D))`.
+/// - `a > 0`: always eventually; for `h >= 0` the positive root,
+///   `2 h / (v + sqrt(D))` if `v >= 0`, `(-v + sqrt(D)) / a` if `v < 0`;
+///   for `h < 0` and `v <= 0` (past the level, moving back) the later root
+///   `(-v + sqrt(max(D, 0))) / a`, where it comes back up through the level
+///   (with `D < 0` it turns before reaching it and is at once past it again,
+///   moving out: the turning time `-v / a`).
+#[inline]
+pub fn exit_up(h: f64, v: f64, a: f64) -> Option<f64> {
+    if h <= 0.0 && v > 0.0 {
+        return Some(0.0);
+    }
+    if a == 0.0 {
+        return (v > 0.0).then(|| h / v);
+    }
+    let d = v * v + 2.0 * a * h;
+    if a < 0.0 {
+        if v <= 0.0 || d < 0.0 {
+            return None;
+        }
+        // h > 0 here (h <= 0 with v > 0 returned above).
+        return Some(2.0 * h / (v + d.sqrt()));
+    }
+    // a > 0
+    if h >= 0.0 {
+        if v >= 0.0 {
+            let denom = v + d.sqrt();
+            Some(if denom > 0.0 { 2.0 * h / denom } else { 0.0 })
+        } else {
+            Some((d.sqrt() - v) / a)
+        }
+    } else {
+        // h < 0 and v <= 0.
+        Some((d.max(0.0).sqrt() - v) / a)
+    }
+}
+
+/// Time until a disk hits a wall `n.(r - p0) = radius` from the domain side.
+///
+/// `gap = n.(r - p0) - radius` (negative when overlapping), `vn = n.v`,
+/// `gn = n.g`. The gap `gap + vn t + gn t^2 / 2` must reach zero while
+/// decreasing: mirrored, that is [`exit_up`]`(gap, -vn, -gn)`. Linear for a
+/// wall parallel to gravity (`gn = 0`), quadratic otherwise.
+#[inline]
+pub fn wall_time(gap: f64, vn: f64, gn: f64) -> Option<f64> {
+    exit_up(gap, -vn, -gn)
+}
+
+/// Time until a coordinate `x` (velocity `v`, acceleration `a`) leaves the
+/// interval `[lo, hi)`, and whether it leaves through `hi` (`true`) or `lo`.
+/// Infinite bounds are never crossed. Quadratic when `a != 0`.
+#[inline]
+pub fn interval_exit(x: f64, v: f64, a: f64, lo: f64, hi: f64) -> Option<(f64, bool)> {
+    let up = if hi < f64::INFINITY {
+        exit_up(hi - x, v, a)
+    } else {
+        None
+    };
+    let down = if lo > f64::NEG_INFINITY {
+        exit_up(x - lo, -v, -a)
+    } else {
+        None
+    };
+    match (up, down) {
+        (Some(u), Some(d)) => Some(if u <= d { (u, true) } else { (d, false) }),
+        (Some(u), None) => Some((u, true)),
+        (None, Some(d)) => Some((d, false)),
+        (None, None) => None,
+    }
+}
+
+/// Time until a centre at height `y` (velocity `vy`, acceleration `gy`)
+/// falls below `level` (the outflow): [`exit_up`] mirrored.
+#[inline]
+pub fn outflow_time(y: f64, vy: f64, gy: f64, level: f64) -> Option<f64> {
+    exit_up(y - level, -vy, -gy)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Position on the parabola after `t`.
+    fn at(v: f64, a: f64, t: f64) -> f64 {
+        v * t + 0.5 * a * t * t
+    }
+
+    #[test]
+    fn head_on_pair() {
+        // Two unit disks 4 apart closing at 2: the gap of 2 closes in 1 s.
+        let t = pair_time(Vec2::new(4.0, 0.0), Vec2::new(-2.0, 0.0), 2.0).unwrap();
+        // Exact arithmetic on small integers: no round-off at all.
+        assert_eq!(t, 1.0);
+    }
+
+    #[test]
+    fn miss_separating_and_overlap_rules() {
+        // Impact parameter 3 > contact distance 2: a miss.
+        assert_eq!(
+            pair_time(Vec2::new(10.0, 3.0), Vec2::new(-1.0, 0.0), 2.0),
+            None
+        );
+        // Separating.
+        assert_eq!(
+            pair_time(Vec2::new(3.0, 0.0), Vec2::new(1.0, 0.0), 2.0),
+            None
+        );
+        // Overlapping by round-off and approaching: at once.
+        assert_eq!(
+            pair_time(Vec2::new(2.0 - 1e-15, 0.0), Vec2::new(-1.0, 0.0), 2.0),
+            Some(0.0)
+        );
+        // Overlapping and separating: never.
+        assert_eq!(
+            pair_time(Vec2::new(2.0 - 1e-15, 0.0), Vec2::new(1.0, 0.0), 2.0),
+            None
+        );
+    }
+
+    #[test]
+    fn stable_root_near_contact() {
+        // An oblique approach from a gap of 2^-40 (c = |dr|^2 - s^2 is then
+        // computed to 2^-42 relative). The textbook root (-b - sqrt(disc))/|dv|^2
+        // subtracts two numbers near 2, and its error is an ulp of 2, up to
+        // 2.4e-4 of this 1e-12 result; the stable root divides exactly.
+        let delta = 2f64.powi(-40);
+        let x = 2.0 + delta;
+        let (dr, dv) = (Vec2::new(x, 0.0), Vec2::new(-1.0, 0.5));
+        let c = 4.0 * delta + delta * delta; // exactly |dr|^2 - 4
+        let exact = c / (x + (x * x - 1.25 * c).sqrt()); // the same root, no cancellation
+        let t = pair_time(dr, dv, 2.0).unwrap();
+        // 1e-12 relative: |dr|^2 rounds off the delta^2 = 2^-80 term, an error
+        // of 2^-42 = 2.3e-13 relative to c; the stable form adds only ulps.
+        assert!(
+            ((t - exact) / exact).abs() < 1e-12,
+            "stable t = {t:e}, exact {exact:e}"
+        );
+    }
+
+    #[test]
+    fn horizon_rejects_late_contacts() {
+        let (dr, dv) = (Vec2::new(4.0, 0.0), Vec2::new(-2.0, 0.0));
+        assert_eq!(pair_time_within(dr, dv, 2.0, 0.5), None);
+        assert_eq!(pair_time_within(dr, dv, 2.0, 1.5), Some(1.0));
+    }
+
+    #[test]
+    fn exit_up_cases() {
+        // Linear.
+        assert_eq!(exit_up(2.0, 4.0, 0.0), Some(0.5));
+        assert_eq!(exit_up(2.0, -4.0, 0.0), None);
+        // Thrown up at 10 against g = -10: reaches 5 at t = 1 (apex) exactly.
+        let t = exit_up(5.0, 10.0, -10.0).unwrap();
+        assert!((t - 1.0).abs() < 1e-7, "apex t = {t}"); // D = 0 up to round-off: sqrt amplifies to ~1e-8
+                                                         // ... but never 5.1.
+        assert_eq!(exit_up(5.1, 10.0, -10.0), None);
+        // Reaches 3.75 first at t = 0.5.
+        let t = exit_up(3.75, 10.0, -10.0).unwrap();
+        assert!((t - 0.5).abs() < 1e-15);
+        // Pushed up (a > 0) from rest: h = a t^2 / 2.
+        let t = exit_up(2.0, 0.0, 4.0).unwrap();
+        assert!((t - 1.0).abs() < 1e-15);
+        // Moving down first, then pushed back up through h = 1.
+        let t = exit_up(1.0, -2.0, 2.0).unwrap();
+        assert!((at(-2.0, 2.0, t) - 1.0).abs() < 1e-14 && t > 0.0);
+        // Past the level, moving out: at once.
+        assert_eq!(exit_up(-1e-16, 1.0, -5.0), Some(0.0));
+        // Past the level, moving back, pushed out again: the later root.
+        let t = exit_up(-0.1, -1.0, 2.0).unwrap();
+        assert!((at(-1.0, 2.0, t) + 0.1).abs() < 1e-15 && -1.0 + 2.0 * t > 0.0);
+        // ... and if it turns before getting back to the level, at the turn.
+        assert_eq!(exit_up(-0.5, -1.0, 2.0), Some(0.5));
+        // At rest exactly on the level with a > 0: at once (not NaN).
+        assert_eq!(exit_up(0.0, 0.0, 1.0), Some(0.0));
+    }
+
+    #[test]
+    fn floor_bounce_time() {
+        // A disk 1 above the floor contact level, at rest, g = -2: falls 1 in 1 s.
+        let t = wall_time(1.0, 0.0, -2.0).unwrap();
+        assert!((t - 1.0).abs() < 1e-15);
+        // Just bounced (gap -1e-17, moving up at 2): back after 2 v / g = 2 s.
+        let t = wall_time(-1e-17, 2.0, -2.0).unwrap();
+        assert!((t - 2.0).abs() < 1e-14);
+        // A side wall parallel to gravity, moving away: never.
+        assert_eq!(wall_time(0.1, 1.0, 0.0), None);
+    }
+
+    #[test]
+    fn interval_exit_picks_the_first_side() {
+        // Moving left at 1 in [0, 10) from 3: leaves through 0 after 3 s.
+        assert_eq!(interval_exit(3.0, -1.0, 0.0, 0.0, 10.0), Some((3.0, false)));
+        // Unbounded below: never.
+        assert_eq!(interval_exit(3.0, -1.0, 0.0, f64::NEG_INFINITY, 10.0), None);
+        // Thrown up, does not reach the top, comes back through the bottom.
+        let (t, up) = interval_exit(0.5, 1.0, -1.0, 0.0, 10.0).unwrap();
+        assert!(!up && (0.5 + at(1.0, -1.0, t)).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,179 @@
+//! The event queue: one pending time per particle slot, ordered totally.
+//!
+//! The engine keeps one pending event per particle (its earliest collision,
+//! wall hit, outflow or cell crossing; Smallenburg 2022) in its own arrays;
+//! the queue only orders the slots. Invalidation is cheap and lives in the
+//! engine (per-particle collision counters), so a queue needs just two
+//! operations: set a slot's time, and find the earliest slot.
+//!
+//! The order is total: by time (mapped to an order-preserving `u64`, see
+//! [`time_key`]), then by slot index. Every implementation therefore returns
+//! the same slot for the same contents, and the engine produces the identical
+//! event sequence whichever queue it runs on.
+//!
+//! Implementations: [`HeapQueue`] (a `std` binary heap with lazy deletion,
+//! the reference) and [`TournamentQueue`] (a complete binary tree over the
+//! slots, Paul 2007's "complete binary tree" baseline and the one-event-per-
+//! particle layout of Smallenburg 2022).
+
+mod heap;
+mod tournament;
+
+pub use heap::HeapQueue;
+pub use tournament::TournamentQueue;
+
+use crate::QueueKind;
+
+/// A priority queue over particle slots.
+pub trait EventQueue {
+    /// Sets slot `slot`'s time (s); `f64::INFINITY` empties it.
+    fn set(&mut self, slot: usize, time: f64);
+    /// The earliest non-empty slot and its time, ties broken by the lower
+    /// slot; `None` if every slot is empty.
+    fn first(&mut self) -> Option<(usize, f64)>;
+    /// The time currently set for `slot` (`INFINITY` if empty).
+    fn time(&self, slot: usize) -> f64;
+}
+
+/// Maps a time to a `u64` whose unsigned order is `f64::total_cmp`'s order.
+#[inline]
+pub fn time_key(t: f64) -> u64 {
+    let b = t.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
+}
+
+/// The inverse of [`time_key`].
+#[inline]
+pub fn key_time(k: u64) -> f64 {
+    if k >> 63 == 1 {
+        f64::from_bits(k & !(1 << 63))
+    } else {
+        f64::from_bits(!k)
+    }
+}
+
+/// The full ordering key of a slot: time key in the high half, slot in the low.
+#[inline]
+pub(crate) fn entry(time: f64, slot: usize) -> u128 {
+    ((time_key(time) as u128) << 64) | slot as u128
+}
+
+#[inline]
+pub(crate) fn entry_slot(e: u128) -> usize {
+    (e as u64) as usize
+}
+
+#[inline]
+pub(crate) fn entry_time(e: u128) -> f64 {
+    key_time((e >> 64) as u64)
+}
+
+/// The queue the engine runs on, chosen by [`QueueKind`] (enum dispatch).
+#[derive(Debug, Clone)]
+pub enum Queue {
+    /// The reference binary heap.
+    Heap(HeapQueue),
+    /// The tournament tree.
+    Tournament(TournamentQueue),
+}
+
+impl Queue {
+    /// An empty queue of `n` slots.
+    pub fn new(kind: QueueKind, n: usize) -> Self {
+        match kind {
+            QueueKind::BinaryHeap => Queue::Heap(HeapQueue::new(n)),
+            QueueKind::Tournament => Queue::Tournament(TournamentQueue::new(n)),
+        }
+    }
+}
+
+impl EventQueue for Queue {
+    #[inline]
+    fn set(&mut self, slot: usize, time: f64) {
+        match self {
+            Queue::Heap(q) => q.set(slot, time),
+            Queue::Tournament(q) => q.set(slot, time),
+        }
+    }
+
+    #[inline]
+    fn first(&mut self) -> Option<(usize, f64)> {
+        match self {
+            Queue::Heap(q) => q.first(),
+            Queue::Tournament(q) => q.first(),
+        }
+    }
+
+    #[inline]
+    fn time(&self, slot: usize) -> f64 {
+        match self {
+            Queue::Heap(q) => q.time(slot),
+            Queue::Tournament(q) => q.time(slot),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn time_key_preserves_order() {
+        let ts = [
+            f64::NEG_INFINITY,
+            -1.0,
+            -0.0,
+            0.0,
+            1e-300,
+            1.0,
+            2.0,
+            f64::INFINITY,
+        ];
+        for w in ts.windows(2) {
+            assert!(time_key(w[0]) < time_key(w[1]), "{} {}", w[0], w[1]);
+        }
+        for t in ts {
+            assert_eq!(key_time(time_key(t)).to_bits(), t.to_bits());
+        }
+    }
+
+    /// A plain sorted reference: the minimum by (time, slot) over a vector.
+    fn reference_first(times: &[f64]) -> Option<(usize, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        for (s, &t) in times.iter().enumerate() {
+            if t < f64::INFINITY && best.is_none_or(|(_, bt)| t < bt) {
+                best = Some((s, t));
+            }
+        }
+        best
+    }
+
+    proptest! {
+        /// Both queues agree with the sorted reference after every operation
+        /// of a random sequence of sets (with many equal times, to exercise
+        /// the tie-break), including emptying slots.
+        #[test]
+        fn queues_match_reference(n in 1usize..40, ops in prop::collection::vec((0usize..40, 0u8..12), 0..300)) {
+            let mut times = vec![f64::INFINITY; n];
+            let mut heap = HeapQueue::new(n);
+            let mut tree = TournamentQueue::new(n);
+            for (slot, t) in ops {
+                let slot = slot % n;
+                let t = if t == 11 { f64::INFINITY } else { f64::from(t) * 0.5 };
+                times[slot] = t;
+                heap.set(slot, t);
+                tree.set(slot, t);
+                let r = reference_first(&times);
+                prop_assert_eq!(heap.first(), r);
+                prop_assert_eq!(tree.first(), r);
+                prop_assert_eq!(heap.time(slot).to_bits(), t.to_bits());
+                prop_assert_eq!(tree.time(slot).to_bits(), t.to_bits());
+            }
+        }
+    }
+}
