@@ -35,8 +35,8 @@ pub enum EdError {
     #[error(
         "inelastic collapse suspected at t = {time:e} s: {events} events among {n_active} particles \
          within {window_s:e} s of simulated time, i.e. {rate_hz:e} events per particle per second, \
-         above the ceiling of {max_rate_hz:e}; set EdParams::t_c > 0 (the TC model, physics.md \
-         section 4) or, if the rate is physical, raise collapse_guard.max_event_rate_hz"
+         above the ceiling of {max_rate_hz:e}; set EdParams::t_c > 0 (the TC model of Luding and McNamara, \
+         Granular Matter 1, 113 (1998)) or, if the rate is physical, raise collapse_guard.max_event_rate_hz"
     )]
     InelasticCollapse {
         /// Simulated time at which the guard fired, s.
