@@ -957,11 +957,16 @@ impl SoftPile {
         loop {
             self.pairs.refresh(x, &self.a, self.w);
             let overlap = self.forces(x, gravity, &mut f);
-            let force = f
-                .iter()
-                .map(|f| f.length_squared())
-                .fold(0.0, f64::max)
-                .sqrt();
+            // One pass for the largest force, the power F.v and the norms.
+            let (mut f_max2, mut power, mut v2, mut f2) = (0.0f64, 0.0, 0.0, 0.0);
+            for (f, v) in f.iter().zip(&v) {
+                let fl = f.length_squared();
+                f_max2 = f_max2.max(fl);
+                f2 += fl;
+                v2 += v.length_squared();
+                power += f.dot(*v);
+            }
+            let force = f_max2.sqrt();
             let converged = match stop {
                 Stop::Force(tol) => force < tol,
                 Stop::Overlap(tol) => overlap < tol,
@@ -975,12 +980,10 @@ impl SoftPile {
                 };
             }
             steps += 1;
-            let power: f64 = f.iter().zip(&v).map(|(f, v)| f.dot(*v)).sum();
             if power > 0.0 {
-                let v_norm = v.iter().map(|v| v.length_squared()).sum::<f64>().sqrt();
-                let f_norm = f.iter().map(|f| f.length_squared()).sum::<f64>().sqrt();
+                let mix = alpha * (v2 / f2).sqrt();
                 for (v, f) in v.iter_mut().zip(&f) {
-                    *v = (1.0 - alpha) * *v + (alpha * v_norm / f_norm) * *f;
+                    *v = (1.0 - alpha) * *v + mix * *f;
                 }
                 n_pos += 1;
                 if n_pos > n_min {
@@ -1236,5 +1239,87 @@ mod tests {
         // Against the left wall on top of disk 0, to its left: held.
         let wall = Vec2::new(0.5, 0.5 + 0.75f64.sqrt());
         assert!(st.stable(wall, Support::Disk(0), Support::Left));
+    }
+
+    /// Area fraction of the rectangle `[x0, x1] x [y0, y1]` covered by disks,
+    /// sampled on a grid of 500 x 3000 points (for the report only).
+    fn sampled_fraction(disks: &[Disk], x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
+        let a_max = disks.iter().map(|d| d.radius()).fold(0.0, f64::max);
+        let mut grid = Grid {
+            cell: 2.0 * a_max,
+            cells: HashMap::new(),
+        };
+        for (i, d) in disks.iter().enumerate() {
+            grid.insert(i, d.pos);
+        }
+        let (nx, ny) = (500, 3000);
+        let mut near = Vec::new();
+        let mut hits = 0usize;
+        for ix in 0..nx {
+            for iy in 0..ny {
+                let q = Vec2::new(
+                    x0 + (ix as f64 + 0.5) / nx as f64 * (x1 - x0),
+                    y0 + (iy as f64 + 0.5) / ny as f64 * (y1 - y0),
+                );
+                grid.near(q, 1, &mut near);
+                if near
+                    .iter()
+                    .any(|&j| (disks[j].pos - q).length() < disks[j].radius())
+                {
+                    hits += 1;
+                }
+            }
+        }
+        hits as f64 / (nx * ny) as f64
+    }
+
+    /// Timings and packing fractions for docs/packing.md (run by hand:
+    /// `cargo test -p scene --release --lib -- --ignored --nocapture`).
+    #[test]
+    #[ignore]
+    fn report_timings() {
+        use std::time::Instant;
+        for w0 in [0.2e-3, 0.1e-3, 0.0] {
+            for seed in 1..=10u64 {
+                let p = PipePacking {
+                    w0_m: w0,
+                    seed,
+                    ..PipePacking::default()
+                };
+                let t = Instant::now();
+                let k = pipe_packing(&p).unwrap();
+                let total = t.elapsed();
+                let mut rng = Pcg64::seed_from_u64(seed);
+                let radii: Vec<f64> = (0..p.n)
+                    .map(|_| 0.5 * (p.d0_m - w0 + 2.0 * w0 * rng.random::<f64>()))
+                    .collect();
+                let t = Instant::now();
+                let dep = if w0 > 0.0 {
+                    deposit(&radii, p.width_m).unwrap()
+                } else {
+                    triangular(p.n, p.d0_m, p.width_m)
+                };
+                let t_dep = t.elapsed();
+                let disks: Vec<Disk> = dep
+                    .iter()
+                    .zip(&radii)
+                    .map(|(&q, &a)| Disk::with_density(q, a, 2500.0))
+                    .collect();
+                let top = disks
+                    .iter()
+                    .map(|d| d.pos.y + d.radius())
+                    .fold(0.0, f64::max);
+                let dep_bulk = band_fraction(&disks, p.width_m, 2.0 * p.d0_m, top - 3.0 * p.d0_m);
+                let (y0, y1) = k.bulk_band_m.unwrap();
+                let core = sampled_fraction(&k.scene.disks, p.d0_m, p.width_m - p.d0_m, y0, y1);
+                println!(
+                    "w0 {w0:e} seed {seed}: bulk {:.4} core {core:.4} whole {:.4} top {:.2} mm | deposit bulk {dep_bulk:.4} in {t_dep:?} | total {total:?} | {:?}",
+                    k.bulk_fraction.unwrap(),
+                    k.whole_fraction,
+                    k.top_m * 1e3,
+                    k.relaxation
+                );
+            }
+        }
     }
 }

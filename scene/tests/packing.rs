@@ -94,12 +94,15 @@ fn default_packing_is_a_valid_pipe_of_1600_disks() {
         let m = 2500.0 * std::f64::consts::PI * d.radius() * d.radius();
         assert!((d.mass - m).abs() <= 1e-15 * m, "mass {} for {}", d.mass, m);
     }
-    // The relaxation met both criteria; the final lift moved disks by a few
-    // hundredths of a diameter at most (unloaded overlaps are below 1e-4 of
-    // a contact distance, ~80 layers: a few 1e-3 d0 accumulate).
+    // The relaxation met both criteria, and the final lift stayed a small
+    // correction: unloaded overlaps are below 1e-4 of a contact distance,
+    // which over ~80 layers, amplified where contacts lean (a vertical lift
+    // clears an overlap delta on a contact at angle t from the vertical only
+    // after delta / cos t), gave at most 0.043 d0 over seeds 1-10; a tenth
+    // of a diameter bounds it.
     let r = k.relaxation.expect("polydisperse packings are relaxed");
     assert!(r.converged, "{r:?}");
-    assert!(r.max_lift_m < 0.05 * p.d0_m, "{r:?}");
+    assert!(r.max_lift_m < 0.1 * p.d0_m, "{r:?}");
 }
 
 #[test]
@@ -457,8 +460,11 @@ fn small_and_narrow_piles() {
 
 #[test]
 fn default_builds_well_under_a_second() {
-    // Measured about 0.3 s in release on 2 shared cores; 5 s leaves room for
-    // a debug build or a loaded machine while still catching a blow-up.
+    // Measured 0.24 s of CPU in release (0.3-0.5 s wall on 2 shared cores).
+    // 5 s leaves room for a loaded machine while still catching a blow-up of
+    // the relaxation. Unoptimised builds run it tens of times slower, so
+    // there only a hang is caught.
+    let bound = if cfg!(debug_assertions) { 120.0 } else { 5.0 };
     let t = std::time::Instant::now();
     let k = pipe_packing(&PipePacking {
         seed: 3,
@@ -466,7 +472,7 @@ fn default_builds_well_under_a_second() {
     })
     .unwrap();
     assert_eq!(k.scene.disks.len(), 1600);
-    assert!(t.elapsed().as_secs_f64() < 5.0, "took {:?}", t.elapsed());
+    assert!(t.elapsed().as_secs_f64() < bound, "took {:?}", t.elapsed());
 }
 
 fn message(p: PipePacking) -> String {
