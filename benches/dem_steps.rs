@@ -1,1 +1,75 @@
-fn main() {}
+//! DEM step throughput: `dem::steps/dense_n1600`, particle-steps per second
+//! (throughput in elements = N per step) for 1600 disks in a dense packing
+//! under gravity: a pipe 20.2 d0 wide (d0 = 1 mm), resting on its bottom,
+//! the seed paper's Fig. 1 materials, default parameters (t_c = 1e-5 s,
+//! dt = t_c / 50, Verlet skin 0.2 of the smallest radius).
+//!
+//! The packing is a seeded triangular array (rows of 20 and 19 disks, lattice
+//! spacing d0, radii uniform in [0.499, 0.5] mm so that it is not a perfect
+//! crystal), settled for 25000 steps (5 ms, long enough for the disks to close the
+//! lattice gaps and rest on each other) before measuring.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use dem::{DemParams, Engine};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+use scene::{Disk, Material, Rect, Scene, Vec2, Wall, GLASS_DENSITY};
+
+/// The dense pipe packing: `n` disks of diameter about `d0` in a pipe
+/// `20.2 d0` wide.
+fn dense_pipe(n: usize, seed: u64) -> Scene {
+    let d0 = 1e-3;
+    let width = 20.2 * d0;
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let rows = n / 39 * 2 + 3;
+    let height = rows as f64 * d0;
+    let mut s = Scene::new(Rect::new(Vec2::ZERO, Vec2::new(width, height)));
+    s.material = Material::new(0.98, 0.5, 0.5);
+    s.add_wall(Wall::vertical("left", 0.0, true, Material::FIG1_WALL));
+    s.add_wall(Wall::vertical("right", width, false, Material::FIG1_WALL));
+    s.add_wall(Wall::floor("bottom", 0.0, Material::FIG1_WALL));
+    let dy = d0 * 3f64.sqrt() / 2.0;
+    let mut row = 0;
+    while s.disks.len() < n {
+        let (count, x0) = if row % 2 == 0 {
+            (20, 0.6 * d0)
+        } else {
+            (19, 1.1 * d0)
+        };
+        for k in 0..count {
+            if s.disks.len() == n {
+                break;
+            }
+            let r = d0 / 2.0 * (1.0 - 2e-3 * rng.random::<f64>());
+            let pos = Vec2::new(x0 + k as f64 * d0, d0 / 2.0 + row as f64 * dy);
+            s.add_disk(Disk::with_density(pos, r, GLASS_DENSITY));
+        }
+        row += 1;
+    }
+    s
+}
+
+fn steps(c: &mut Criterion) {
+    let mut group = c.benchmark_group("dem::steps");
+    let n = 1600;
+    let scene = dense_pipe(n, 7);
+    let mut engine = Engine::new(&scene, DemParams::default()).expect("valid scene");
+    for _ in 0..25_000 {
+        engine.step(&mut ()).expect("finite state");
+    }
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_function(BenchmarkId::from_parameter("dense_n1600"), |b| {
+        b.iter(|| engine.step(&mut ()).expect("finite state"))
+    });
+    group.finish();
+    let st = engine.stats();
+    eprintln!(
+        "dense_n1600: {} steps, {} detections, {} live contacts",
+        st.steps,
+        st.detections,
+        engine.contacts().count()
+    );
+}
+
+criterion_group!(benches, steps);
+criterion_main!(benches);

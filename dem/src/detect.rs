@@ -9,6 +9,13 @@
 //! each moving less than `skin / 2` close a gap by less than `skin`); the
 //! overlaps themselves are recomputed exactly every step from the positions.
 //!
+//! Units: rapier tunes its tolerances for bodies of about a metre (its BVH
+//! fattens every leaf by 4% of its length unit, which the collision pipeline
+//! fixes at 1 m). Millimetre disks would then all overlap each other's fat
+//! boxes and every detection would cost O(N^2). The rapier world is therefore
+//! scaled so that the largest diameter is 1; only the list of pairs comes
+//! back, so the scale never reaches the forces.
+//!
 //! Periodic directions: rapier knows no periodicity, so a disk within
 //! `2 a_max + skin` of a periodic boundary gets a ghost collider one period
 //! away (and a corner ghost when it is near two boundaries). Ghosts collide
@@ -20,7 +27,7 @@ use rapier2d_f64::prelude::{
     CollisionPipeline, Group, InteractionGroups, InteractionTestMode, IslandManager, NarrowPhase,
     RigidBodySet, SharedShape,
 };
-use scene::{Partner, Scene, Vec2};
+use scene::{Partner, Pose, Scene, Vec2};
 
 const KIND_DISK: u128 = 0;
 const KIND_GHOST: u128 = 1;
@@ -58,6 +65,8 @@ pub(crate) struct Detector {
     min: Vec2,
     size: Vec2,
     cutoff: f64,
+    /// Length scale: rapier coordinates are `scale` times ours.
+    scale: f64,
     /// Number of detections run.
     pub runs: u64,
 }
@@ -66,6 +75,8 @@ impl Detector {
     /// Colliders for every disk and wall of `scene`; `skin` is the prediction
     /// distance, m.
     pub(crate) fn new(scene: &Scene, skin: f64) -> Self {
+        let a_max = scene.max_radius();
+        let scale = if a_max > 0.0 { 0.5 / a_max } else { 1.0 };
         let mut colliders = ColliderSet::with_capacity(scene.disks.len() + scene.walls.len());
         let disk_groups =
             InteractionGroups::new(G_DISK, G_DISK | G_GHOST | G_WALL, InteractionTestMode::And);
@@ -77,8 +88,8 @@ impl Detector {
             .map(|(k, d)| {
                 Some(
                     colliders.insert(
-                        ColliderBuilder::ball(d.radius())
-                            .translation(d.pos)
+                        ColliderBuilder::ball(d.radius() * scale)
+                            .translation(d.pos * scale)
                             .active_collision_types(ActiveCollisionTypes::all())
                             .collision_groups(disk_groups)
                             .user_data(tag(KIND_DISK, k))
@@ -87,19 +98,35 @@ impl Detector {
                 )
             })
             .collect();
+        // parry's half-space has an infinite AABB, which makes rapier's BVH
+        // pair every node with every other (a detection then costs O(N^2)). The
+        // detection only needs the wall's inside near the disks, so it gets a
+        // slab: a box whose face is the wall line, `reach` long either side of
+        // the domain's centre and `reach` thick. The forces use the exact line.
+        let size = scene.domain.size();
+        let reach = 100.0 * (size.x + size.y);
+        let centre = (scene.domain.min + scene.domain.max) * 0.5;
         let walls = scene
             .walls
             .iter()
             .enumerate()
             .map(|(k, w)| {
+                let n = w.normal();
+                // The foot of the domain's centre on the wall line.
+                let foot = centre - n * w.distance(centre);
+                let angle = (-n.x).atan2(n.y);
+                let pose = Pose::new((foot - n * (0.5 * reach)) * scale, angle);
                 Some(
                     colliders.insert(
-                        ColliderBuilder::new(SharedShape::new(w.shape))
-                            .position(w.pose)
-                            .active_collision_types(ActiveCollisionTypes::all())
-                            .collision_groups(wall_groups)
-                            .user_data(tag(KIND_WALL, k))
-                            .build(),
+                        ColliderBuilder::new(SharedShape::cuboid(
+                            reach * scale,
+                            0.5 * reach * scale,
+                        ))
+                        .position(pose)
+                        .active_collision_types(ActiveCollisionTypes::all())
+                        .collision_groups(wall_groups)
+                        .user_data(tag(KIND_WALL, k))
+                        .build(),
                     ),
                 )
             })
@@ -113,7 +140,7 @@ impl Detector {
             bodies: RigidBodySet::new(),
             colliders,
             disks,
-            radii: scene.disks.iter().map(|d| d.radius()).collect(),
+            radii: scene.disks.iter().map(|d| d.radius() * scale).collect(),
             walls,
             ghosts: vec![[None; 9]; n],
             ghost_enabled: vec![0; n],
@@ -121,7 +148,8 @@ impl Detector {
             periodic: [scene.periodic.x, scene.periodic.y],
             min: scene.domain.min,
             size: scene.domain.size(),
-            cutoff: 2.0 * scene.max_radius() + skin,
+            cutoff: 2.0 * a_max + skin,
+            scale,
             runs: 0,
         }
     }
@@ -183,7 +211,7 @@ impl Detector {
         for (k, &p) in pos.iter().enumerate() {
             let Some(h) = self.disks[k] else { continue };
             if let Some(c) = self.colliders.get_mut(h) {
-                c.set_translation(p);
+                c.set_translation(p * self.scale);
             }
             if !(self.periodic[0] || self.periodic[1]) {
                 continue;
@@ -195,7 +223,7 @@ impl Detector {
             for slot in 0..9 {
                 let wanted = need & (1 << slot) != 0;
                 let (sx, sy) = ((slot / 3) as f64 - 1.0, (slot % 3) as f64 - 1.0);
-                let at = p + Vec2::new(sx * self.size.x, sy * self.size.y);
+                let at = (p + Vec2::new(sx * self.size.x, sy * self.size.y)) * self.scale;
                 match (self.ghosts[k][slot], wanted) {
                     (Some(g), _) => {
                         let c = &mut self.colliders[g];
@@ -225,7 +253,7 @@ impl Detector {
         }
 
         self.pipeline.step(
-            self.skin,
+            self.skin * self.scale,
             &mut self.islands,
             &mut self.broad,
             &mut self.narrow,

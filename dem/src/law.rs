@@ -65,6 +65,10 @@ pub struct ContactForce1 {
     pub edge_t: f64,
     /// True if the Coulomb cap acted.
     pub sliding: bool,
+    /// Stick margin `mu max(F_n, 0) - |F_t trial|`, N: positive while the
+    /// contact sticks. Its sign change locates a stick-slip transition
+    /// inside a step.
+    pub margin: f64,
 }
 
 impl ContactLaw {
@@ -167,6 +171,7 @@ impl ContactLaw {
             edge_n,
             edge_t,
             sliding,
+            margin: cap - trial.abs(),
         }
     }
 }

@@ -50,6 +50,10 @@ struct Contact {
     edge_prev: (f64, f64),
     /// Power `F . v_c` at the last step, W.
     p_prev: f64,
+    /// Normal and tangential force at the last step, N.
+    fnt_prev: (f64, f64),
+    /// Stick margin at the last step (see [`crate::law::ContactForce1`]), N.
+    margin_prev: f64,
     impulse: Vec2,
     /// Work of the contact force on the relative motion, J.
     work: f64,
@@ -383,6 +387,8 @@ impl Soft {
                             f_prev: Vec2::ZERO,
                             edge_prev: (0.0, 0.0),
                             p_prev: 0.0,
+                            fnt_prev: (0.0, 0.0),
+                            margin_prev: 0.0,
                             impulse: Vec2::ZERO,
                             work: 0.0,
                             steps: 0,
@@ -392,9 +398,23 @@ impl Soft {
                 };
                 let f = law.force(p.m_ij, delta, vn, vt, xi);
                 let force = f.f_n * n + f.f_t * t;
-                let (fn_c, ft_c) = if onset && self.edge && !init {
+                let (fn_c, ft_c) = if !self.edge || init {
+                    (f.f_n, f.f_t)
+                } else if onset {
                     let wgt = 2.0 * tau / dt - 1.0;
                     (f.f_n + wgt * f.edge_n, f.f_t + wgt * f.edge_t)
+                } else if c.margin_prev >= 0.0 && f.margin < 0.0 {
+                    // Stick turned to slip a time `s` into the step. The
+                    // tangential force jumps there when the cap collapses
+                    // (F_n -> 0 at the end of a contact, large mu): close with
+                    // the impulse of the force held at its old value for `s`
+                    // and at its new one after.
+                    let s = dt * c.margin_prev / (c.margin_prev - f.margin);
+                    let (old, new) = (c.fnt_prev.1, f.f_t);
+                    (
+                        f.f_n,
+                        old * (2.0 * s / dt - 1.0) + 2.0 * new * (1.0 - s / dt),
+                    )
                 } else {
                     (f.f_n, f.f_t)
                 };
@@ -418,6 +438,8 @@ impl Soft {
                 c.f_prev = force;
                 c.edge_prev = (f.edge_n, f.edge_t);
                 c.p_prev = force.dot(vc);
+                c.fnt_prev = (f.f_n, f.f_t);
+                c.margin_prev = f.margin;
                 c.vt_prev = vt;
                 c.xi = f.xi;
                 c.normal = n;
@@ -433,7 +455,10 @@ impl Soft {
                     0.0
                 };
                 let tp = Vec2::new(-c.normal.y, c.normal.x);
-                let (en, et) = c.edge_prev;
+                // The normal force's jump is its edge (dashpot) value; the
+                // tangential force is released whole (its spring need not be
+                // relaxed when the overlap closes).
+                let (en, et) = (c.edge_prev.0, c.fnt_prev.1);
                 let force_c = wgt * (en * c.normal + et * tp);
                 self.force_c[i] += force_c;
                 self.torque_c[i] -= ri * wgt * et;
