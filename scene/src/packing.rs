@@ -818,9 +818,10 @@ pub struct Relaxation {
 /// the pile per diameter of pipe width (in `m0 g`, `m0` the mass of a disk of
 /// diameter `d0`; at least 1), `k` in `m0 g / d0`. Overlaps at the bottom
 /// then scale as `W / k` whatever the height of the pile: for the default
-/// pile (`W` about 80, `k` about 3e3) they reach about 15 % of a contact
-/// distance in force chains, 2.5 % typically. Soft enough for the pile to
-/// rearrange and compact; stiff enough to keep its structure.
+/// pile (`W` about 80, `k` about 3e3) the largest reach 10-15 % of a
+/// contact distance, in the strongest force chains (seeds 1-10). Soft enough
+/// for the pile to rearrange and compact (it packs denser than with 3x
+/// stiffer contacts); stiff enough to keep its structure.
 pub const SETTLE_STIFFNESS: f64 = 40.0;
 
 /// The loaded stage has converged when no disk feels a net force above this,

@@ -98,7 +98,7 @@ fn default_packing_is_a_valid_pipe_of_1600_disks() {
     // correction: unloaded overlaps are below 1e-4 of a contact distance,
     // which over ~80 layers, amplified where contacts lean (a vertical lift
     // clears an overlap delta on a contact at angle t from the vertical only
-    // after delta / cos t), gave at most 0.043 d0 over seeds 1-10; a tenth
+    // after delta / cos t), gave at most 0.036 d0 over seeds 1-10; a tenth
     // of a diameter bounds it.
     let r = k.relaxation.expect("polydisperse packings are relaxed");
     assert!(r.converged, "{r:?}");
