@@ -65,6 +65,41 @@ pub enum CompareError {
     /// PNG encoding failed.
     #[error("cannot encode PNG: {0}")]
     Png(String),
+    /// The packing generator refused its parameters.
+    #[error("cannot build the packing: {0}")]
+    Packing(#[from] scene::packing::PackingError),
+    /// The event-driven engine stopped because the event rate ran away
+    /// (inelastic collapse, physics.md section 4).
+    #[error("the run collapsed (t_c = {t_c} s): {source}; rerun with --set t_c={suggest:e} to switch the TC model on")]
+    Collapse {
+        /// The TC-model contact duration the run had, s.
+        t_c: f64,
+        /// A contact duration to suggest, s.
+        suggest: f64,
+        /// The engine's report.
+        source: ed::EdError,
+    },
+    /// Any other failure of the event-driven engine.
+    #[error("the event-driven engine failed: {0}")]
+    Engine(#[from] ed::EdError),
+    /// The engine's state has overlapping disks (a bug in the engine).
+    #[error("overlap found at t = {time_s} s: {what}; expected none (hard disks), this is an engine bug")]
+    Overlap {
+        /// Simulated time, s.
+        time_s: f64,
+        /// Which pair and how deep.
+        what: String,
+    },
+    /// Some points of a sweep failed (their messages are in the summary).
+    #[error("{failed} of {points} sweep points failed; first: {first}")]
+    SweepFailed {
+        /// Failed points.
+        failed: usize,
+        /// All points.
+        points: usize,
+        /// The first failure's message.
+        first: String,
+    },
     /// The parameters could not be written as TOML.
     #[error("cannot write parameters as TOML: {0}")]
     Toml(String),

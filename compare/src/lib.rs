@@ -1,14 +1,23 @@
 //! Scenarios, observables and the comparison harness of the suite.
 //!
-//! - [`observables`]: engine-independent measurements on snapshots and
-//!   collision records (activity, packing profiles, velocities, cracks, spin
-//!   order, energies);
+//! - [`observables`]: engine-independent measurements on
+//!   [`scene::Snapshot`]s and [`scene::CollisionRecord`]s (activity, packing
+//!   profiles, velocities, cracks, spin order, energies);
+//! - [`render`]: PNG figures (the seed paper's Fig. 1, space-time pictures);
+//! - [`output`]: CSV files that carry every parameter of their run;
+//! - [`params`]: `key=value` parameter tables with units and ranges;
+//! - [`scenario`]: the experiments (`pipe-fall`: physics.md section 5);
+//! - [`sweep`]: parameter grids run in parallel;
+//! - [`cli`]: the `compare` command line.
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod error;
 pub mod observables;
-pub mod render;
-
-pub use error::CompareError;
 pub mod output;
 pub mod params;
+pub mod render;
+pub mod scenario;
+pub mod sweep;
+
+pub use error::CompareError;

@@ -62,13 +62,17 @@ impl CsvOut {
     }
 }
 
-/// Formats a number for a CSV field: shortest round-trip representation,
-/// `NaN` for a missing value.
+/// Formats a number for a CSV field: the shortest representation that
+/// reads back to the same `f64`, in plain notation for magnitudes in
+/// `[1e-3, 1e7)` (and 0) and in scientific notation otherwise; `NaN` for a
+/// missing value.
 pub fn num(x: f64) -> String {
     if x.is_nan() {
         "NaN".into()
-    } else {
+    } else if x == 0.0 || (1e-3..1e7).contains(&x.abs()) {
         format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 
@@ -158,6 +162,28 @@ mod tests {
         assert_eq!(t.rows, vec![vec!["1.5", "NaN"], vec!["2", "3"]]);
         assert_eq!(t.numbers("t_ms").unwrap(), vec![1.5, 2.0]);
         assert!(t.numbers("y").is_none());
+    }
+
+    #[test]
+    fn numbers_round_trip_and_stay_short() {
+        for x in [
+            0.0,
+            0.5,
+            -2.25,
+            1e-17,
+            1.3877787807814457e-17,
+            6.02e23,
+            123456.789,
+            1e7,
+            9.99e-4,
+        ] {
+            let s = num(x);
+            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
+            assert!(s.len() <= 24, "{s}");
+        }
+        assert_eq!(num(1e-17), "1e-17");
+        assert_eq!(num(0.5), "0.5");
+        assert_eq!(num(f64::NAN), "NaN");
     }
 
     #[test]

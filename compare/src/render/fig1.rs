@@ -15,6 +15,7 @@
 use super::{Canvas, Rgb, BLACK, WHITE};
 use crate::observables::Pipe;
 use scene::Snapshot;
+use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
@@ -45,6 +46,20 @@ impl fmt::Display for GreyScale {
             Self::Log => "log",
             Self::Linear => "linear",
         })
+    }
+}
+
+impl Serialize for GreyScale {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.to_string())
+    }
+}
+
+impl<'de> Deserialize<'de> for GreyScale {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        s.parse()
+            .map_err(|e: String| serde::de::Error::custom(format!("grey = '{s}': expected {e}")))
     }
 }
 

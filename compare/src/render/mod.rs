@@ -81,8 +81,8 @@ impl Canvas {
         }
         let k = 3 * (y as usize * self.width + x as usize);
         let t = alpha.min(1.0);
-        for ch in 0..3 {
-            self.data[k + ch] = mix(self.data[k + ch], c[ch], t);
+        for (d, &src) in self.data[k..k + 3].iter_mut().zip(&c) {
+            *d = mix(*d, src, t);
         }
     }
 

@@ -1,0 +1,226 @@
+//! The `compare` command line: clap-derived arguments, turned into
+//! validated settings and dispatched to a scenario run, a sweep or a
+//! listing. `main.rs` only parses, calls [`execute`] and maps errors to exit
+//! statuses ([`CompareError::exit_code`]: 2 for bad input, 1 for a failed
+//! run).
+
+use crate::error::CompareError;
+use crate::params::split_assignment;
+use crate::scenario::{self, Progress};
+use crate::sweep::{parse_axis, run_sweep};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Event-driven granular simulations and their comparison with a soft-sphere
+/// reference.
+#[derive(Debug, Parser)]
+#[command(name = "compare", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one scenario with its defaults, overridden by --set.
+    Run {
+        /// Scenario name (see `compare list`).
+        scenario: String,
+        /// Override a parameter (repeatable); see `compare params SCENARIO`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Output folder [default: out/SCENARIO].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Run a scenario over a grid of parameters, in parallel.
+    Sweep {
+        /// Scenario name (see `compare list`).
+        scenario: String,
+        /// A grid axis KEY=V1,V2,... (repeatable; the grid is their product).
+        #[arg(long = "grid", value_name = "KEY=V1,V2,...", required = true)]
+        grid: Vec<String>,
+        /// Override a parameter for every point (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Output folder [default: out/SCENARIO-sweep].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// List the scenarios.
+    List,
+    /// List a scenario's parameters: key, unit, default, allowed values.
+    Params {
+        /// Scenario name.
+        scenario: String,
+    },
+}
+
+/// A progress bar on stderr: simulated time and events per second.
+struct Bar {
+    bar: ProgressBar,
+    start: Instant,
+}
+
+impl Bar {
+    fn new(quiet: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(
+            Some(1000),
+            if quiet {
+                ProgressDrawTarget::hidden()
+            } else {
+                ProgressDrawTarget::stderr()
+            },
+        );
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {msg}")
+                .expect("the template is valid")
+                .progress_chars("=> "),
+        );
+        Self {
+            bar,
+            start: Instant::now(),
+        }
+    }
+}
+
+impl Progress for Bar {
+    fn update(&self, t_s: f64, t_end_s: f64, events: u64) {
+        let rate = events as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+        self.bar
+            .set_position((1000.0 * t_s / t_end_s).round() as u64);
+        self.bar.set_message(format!(
+            "t = {:.2} / {} ms, {:.2} M events/s",
+            t_s * 1e3,
+            t_end_s * 1e3,
+            rate / 1e6
+        ));
+    }
+}
+
+fn settings(args: &[String]) -> Result<Vec<(String, String)>, CompareError> {
+    args.iter().map(|a| split_assignment(a)).collect()
+}
+
+fn io(e: std::io::Error) -> CompareError {
+    CompareError::io(std::path::Path::new("standard output"), e)
+}
+
+/// Carries out a parsed command line, writing results for people to `out`.
+pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
+    match cli.command {
+        Command::List => {
+            for s in scenario::all() {
+                writeln!(out, "{:<12} {}", s.name(), s.about()).map_err(io)?;
+            }
+        }
+        Command::Params { scenario } => {
+            let s = scenario::find(&scenario)?;
+            writeln!(
+                out,
+                "{:<13} {:<6} {:<11} {:<40} meaning",
+                "key", "unit", "default", "allowed"
+            )
+            .map_err(io)?;
+            for p in s.params() {
+                writeln!(
+                    out,
+                    "{:<13} {:<6} {:<11} {:<40} {}",
+                    p.key, p.unit, p.default, p.expected, p.help
+                )
+                .map_err(io)?;
+            }
+        }
+        Command::Run {
+            scenario,
+            set,
+            out: dir,
+            quiet,
+        } => {
+            let s = scenario::find(&scenario)?;
+            let set = settings(&set)?;
+            s.check(&set)?;
+            let dir = dir.unwrap_or_else(|| PathBuf::from("out").join(s.name()));
+            let bar = Bar::new(quiet);
+            let r = s.run(&set, &dir, &bar);
+            bar.bar.finish_and_clear();
+            let summary = r?;
+            for line in &summary.text {
+                writeln!(out, "{line}").map_err(io)?;
+            }
+            writeln!(out, "outputs in {}", dir.display()).map_err(io)?;
+        }
+        Command::Sweep {
+            scenario,
+            grid,
+            set,
+            out: dir,
+            threads,
+            quiet,
+        } => {
+            let s = scenario::find(&scenario)?;
+            let set = settings(&set)?;
+            let axes = grid
+                .iter()
+                .map(|g| parse_axis(g))
+                .collect::<Result<Vec<_>, _>>()?;
+            if threads == Some(0) {
+                return Err(CompareError::BadValue {
+                    key: "--threads".into(),
+                    value: "0".into(),
+                    expected: "a whole number >= 1".into(),
+                });
+            }
+            let dir =
+                dir.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-sweep", s.name())));
+            let n: usize = axes.iter().map(|a| a.values.len()).product();
+            let bar = Bar::new(quiet);
+            bar.bar.set_length(n as u64);
+            bar.bar.set_style(
+                ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} points")
+                    .expect("the template is valid")
+                    .progress_chars("=> "),
+            );
+            let started = Instant::now();
+            let r = run_sweep(s.as_ref(), &set, &axes, &dir, threads, &|_| bar.bar.inc(1));
+            bar.bar.finish_and_clear();
+            let report = r?;
+            writeln!(
+                out,
+                "sweep {}: {} points in {:.1} s wall time ({:.1} s of runs), {} failed; summary in {}",
+                s.name(),
+                report.points,
+                started.elapsed().as_secs_f64(),
+                report.run_wall_s,
+                report.failed.len(),
+                report.summary.display()
+            )
+            .map_err(io)?;
+            for (k, e) in &report.failed {
+                writeln!(out, "point {k}: {e}").map_err(io)?;
+            }
+            if let Some((_, e)) = report.failed.first() {
+                return Err(CompareError::SweepFailed {
+                    failed: report.failed.len(),
+                    points: report.points,
+                    first: e.clone(),
+                });
+            }
+        }
+    }
+    Ok(())
+}

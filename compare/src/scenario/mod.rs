@@ -1,0 +1,89 @@
+//! Scenarios: named, parameterised experiments that the `compare` command
+//! runs. Each implements [`Scenario`]: a name, a one-line description, a
+//! `--set` parameter table and a run that writes its outputs into a folder
+//! and returns a [`Summary`]. [`all`] lists them; adding one is adding a
+//! type and a line there.
+
+pub mod pipe_fall;
+
+use crate::error::CompareError;
+use std::path::Path;
+
+/// Receives progress reports of a running scenario. `()` ignores them.
+pub trait Progress: Sync {
+    /// Simulated time `t_s` of `t_end_s` reached, after `events` engine events.
+    fn update(&self, t_s: f64, t_end_s: f64, events: u64) {
+        let _ = (t_s, t_end_s, events);
+    }
+}
+
+impl Progress for () {}
+
+/// One line of a scenario's parameter listing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamInfo {
+    /// The `--set` key.
+    pub key: &'static str,
+    /// Unit of plain numbers ("" if none).
+    pub unit: &'static str,
+    /// The default value, as text.
+    pub default: String,
+    /// What is allowed.
+    pub expected: String,
+    /// Meaning.
+    pub help: &'static str,
+}
+
+/// What a run reports at the end: named values (one row of a sweep's
+/// summary table, always the same names in the same order for a scenario)
+/// and a few lines for people.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Summary {
+    /// `(name, value)` pairs; deterministic for given parameters.
+    pub fields: Vec<(String, String)>,
+    /// Human-readable lines (may include wall time).
+    pub text: Vec<String>,
+    /// Wall time of the run, s.
+    pub wall_s: f64,
+}
+
+/// A named experiment.
+pub trait Scenario: Sync {
+    /// Name on the command line, e.g. "pipe-fall".
+    fn name(&self) -> &'static str;
+    /// One line saying what it does.
+    fn about(&self) -> &'static str;
+    /// The parameters `--set` accepts, with defaults.
+    fn params(&self) -> Vec<ParamInfo>;
+    /// Checks `key=value` settings without running anything.
+    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError>;
+    /// The complete parameters that `settings` give, as a TOML document.
+    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError>;
+    /// Runs with `settings` applied over the defaults, writing outputs into
+    /// `out` (created if needed).
+    fn run(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<Summary, CompareError>;
+}
+
+/// Every scenario.
+pub fn all() -> Vec<Box<dyn Scenario>> {
+    vec![Box::new(pipe_fall::PipeFall)]
+}
+
+/// The scenario called `name`.
+pub fn find(name: &str) -> Result<Box<dyn Scenario>, CompareError> {
+    let known = all();
+    let names: Vec<&str> = known.iter().map(|s| s.name()).collect();
+    let joined = names.join(", ");
+    known
+        .into_iter()
+        .find(|s| s.name() == name)
+        .ok_or(CompareError::UnknownScenario {
+            name: name.into(),
+            known: joined,
+        })
+}

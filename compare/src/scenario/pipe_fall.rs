@@ -1,0 +1,857 @@
+//! The seed paper's experiment (physics.md section 5): a dense packing of
+//! disks falling in a vertical pipe once its bottom is removed.
+//!
+//! Protocol:
+//! 1. Build the packing (`scene::packing::pipe_packing`, seeded): `N` disks
+//!    with diameters uniform in `[d0 - w0, d0 + w0]` resting on a bottom
+//!    between two flat side walls, with velocities of `sqrt(<v^2>) = v_rms`,
+//!    prepared without dissipation or friction (all materials elastic and
+//!    smooth).
+//! 2. At `t = 0`, remove the bottom and switch dissipation and friction on:
+//!    disk-disk `(eps, mu, beta0)`, side walls `(eps_w, mu_w, beta0_w)`
+//!    (physics.md section 3), with the TC model of contact duration `t_c`
+//!    (physics.md section 4).
+//! 3. Run the event-driven engine to `t_end`, sampling every `sample` (and
+//!    at the five Fig. 1 panel times `(2k + 1) t_end / 9`): activity,
+//!    energies, packing-fraction profile, velocity profile and layers,
+//!    centre of mass, cracks and spin order (the observables of
+//!    [`crate::observables`]), written to CSV as they are sampled.
+//! 4. Draw Fig. 1 (`fig1.png`) and the space-time packing fraction
+//!    (`packing.png`), write the crack tracks and the summary.
+//!
+//! Energy bookkeeping: potential energy is measured from the removed
+//! bottom (`y = 0`); the balance `E_kin + E_pot + E_diss - E(0)` is exact up
+//! to round-off while no disk leaves (the outflow level lies 50 mm below the
+//! bottom, which a free fall reaches after 0.1 s, beyond the 45 ms run); once
+//! a disk has left, the balance is no longer computed (NaN), since the
+//! engine does not report the energy a leaving disk carries.
+
+pub mod params;
+
+pub use params::PipeFallParams;
+
+use super::{ParamInfo, Progress, Scenario, Summary};
+use crate::error::CompareError;
+use crate::observables::activity::ActivityCounter;
+use crate::observables::cracks::{find_cracks, CrackParams, CrackTracker};
+use crate::observables::energy::Energies;
+use crate::observables::profile::{packing_profile, Slices};
+use crate::observables::spin::{
+    neighbour_spin_correlation, weighted_spin_correlation, PairCounter,
+};
+use crate::observables::velocity::{
+    centre_of_mass, free_fall, layer_velocities, shear_lines, velocity_profile,
+};
+use crate::observables::Pipe;
+use crate::output::{create_dir, num, write_text, CsvOut};
+use crate::params::{apply_all, Access};
+use crate::render::fig1::{render_fig1, ActivityScale, Fig1Layout, Panel};
+use crate::render::spacetime::{render_spacetime, SpaceTime, SpaceTimeStyle};
+use scene::{CollisionRecord, Snapshot, WallRole};
+use std::path::Path;
+use std::time::Instant;
+
+/// Relative overlap (depth over contact distance) above which a run stops
+/// as broken. Hard disks in contact overlap by round-off only (1e-16
+/// relative per operation, some 1e-13 after many collisions); a micrometre
+/// per metre is six orders of magnitude beyond that and still far below
+/// anything visible, so crossing it means an engine bug.
+pub const OVERLAP_BUG_REL: f64 = 1e-6;
+
+/// The pipe-fall scenario.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PipeFall;
+
+impl PipeFall {
+    /// Parameters from `key=value` settings over the defaults, validated.
+    pub fn params_from(settings: &[(String, String)]) -> Result<PipeFallParams, CompareError> {
+        let mut p = PipeFallParams::default();
+        apply_all(&params::table(), "pipe-fall", &mut p, settings)?;
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+impl Scenario for PipeFall {
+    fn name(&self) -> &'static str {
+        "pipe-fall"
+    }
+
+    fn about(&self) -> &'static str {
+        "the seed paper's Fig. 1: a dense packing of disks falling in a vertical pipe (activity, cracks, spin order)"
+    }
+
+    fn params(&self) -> Vec<ParamInfo> {
+        let mut d = PipeFallParams::default();
+        params::table()
+            .into_iter()
+            .map(|q| {
+                let default = match &q.access {
+                    Access::F64(get, _) => format!("{}", get(&mut d)),
+                    Access::Int(get, _, _) => format!("{}", get(&mut d)),
+                    Access::Count(get, _, _) => format!("{}", get(&mut d)),
+                    Access::Choice(..) => match q.key {
+                        "grey" => d.grey.to_string(),
+                        "queue" => queue_name(d.queue).to_string(),
+                        _ => String::new(),
+                    },
+                };
+                ParamInfo {
+                    key: q.key,
+                    unit: q.unit.symbol(),
+                    default,
+                    expected: q.expected(),
+                    help: q.help,
+                }
+            })
+            .collect()
+    }
+
+    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
+        Self::params_from(settings).map(|_| ())
+    }
+
+    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
+        Self::params_from(settings)?.to_toml()
+    }
+
+    fn run(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<Summary, CompareError> {
+        let p = Self::params_from(settings)?;
+        let r = run(&p, out, progress)?;
+        Ok(r.summary())
+    }
+}
+
+fn queue_name(q: ed::QueueKind) -> &'static str {
+    match q {
+        ed::QueueKind::Tournament => "tournament",
+        ed::QueueKind::BinaryHeap => "binary_heap",
+    }
+}
+
+/// Collects what the engine reports between samples.
+struct Recorder {
+    activity: ActivityCounter,
+    pairs: PairCounter,
+    dissipated: f64,
+    exits: usize,
+}
+
+impl ed::Observer for Recorder {
+    fn on_collision(&mut self, rec: &CollisionRecord) {
+        self.activity.record(rec);
+        self.pairs.record(rec);
+        self.dissipated += rec.energy_lost;
+    }
+
+    fn on_exit(&mut self, _id: usize, _time: f64) {
+        self.exits += 1;
+    }
+}
+
+/// The result of a pipe-fall run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PipeFallResult {
+    /// The parameters of the run.
+    pub params: PipeFallParams,
+    /// Packing fraction of the initial bulk (without top and bottom layers).
+    pub phi_bulk: Option<f64>,
+    /// Packing fraction of the whole initial pile.
+    pub phi_whole: f64,
+    /// Events the engine processed (collisions, cell crossings, ...).
+    pub events: u64,
+    /// Collisions.
+    pub collisions: u64,
+    /// Wall time of the simulation and its sampling, s.
+    pub wall_s: f64,
+    /// Largest `|E_kin + E_pot + E_diss - E(0)| / |E(0)|` over the samples
+    /// (NaN once a disk has left).
+    pub max_balance_rel: f64,
+    /// Largest `|E_kin + E_pot + E_diss - E(0)|` over the samples, J/m.
+    pub max_balance_abs: f64,
+    /// Energy dissipated by the end, J/m.
+    pub e_diss: f64,
+    /// Kinetic energy at the start, J/m.
+    pub e_kin0: f64,
+    /// Disks that left through the outflow.
+    pub exits: usize,
+    /// Largest overlap found by the engine's check at the samples, relative
+    /// to the contact distance (0 if none).
+    pub max_overlap_rel: f64,
+    /// Mean activity per disk at each panel time.
+    pub panel_activity: Vec<(f64, f64)>,
+    /// Crack tracks found: count.
+    pub cracks: usize,
+    /// Crack tracks that lived at least 1 ms.
+    pub cracks_1ms: usize,
+    /// The widest crack: (position at first sighting mm, max width mm,
+    /// first sighting ms, lifetime ms).
+    pub widest_crack: Option<(f64, f64, f64, f64)>,
+    /// Shear line distance from the left and right wall, mm (time-averaged
+    /// velocity profile).
+    pub shear_mm: (Option<f64>, Option<f64>),
+    /// Centre of mass lag behind free fall at the end, mm.
+    pub lag_mm: f64,
+    /// Wall-layer and centre-layer mean v_y at the end, m/s.
+    pub layer_vy: (f64, f64),
+    /// Spin correlation of neighbours and of active contacts at the end.
+    pub spin_end: (Option<f64>, Option<f64>),
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "NaN".to_string(), num)
+}
+
+impl PipeFallResult {
+    /// The run's summary: deterministic fields for sweep tables (no wall
+    /// time) and lines for people.
+    pub fn summary(&self) -> Summary {
+        let p = &self.params;
+        let mut fields: Vec<(String, String)> = vec![
+            ("phi_bulk".into(), opt(self.phi_bulk)),
+            ("phi_whole".into(), num(self.phi_whole)),
+            ("events".into(), self.events.to_string()),
+            ("collisions".into(), self.collisions.to_string()),
+            ("exits".into(), self.exits.to_string()),
+            ("max_balance_rel".into(), num(self.max_balance_rel)),
+            ("max_overlap_rel".into(), num(self.max_overlap_rel)),
+            ("e_kin0_J_m".into(), num(self.e_kin0)),
+            ("e_diss_J_m".into(), num(self.e_diss)),
+        ];
+        for (t, a) in &self.panel_activity {
+            fields.push((
+                format!("activity_{}ms", (t * 1e3 * 1e6).round() / 1e6),
+                num(*a),
+            ));
+        }
+        fields.extend([
+            ("cracks".into(), self.cracks.to_string()),
+            ("cracks_1ms".into(), self.cracks_1ms.to_string()),
+            (
+                "widest_crack_y_mm".into(),
+                opt(self.widest_crack.map(|c| c.0)),
+            ),
+            (
+                "widest_crack_width_mm".into(),
+                opt(self.widest_crack.map(|c| c.1)),
+            ),
+            (
+                "widest_crack_t_ms".into(),
+                opt(self.widest_crack.map(|c| c.2)),
+            ),
+            (
+                "widest_crack_lifetime_ms".into(),
+                opt(self.widest_crack.map(|c| c.3)),
+            ),
+            ("shear_left_mm".into(), opt(self.shear_mm.0)),
+            ("shear_right_mm".into(), opt(self.shear_mm.1)),
+            ("com_lag_mm".into(), num(self.lag_mm)),
+            ("vy_wall_end".into(), num(self.layer_vy.0)),
+            ("vy_centre_end".into(), num(self.layer_vy.1)),
+            ("spin_neighbour_end".into(), opt(self.spin_end.0)),
+            ("spin_active_end".into(), opt(self.spin_end.1)),
+        ]);
+        let rate = self.events as f64 / self.wall_s.max(1e-9);
+        let mut text = vec![
+            format!(
+                "pipe-fall: {} disks (w0 = {} mm) to {} ms: {} events, {} collisions, {:.2} s wall time ({:.3} M events/s)",
+                p.n,
+                p.w0_mm,
+                p.t_end_ms,
+                self.events,
+                self.collisions,
+                self.wall_s,
+                rate / 1e6
+            ),
+            format!(
+                "initial packing fraction: bulk {}, whole pile {:.4}",
+                self.phi_bulk.map_or("n/a".into(), |f| format!("{f:.4}")),
+                self.phi_whole
+            ),
+        ];
+        text.push(match self.widest_crack {
+            Some((y, w, t, life)) => format!(
+                "cracks: {} found ({} lived >= 1 ms); widest {:.3} mm at y = {:.2} mm, first seen at {:.1} ms, lived {:.1} ms",
+                self.cracks, self.cracks_1ms, w, y, t, life
+            ),
+            None => format!("cracks: none (no gap >= {} mm spanning the pipe)", p.crack_gap_mm),
+        });
+        let side = |s: Option<f64>| s.map_or("n/a".into(), |x| format!("{x:.2} mm"));
+        text.push(format!(
+            "broke along: {} from the left wall, {} from the right wall (largest jump of the mean v_y across the width)",
+            side(self.shear_mm.0),
+            side(self.shear_mm.1)
+        ));
+        text.push(format!(
+            "at {} ms: centre of mass {:.2} mm behind free fall; v_y wall layer {:.3} m/s, centre {:.3} m/s",
+            p.t_end_ms, self.lag_mm, self.layer_vy.0, self.layer_vy.1
+        ));
+        let act: Vec<String> = self
+            .panel_activity
+            .iter()
+            .map(|(t, a)| format!("{:.0} ms: {a:.1}", t * 1e3))
+            .collect();
+        text.push(format!(
+            "mean activity (collisions per disk in the last {} ms): {}",
+            p.window_ms,
+            act.join(", ")
+        ));
+        text.push(format!(
+            "energy: dissipated {:.3e} J/m; balance closes to {:.1e} relative{}",
+            self.e_diss,
+            self.max_balance_rel,
+            if self.exits > 0 {
+                format!(" (not computed after the first of {} exits)", self.exits)
+            } else {
+                String::new()
+            }
+        ));
+        Summary {
+            fields,
+            text,
+            wall_s: self.wall_s,
+        }
+    }
+}
+
+/// Sample times, ms: every `sample` from 0 to `t_end`, plus the panel
+/// times (times closer than a picosecond count as one).
+fn schedule_ms(p: &PipeFallParams) -> Vec<f64> {
+    let n = (p.t_end_ms / p.sample_ms + 1e-9).floor() as usize;
+    let mut t: Vec<f64> = (0..=n).map(|k| k as f64 * p.sample_ms).collect();
+    t.extend(p.panel_times_ms());
+    t.push(p.t_end_ms);
+    t.retain(|&x| x <= p.t_end_ms);
+    t.sort_by(f64::total_cmp);
+    t.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    t
+}
+
+struct Outputs {
+    energy: CsvOut,
+    centre: CsvOut,
+    velocity: CsvOut,
+    packing: CsvOut,
+    cracks: CsvOut,
+    spin: CsvOut,
+    snapshots: CsvOut,
+}
+
+impl Outputs {
+    fn create(out: &Path, toml: &str) -> Result<Self, CompareError> {
+        Ok(Self {
+            energy: CsvOut::create(
+                out,
+                "energy.csv",
+                toml,
+                &[
+                    "t_ms",
+                    "e_trans_J_m",
+                    "e_rot_J_m",
+                    "e_pot_J_m",
+                    "e_diss_J_m",
+                    "e_total_J_m",
+                    "balance_J_m",
+                    "balance_rel",
+                    "n_present",
+                    "collisions",
+                    "collisions_window",
+                    "activity_mean",
+                    "activity_max",
+                ],
+            )?,
+            centre: CsvOut::create(
+                out,
+                "centre.csv",
+                toml,
+                &[
+                    "t_ms",
+                    "y_cm_mm",
+                    "y_free_mm",
+                    "lag_mm",
+                    "vy_cm",
+                    "vy_free",
+                    "vy_wall",
+                    "vy_centre",
+                ],
+            )?,
+            velocity: CsvOut::create(out, "velocity.csv", toml, &["t_ms", "x_mm", "vy", "n"])?,
+            packing: CsvOut::create(out, "packing.csv", toml, &["t_ms", "y_mm", "phi"])?,
+            cracks: CsvOut::create(
+                out,
+                "cracks.csv",
+                toml,
+                &[
+                    "t_ms",
+                    "track",
+                    "y_mm",
+                    "y_lo_mm",
+                    "y_hi_mm",
+                    "width_mm",
+                    "min_width_mm",
+                    "disks_above",
+                    "disks_below",
+                ],
+            )?,
+            spin: CsvOut::create(
+                out,
+                "spin.csv",
+                toml,
+                &["t_ms", "c_neighbour", "c_active", "active_pairs"],
+            )?,
+            snapshots: CsvOut::create(
+                out,
+                "snapshots.csv",
+                toml,
+                &[
+                    "t_ms",
+                    "id",
+                    "x_mm",
+                    "y_mm",
+                    "vx",
+                    "vy",
+                    "spin",
+                    "radius_mm",
+                    "activity",
+                ],
+            )?,
+        })
+    }
+
+    fn finish(self) -> Result<(), CompareError> {
+        for w in [
+            self.energy,
+            self.centre,
+            self.velocity,
+            self.packing,
+            self.cracks,
+            self.spin,
+            self.snapshots,
+        ] {
+            w.finish()?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs the protocol (module docs) with parameters `p`, writing every
+/// output into `out`.
+pub fn run(
+    p: &PipeFallParams,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<PipeFallResult, CompareError> {
+    p.validate()?;
+    create_dir(out)?;
+    let toml = p.to_toml()?;
+    write_text(&out.join("params.toml"), &toml)?;
+
+    let packing = scene::packing::pipe_packing(&p.packing())?;
+    let scene = &packing.scene;
+    let pipe = Pipe::from_scene(scene).ok_or_else(|| {
+        CompareError::Inconsistent("the packing has no pair of side walls".into())
+    })?;
+    let bottom = scene
+        .wall_with_role(WallRole::Bottom)
+        .ok_or_else(|| CompareError::Inconsistent("the packing has no bottom wall".into()))?;
+    let g = scene.gravity;
+    let d0 = p.d0_mm * 1e-3;
+    let started = Instant::now();
+
+    let mut engine = ed::Engine::new(
+        scene,
+        ed::EdParams {
+            t_c: p.t_c_s,
+            queue: p.queue,
+            ..ed::EdParams::default()
+        },
+    )?;
+    // t = 0: the bottom goes, dissipation and friction come on.
+    engine.remove_wall(bottom)?;
+    let wall_materials: Vec<scene::Material> = scene
+        .walls
+        .iter()
+        .map(|w| {
+            if w.role == WallRole::Side {
+                p.wall_material()
+            } else {
+                w.material
+            }
+        })
+        .collect();
+    engine.set_materials(p.disk_material(), &wall_materials)?;
+
+    let mut rec = Recorder {
+        activity: ActivityCounter::new(scene.disks.len(), p.window_ms * 1e-3),
+        pairs: PairCounter::new(),
+        dissipated: 0.0,
+        exits: 0,
+    };
+    let mut outs = Outputs::create(out, &toml)?;
+
+    // Fixed frames for the profiles: from below the deepest free fall to
+    // above the pile (disks start at rest-ish, so none rises more than
+    // v_rms^2 / 2g, a micrometre).
+    let t_end = p.t_end_ms * 1e-3;
+    let fall = 0.5 * g.length() * t_end * t_end + 3.0 * p.v_rms_m_s * t_end;
+    let slice = p.slice_mm * 1e-3;
+    let y_lo = ((-fall - 2.0 * d0) / slice).floor() * slice;
+    let y_hi = packing.top_m + 2.0 * d0;
+    let slices = Slices {
+        y0: y_lo,
+        dy: slice,
+        n: ((y_hi - y_lo) / slice).ceil() as usize,
+    };
+    let n_cols = ((pipe.width() / (p.column_mm * 1e-3)).round() as usize).max(2);
+    let mut crack_params = CrackParams::for_diameter(d0, pipe.width());
+    crack_params.column_width = pipe.width() / n_cols as f64;
+    crack_params.min_gap = p.crack_gap_mm * 1e-3;
+    crack_params.min_disks_each_side =
+        p.crack_layers * (pipe.width() / d0).round().max(1.0) as usize;
+    let mut tracker = CrackTracker::new(0.5 * d0);
+    let mut crack_rows: Vec<(f64, usize, crate::observables::cracks::Crack)> = Vec::new();
+
+    let panel_times_ms = p.panel_times_ms();
+    let mut panels: Vec<(Snapshot, Vec<u32>)> = Vec::new();
+    let mut space_time = SpaceTime {
+        times: Vec::new(),
+        y0: slices.y0,
+        dy: slices.dy,
+        values: Vec::new(),
+    };
+    let mut vprof_sum = vec![0.0; n_cols];
+    let mut vprof_samples = vec![0usize; n_cols];
+
+    let mut e0: Option<(f64, f64)> = None; // (E(0), E_kin(0))
+    let mut cm0 = (0.0, 0.0);
+    let mut max_rel: f64 = 0.0;
+    let mut max_abs: f64 = 0.0;
+    let mut max_overlap: f64 = 0.0;
+    let mut panel_activity = Vec::new();
+    let mut last = None;
+
+    for &tm in &schedule_ms(p) {
+        let t = tm * 1e-3;
+        engine.run_until(t, &mut rec).map_err(|e| collapse(e, p))?;
+        let snap = engine.snapshot();
+        for o in engine.check() {
+            max_overlap = max_overlap.max(o.relative());
+            if o.relative() > OVERLAP_BUG_REL {
+                return Err(CompareError::Overlap {
+                    time_s: t,
+                    what: format!("disk {} and {:?} by {:e} m", o.i, o.partner, o.depth),
+                });
+            }
+        }
+        let act = rec.activity.activity(t);
+        let window_events = rec.activity.events_in_window(t);
+
+        // Energies.
+        let e = Energies::of(&snap, g);
+        let total = e.mechanical() + rec.dissipated;
+        let (e_start, e_kin0) = *e0.get_or_insert((e.mechanical(), e.kinetic()));
+        let (bal, bal_rel) = if rec.exits == 0 {
+            let b = total - e_start;
+            (b, b / e_start.abs())
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        if bal_rel.is_nan() {
+            max_rel = f64::NAN;
+        } else if !max_rel.is_nan() {
+            max_rel = max_rel.max(bal_rel.abs());
+            max_abs = max_abs.max(bal.abs());
+        }
+        let present: Vec<u32> = snap.id.iter().map(|&i| act[i]).collect();
+        let mean_act = present.iter().map(|&a| a as f64).sum::<f64>() / present.len().max(1) as f64;
+        let max_act = present.iter().copied().max().unwrap_or(0);
+        outs.energy.row([
+            num(tm),
+            num(e.translational),
+            num(e.rotational),
+            num(e.potential),
+            num(rec.dissipated),
+            num(total),
+            num(bal),
+            num(bal_rel),
+            snap.len().to_string(),
+            rec.activity.total().to_string(),
+            window_events.to_string(),
+            num(mean_act),
+            max_act.to_string(),
+        ])?;
+
+        // Centre of mass and layers.
+        let (y_cm, vy_cm) = centre_of_mass(&snap);
+        if t == 0.0 {
+            cm0 = (y_cm, vy_cm);
+        }
+        let (y_free, vy_free) = free_fall(cm0.0, cm0.1, g.y, t);
+        let (vy_wall, vy_centre) = layer_velocities(&snap, &pipe, d0);
+        outs.centre.row([
+            num(tm),
+            num(y_cm * 1e3),
+            num(y_free * 1e3),
+            num((y_cm - y_free) * 1e3),
+            num(vy_cm),
+            num(vy_free),
+            num(vy_wall),
+            num(vy_centre),
+        ])?;
+
+        // Velocity profile.
+        let prof = velocity_profile(&snap, &pipe, n_cols);
+        for (k, &(x, vy, n)) in prof.iter().enumerate() {
+            outs.velocity
+                .row([num(tm), num(x * 1e3), num(vy), n.to_string()])?;
+            if t > 0.0 && vy.is_finite() {
+                vprof_sum[k] += vy;
+                vprof_samples[k] += 1;
+            }
+        }
+
+        // Packing profile.
+        let phi = packing_profile(&snap, &pipe, &slices);
+        for (k, &f) in phi.iter().enumerate() {
+            outs.packing
+                .row([num(tm), num(slices.centre(k) * 1e3), num(f)])?;
+        }
+        space_time.times.push(t);
+        space_time.values.push(phi);
+
+        // Cracks.
+        let cracks = find_cracks(&snap, &pipe, &crack_params);
+        let ids = tracker.update(t, &cracks);
+        for (c, &id) in cracks.iter().zip(&ids) {
+            outs.cracks.row([
+                num(tm),
+                id.to_string(),
+                num(c.y * 1e3),
+                num(c.y_lo * 1e3),
+                num(c.y_hi * 1e3),
+                num(c.width * 1e3),
+                num(c.min_width * 1e3),
+                c.disks_above.to_string(),
+                c.disks_below.to_string(),
+            ])?;
+            crack_rows.push((t, id, *c));
+        }
+
+        // Spin order.
+        let c_n = neighbour_spin_correlation(&snap, p.spin_tol);
+        let pairs = rec.pairs.take();
+        let c_a = weighted_spin_correlation(&snap, &pairs);
+        outs.spin
+            .row([num(tm), opt(c_n), opt(c_a), pairs.len().to_string()])?;
+
+        // Panels.
+        if panel_times_ms.iter().any(|&pt| (pt - tm).abs() < 2e-9) {
+            for k in 0..snap.len() {
+                outs.snapshots.row([
+                    num(tm),
+                    snap.id[k].to_string(),
+                    num(snap.pos[k].x * 1e3),
+                    num(snap.pos[k].y * 1e3),
+                    num(snap.vel[k].x),
+                    num(snap.vel[k].y),
+                    num(snap.spin[k]),
+                    num(snap.radius[k] * 1e3),
+                    act[snap.id[k]].to_string(),
+                ])?;
+            }
+            panel_activity.push((t, mean_act));
+            panels.push((snap.clone(), act.clone()));
+        }
+        let _ = e_kin0;
+        progress.update(t, t_end, engine.stats().events);
+        last = Some((
+            snap,
+            (y_cm - y_free) * 1e3,
+            (vy_wall, vy_centre),
+            (c_n, c_a),
+        ));
+    }
+    outs.finish()?;
+    let wall_s = started.elapsed().as_secs_f64();
+
+    // Crack tracks.
+    let mut tracks_out = CsvOut::create(
+        out,
+        "crack_tracks.csv",
+        &toml,
+        &[
+            "track",
+            "t_first_ms",
+            "t_last_ms",
+            "lifetime_ms",
+            "y_first_mm",
+            "y_last_mm",
+            "max_width_mm",
+            "samples",
+        ],
+    )?;
+    for tr in tracker.tracks() {
+        tracks_out.row([
+            tr.id.to_string(),
+            num(tr.t_first * 1e3),
+            num(tr.t_last * 1e3),
+            num(tr.lifetime() * 1e3),
+            num(tr.y_first * 1e3),
+            num(tr.y_last * 1e3),
+            num(tr.max_width * 1e3),
+            tr.samples.to_string(),
+        ])?;
+    }
+    tracks_out.finish()?;
+    let widest = tracker
+        .tracks()
+        .iter()
+        .max_by(|a, b| a.max_width.total_cmp(&b.max_width).then(b.id.cmp(&a.id)))
+        .map(|tr| {
+            (
+                tr.y_first * 1e3,
+                tr.max_width * 1e3,
+                tr.t_first * 1e3,
+                tr.lifetime() * 1e3,
+            )
+        });
+    let cracks_1ms = tracker
+        .tracks()
+        .iter()
+        .filter(|tr| tr.lifetime() >= 1e-3 - 1e-12)
+        .count();
+
+    // Figures.
+    let mut y_min = f64::INFINITY;
+    let mut y_max = f64::NEG_INFINITY;
+    for (s, _) in &panels {
+        for (q, a) in s.pos.iter().zip(&s.radius) {
+            y_min = y_min.min(q.y - a);
+            y_max = y_max.max(q.y + a);
+        }
+    }
+    if y_min.is_finite() {
+        let layout = Fig1Layout {
+            px_per_m: p.px_per_mm * 1e3,
+            y_lo: y_min - 0.5 * d0,
+            y_hi: y_max + 0.5 * d0,
+        };
+        let scale = ActivityScale {
+            kind: p.grey,
+            ..ActivityScale::default()
+        };
+        let fig_panels: Vec<Panel<'_>> = panels
+            .iter()
+            .map(|(s, a)| Panel {
+                snap: s,
+                activity: a,
+                label: format!("{} ms", (s.time * 1e3 * 100.0).round() / 100.0),
+            })
+            .collect();
+        render_fig1(&fig_panels, &pipe, &layout, &scale).write_png(&out.join("fig1.png"))?;
+    }
+    let style = SpaceTimeStyle {
+        v_min: 0.0,
+        v_max: 0.9,
+        plot_w: (space_time.times.len() * 6).clamp(200, 900),
+        px_per_slice: ((400.0 / slices.n as f64).ceil() as usize).clamp(1, 8),
+        title: format!("packing fraction, {} mm slices", p.slice_mm),
+        t_tick: tick(t_end),
+        y_tick: 10e-3,
+    };
+    render_spacetime(&space_time, &style).write_png(&out.join("packing.png"))?;
+
+    let mean_prof: Vec<(f64, f64, usize)> = (0..n_cols)
+        .map(|k| {
+            let x = pipe.x_left + (k as f64 + 0.5) * pipe.width() / n_cols as f64;
+            let v = if vprof_samples[k] > 0 {
+                vprof_sum[k] / vprof_samples[k] as f64
+            } else {
+                f64::NAN
+            };
+            (x, v, vprof_samples[k])
+        })
+        .collect();
+    let (sl, sr) = shear_lines(&mean_prof, &pipe);
+    let (_, lag_mm, layer_vy, spin_end) = last.expect("the schedule has at least t = 0");
+    let (e_start, e_kin0) = e0.expect("the schedule has at least t = 0");
+    let _ = e_start;
+    let result = PipeFallResult {
+        params: p.clone(),
+        phi_bulk: packing.bulk_fraction,
+        phi_whole: packing.whole_fraction,
+        events: engine.stats().events,
+        collisions: rec.activity.total(),
+        wall_s,
+        max_balance_rel: max_rel,
+        max_balance_abs: max_abs,
+        e_diss: rec.dissipated,
+        e_kin0,
+        exits: rec.exits,
+        max_overlap_rel: max_overlap,
+        panel_activity,
+        cracks: tracker.tracks().len(),
+        cracks_1ms,
+        widest_crack: widest,
+        shear_mm: (sl.map(|x| x * 1e3), sr.map(|x| x * 1e3)),
+        lag_mm,
+        layer_vy,
+        spin_end,
+    };
+    let summary = result.summary();
+    let mut s = CsvOut::create(
+        out,
+        "summary.csv",
+        &toml,
+        &summary
+            .fields
+            .iter()
+            .map(|f| f.0.as_str())
+            .collect::<Vec<_>>(),
+    )?;
+    s.row(summary.fields.iter().map(|f| f.1.as_str()))?;
+    s.finish()?;
+    write_text(
+        &out.join("timing.toml"),
+        &format!(
+            "wall_s = {}\nevents = {}\nevents_per_s = {}\n",
+            wall_s,
+            result.events,
+            result.events as f64 / wall_s.max(1e-9)
+        ),
+    )?;
+    Ok(result)
+}
+
+/// Wraps an engine error; a collapse suggests the TC model.
+fn collapse(e: ed::EdError, p: &PipeFallParams) -> CompareError {
+    match e {
+        ed::EdError::InelasticCollapse { .. } => CompareError::Collapse {
+            t_c: p.t_c_s,
+            suggest: if p.t_c_s > 0.0 {
+                10.0 * p.t_c_s
+            } else {
+                PipeFallParams::default().t_c_s
+            },
+            source: e,
+        },
+        e => CompareError::Engine(e),
+    }
+}
+
+/// A tick spacing giving 3 to 10 ticks over `t_end` s: 1, 2 or 5 times a
+/// power of ten.
+fn tick(t_end: f64) -> f64 {
+    let raw = t_end / 5.0;
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * p)
+}

@@ -1,0 +1,486 @@
+//! The parameters of the pipe-fall scenario, their defaults (the seed
+//! paper's Fig. 1 run, physics.md section 5) and the `--set` table.
+//!
+//! Lengths are given in mm and times in ms (as in the paper), except the
+//! TC-model contact duration `t_c`, in s; the conversion to SI happens once,
+//! in [`PipeFallParams::packing`] and the scenario's engine set-up. Field
+//! names carry their unit (`t_end_ms`); `--set` keys are the short names of
+//! physics.md (`t_end`), and also accept an explicit unit suffix
+//! (`t_end=0.045s`, `t_c=10us`).
+
+use crate::error::CompareError;
+use crate::params::{Access, Param, Range, Unit};
+use crate::render::fig1::GreyScale;
+use scene::packing::PipePacking;
+use scene::Material;
+use serde::{Deserialize, Serialize};
+
+/// Every parameter of a pipe-fall run. Default: the paper's Fig. 1 run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PipeFallParams {
+    /// Number of disks `N`. Default 1600.
+    pub n: usize,
+    /// Mean diameter `d0`, mm. Default 1.
+    pub d0_mm: f64,
+    /// Half-width `w0` of the uniform diameter distribution
+    /// `[d0 - w0, d0 + w0]`, mm; 0 is the monodisperse triangular packing.
+    /// Default 0.2.
+    pub w0_mm: f64,
+    /// Pipe width `L`, mm. Default 20.2.
+    pub width_mm: f64,
+    /// Initial `sqrt(<v^2>)`, m/s. Default 0.03.
+    pub v_rms_m_s: f64,
+    /// Seed of the packing's random numbers (diameters, velocity directions).
+    /// Default 1.
+    pub seed: u64,
+    /// Disk-disk normal restitution `eps`. Default 0.98.
+    pub eps: f64,
+    /// Disk-wall normal restitution `eps_w`. Default 0.99.
+    pub eps_w: f64,
+    /// Disk-disk Coulomb friction `mu`. Default 0.5.
+    pub mu: f64,
+    /// Disk-wall Coulomb friction `mu_w`. Default 10.
+    pub mu_w: f64,
+    /// Disk-disk maximum tangential restitution `beta0`. Default 0.5.
+    pub beta0: f64,
+    /// Disk-wall maximum tangential restitution `beta0_w`. Default 0.5.
+    pub beta0_w: f64,
+    /// End of the run after the bottom is removed, ms. Default 45.
+    pub t_end_ms: f64,
+    /// TC-model contact duration `t_c`, s (0: TC model off). Default 1e-6
+    /// (see `docs/pipe-fall.md`, "The TC model").
+    pub t_c_s: f64,
+    /// Interval between samples of the observables, ms. Default 0.5.
+    pub sample_ms: f64,
+    /// Activity window, ms. Default 1 (the paper's).
+    pub window_ms: f64,
+    /// Grey interpolation of the Fig. 1 picture. Default log.
+    pub grey: GreyScale,
+    /// Resolution of the Fig. 1 picture, pixels per mm. Default 8.
+    pub px_per_mm: f64,
+    /// Height of the slices of the packing-fraction profile, mm. Default 1.
+    pub slice_mm: f64,
+    /// Width of the columns of the velocity profile and of the crack
+    /// detector, mm. Default 0.505 (40 columns across 20.2 mm, half a
+    /// diameter each).
+    pub column_mm: f64,
+    /// Smallest clearance of a crack, mm. Default 0.05 (`d0 / 20`).
+    pub crack_gap_mm: f64,
+    /// Minimum number of disk layers (of `round(L / d0)` disks each) above
+    /// and below a crack. Default 2.
+    pub crack_layers: usize,
+    /// Neighbour distance tolerance of the spin correlation, relative to the
+    /// contact distance `a_i + a_j`. Default 0.05.
+    pub spin_tol: f64,
+    /// Event queue of the engine: `tournament` or `binary_heap`. Default
+    /// tournament.
+    pub queue: ed::QueueKind,
+}
+
+impl Default for PipeFallParams {
+    fn default() -> Self {
+        Self {
+            n: 1600,
+            d0_mm: 1.0,
+            w0_mm: 0.2,
+            width_mm: 20.2,
+            v_rms_m_s: 0.03,
+            seed: 1,
+            eps: 0.98,
+            eps_w: 0.99,
+            mu: 0.5,
+            mu_w: 10.0,
+            beta0: 0.5,
+            beta0_w: 0.5,
+            t_end_ms: 45.0,
+            t_c_s: 1e-6,
+            sample_ms: 0.5,
+            window_ms: 1.0,
+            grey: GreyScale::Log,
+            px_per_mm: 8.0,
+            slice_mm: 1.0,
+            column_mm: 0.505,
+            crack_gap_mm: 0.05,
+            crack_layers: 2,
+            spin_tol: 0.05,
+            queue: ed::QueueKind::Tournament,
+        }
+    }
+}
+
+const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
+
+/// The `--set` table of the pipe-fall scenario.
+pub fn table() -> Vec<Param<PipeFallParams>> {
+    use Access::*;
+    let p = |key, unit, help, access| Param {
+        key,
+        unit,
+        help,
+        access,
+    };
+    vec![
+        p(
+            "n",
+            Unit::None,
+            "number of disks N",
+            Count(|p| &mut p.n, 1, 1_000_000),
+        ),
+        p(
+            "d0",
+            Unit::Mm,
+            "mean diameter d0",
+            F64(|p| &mut p.d0_mm, Range::closed(1e-3, 1e3)),
+        ),
+        p(
+            "w0",
+            Unit::Mm,
+            "diameters uniform in [d0 - w0, d0 + w0] (0: monodisperse)",
+            F64(|p| &mut p.w0_mm, Range::closed(0.0, 1e3)),
+        ),
+        p(
+            "width",
+            Unit::Mm,
+            "pipe width L",
+            F64(|p| &mut p.width_mm, Range::left_open(0.0, 1e6)),
+        ),
+        p(
+            "v_rms",
+            Unit::MPerS,
+            "initial sqrt(<v^2>)",
+            F64(|p| &mut p.v_rms_m_s, Range::closed(0.0, 100.0)),
+        ),
+        p(
+            "seed",
+            Unit::None,
+            "seed of the packing's random numbers",
+            Int(|p| &mut p.seed, 0, u64::MAX),
+        ),
+        p(
+            "eps",
+            Unit::None,
+            "disk-disk normal restitution",
+            F64(|p| &mut p.eps, Range::closed(0.0, 1.0)),
+        ),
+        p(
+            "eps_w",
+            Unit::None,
+            "disk-wall normal restitution",
+            F64(|p| &mut p.eps_w, Range::closed(0.0, 1.0)),
+        ),
+        p(
+            "mu",
+            Unit::None,
+            "disk-disk Coulomb friction",
+            F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
+        ),
+        p(
+            "mu_w",
+            Unit::None,
+            "disk-wall Coulomb friction",
+            F64(|p| &mut p.mu_w, Range::closed(0.0, 1e6)),
+        ),
+        p(
+            "beta0",
+            Unit::None,
+            "disk-disk maximum tangential restitution",
+            F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
+        ),
+        p(
+            "beta0_w",
+            Unit::None,
+            "disk-wall maximum tangential restitution",
+            F64(|p| &mut p.beta0_w, Range::closed(-1.0, 1.0)),
+        ),
+        p(
+            "t_end",
+            Unit::Ms,
+            "end of the run",
+            F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e6)),
+        ),
+        p(
+            "t_c",
+            Unit::S,
+            "TC-model contact duration (0: off)",
+            F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
+        ),
+        p(
+            "sample",
+            Unit::Ms,
+            "interval between samples",
+            F64(|p| &mut p.sample_ms, POSITIVE),
+        ),
+        p(
+            "window",
+            Unit::Ms,
+            "activity window",
+            F64(|p| &mut p.window_ms, POSITIVE),
+        ),
+        p(
+            "grey",
+            Unit::None,
+            "grey interpolation of the Fig. 1 picture",
+            Choice(
+                |p, v| {
+                    p.grey = v.parse()?;
+                    Ok(())
+                },
+                &["log", "linear"],
+            ),
+        ),
+        p(
+            "px_per_mm",
+            Unit::PxPerMm,
+            "resolution of the Fig. 1 picture",
+            F64(|p| &mut p.px_per_mm, Range::closed(1.0, 100.0)),
+        ),
+        p(
+            "slice",
+            Unit::Mm,
+            "slice height of the packing-fraction profile",
+            F64(|p| &mut p.slice_mm, POSITIVE),
+        ),
+        p(
+            "column",
+            Unit::Mm,
+            "column width of the velocity profile and crack detector",
+            F64(|p| &mut p.column_mm, POSITIVE),
+        ),
+        p(
+            "crack_gap",
+            Unit::Mm,
+            "smallest clearance of a crack",
+            F64(|p| &mut p.crack_gap_mm, POSITIVE),
+        ),
+        p(
+            "crack_layers",
+            Unit::None,
+            "disk layers required above and below a crack",
+            Count(|p| &mut p.crack_layers, 0, 1_000_000),
+        ),
+        p(
+            "spin_tol",
+            Unit::None,
+            "neighbour tolerance of the spin correlation (relative)",
+            F64(|p| &mut p.spin_tol, Range::closed(0.0, 1.0)),
+        ),
+        p(
+            "queue",
+            Unit::None,
+            "event queue of the ED engine",
+            Choice(
+                |p, v| {
+                    p.queue = match v {
+                        "tournament" => ed::QueueKind::Tournament,
+                        "binary_heap" => ed::QueueKind::BinaryHeap,
+                        _ => return Err("tournament or binary_heap".into()),
+                    };
+                    Ok(())
+                },
+                &["tournament", "binary_heap"],
+            ),
+        ),
+    ]
+}
+
+impl PipeFallParams {
+    /// The parameters as a TOML document (what `params.toml` holds and every
+    /// CSV repeats as comments).
+    pub fn to_toml(&self) -> Result<String, CompareError> {
+        toml::to_string(self).map_err(|e| CompareError::Toml(e.to_string()))
+    }
+
+    /// Parameters from a TOML document written by [`Self::to_toml`].
+    pub fn from_toml(text: &str) -> Result<Self, CompareError> {
+        toml::from_str(text).map_err(|e| CompareError::Toml(e.to_string()))
+    }
+
+    /// Checks what the `--set` ranges cannot: combinations.
+    pub fn validate(&self) -> Result<(), CompareError> {
+        let bad = |msg: String| Err(CompareError::Inconsistent(msg));
+        if self.w0_mm >= 0.5 * self.d0_mm {
+            return bad(format!(
+                "w0 = {} mm must be below d0 / 2 = {} mm (diameters in [d0 - w0, d0 + w0] must stay positive and within a factor 3)",
+                self.w0_mm,
+                0.5 * self.d0_mm
+            ));
+        }
+        if self.width_mm < self.d0_mm + self.w0_mm {
+            return bad(format!(
+                "width = {} mm must be at least the largest diameter d0 + w0 = {} mm",
+                self.width_mm,
+                self.d0_mm + self.w0_mm
+            ));
+        }
+        if self.sample_ms > self.t_end_ms {
+            return bad(format!(
+                "sample = {} ms must not exceed t_end = {} ms",
+                self.sample_ms, self.t_end_ms
+            ));
+        }
+        if self.t_end_ms / self.sample_ms > 1e6 {
+            return bad(format!(
+                "t_end / sample = {} samples, expected at most 1e6",
+                self.t_end_ms / self.sample_ms
+            ));
+        }
+        if self.v_rms_m_s > 0.0 && self.n < 2 {
+            return bad("v_rms > 0 needs n >= 2 (the net momentum is removed)".into());
+        }
+        Ok(())
+    }
+
+    /// The packing these parameters describe: disks prepared without
+    /// dissipation or friction (physics.md section 5), so all three
+    /// materials of the packing are elastic and smooth; the scenario
+    /// switches the real ones on at t = 0.
+    pub fn packing(&self) -> PipePacking {
+        PipePacking {
+            n: self.n,
+            d0_m: self.d0_mm * 1e-3,
+            w0_m: self.w0_mm * 1e-3,
+            width_m: self.width_mm * 1e-3,
+            v_rms_m_s: self.v_rms_m_s,
+            seed: self.seed,
+            disk_material: Material::ELASTIC_SMOOTH,
+            wall_material: Material::ELASTIC_SMOOTH,
+            bottom_material: Material::ELASTIC_SMOOTH,
+            ..PipePacking::default()
+        }
+    }
+
+    /// The disk-disk material switched on at t = 0.
+    pub fn disk_material(&self) -> Material {
+        Material::new(self.eps, self.mu, self.beta0)
+    }
+
+    /// The side-wall material switched on at t = 0.
+    pub fn wall_material(&self) -> Material {
+        Material::new(self.eps_w, self.mu_w, self.beta0_w)
+    }
+
+    /// Snapshot times of the Fig. 1 panels, ms: `(2k + 1) t_end / 9` for
+    /// `k = 0..4`, i.e. 5, 15, 25, 35 and 45 ms for the paper's 45 ms.
+    pub fn panel_times_ms(&self) -> [f64; 5] {
+        std::array::from_fn(|k| (2 * k + 1) as f64 * self.t_end_ms / 9.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{apply_all, split_assignment};
+
+    #[test]
+    fn defaults_are_the_papers_fig1_run() {
+        let p = PipeFallParams::default();
+        assert_eq!(
+            (p.n, p.d0_mm, p.w0_mm, p.width_mm, p.v_rms_m_s),
+            (1600, 1.0, 0.2, 20.2, 0.03)
+        );
+        assert_eq!(
+            (p.eps, p.eps_w, p.mu, p.mu_w, p.beta0, p.beta0_w),
+            (0.98, 0.99, 0.5, 10.0, 0.5, 0.5)
+        );
+        assert_eq!(p.t_end_ms, 45.0);
+        let t = p.panel_times_ms();
+        for (a, b) in t.iter().zip([5.0, 15.0, 25.0, 35.0, 45.0]) {
+            assert!((a - b).abs() < 1e-12, "{t:?}");
+        }
+        p.validate().unwrap();
+    }
+
+    #[test]
+    fn toml_round_trip() {
+        let p = PipeFallParams {
+            grey: GreyScale::Linear,
+            queue: ed::QueueKind::BinaryHeap,
+            seed: u64::MAX / 3,
+            ..PipeFallParams::default()
+        };
+        let text = p.to_toml().unwrap();
+        assert!(text.contains("grey = \"linear\""), "{text}");
+        assert_eq!(PipeFallParams::from_toml(&text).unwrap(), p);
+        assert!(PipeFallParams::from_toml(&format!("{text}\nfoo = 1\n")).is_err());
+    }
+
+    #[test]
+    fn every_key_sets_its_field() {
+        let sets = [
+            "n=10",
+            "d0=2",
+            "w0=0.1",
+            "width=30",
+            "v_rms=0.06",
+            "seed=9",
+            "eps=0.9",
+            "eps_w=0.95",
+            "mu=0.2",
+            "mu_w=1",
+            "beta0=-0.5",
+            "beta0_w=0",
+            "t_end=15",
+            "t_c=1e-5",
+            "sample=0.25",
+            "window=2",
+            "grey=linear",
+            "px_per_mm=4",
+            "slice=0.5",
+            "column=1",
+            "crack_gap=0.1",
+            "crack_layers=3",
+            "spin_tol=0.1",
+            "queue=binary_heap",
+        ];
+        let table = table();
+        assert_eq!(sets.len(), table.len(), "one example per key");
+        let s: Vec<_> = sets.iter().map(|a| split_assignment(a).unwrap()).collect();
+        let mut p = PipeFallParams::default();
+        apply_all(&table, "pipe-fall", &mut p, &s).unwrap();
+        let expect = PipeFallParams {
+            n: 10,
+            d0_mm: 2.0,
+            w0_mm: 0.1,
+            width_mm: 30.0,
+            v_rms_m_s: 0.06,
+            seed: 9,
+            eps: 0.9,
+            eps_w: 0.95,
+            mu: 0.2,
+            mu_w: 1.0,
+            beta0: -0.5,
+            beta0_w: 0.0,
+            t_end_ms: 15.0,
+            t_c_s: 1e-5,
+            sample_ms: 0.25,
+            window_ms: 2.0,
+            grey: GreyScale::Linear,
+            px_per_mm: 4.0,
+            slice_mm: 0.5,
+            column_mm: 1.0,
+            crack_gap_mm: 0.1,
+            crack_layers: 3,
+            spin_tol: 0.1,
+            queue: ed::QueueKind::BinaryHeap,
+        };
+        assert_eq!(p, expect);
+        p.validate().unwrap();
+    }
+
+    #[test]
+    fn inconsistent_combinations_are_refused() {
+        let bad = |f: fn(&mut PipeFallParams)| {
+            let mut p = PipeFallParams::default();
+            f(&mut p);
+            let e = p.validate().unwrap_err();
+            assert_eq!(e.exit_code(), 2);
+            e.to_string()
+        };
+        assert!(bad(|p| p.w0_mm = 0.5).contains("w0 = 0.5 mm must be below d0 / 2"));
+        assert!(bad(|p| p.width_mm = 1.0).contains("width = 1 mm must be at least"));
+        assert!(
+            bad(|p| p.sample_ms = 50.0).contains("sample = 50 ms must not exceed t_end = 45 ms")
+        );
+    }
+}

@@ -1,0 +1,254 @@
+//! The `compare` command as a user meets it: listings, parameter errors
+//! (exit status 2, one line naming the key, value and range), the collapse
+//! error without the TC model (exit status 1, one line suggesting t_c), and
+//! sweeps whose summary does not depend on the number of threads.
+
+use std::process::{Command, Output};
+
+fn compare(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_compare"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn list_names_pipe_fall() {
+    let o = compare(&["list"]);
+    assert!(o.status.success());
+    let s = stdout(&o);
+    assert_eq!(s.lines().count(), 1, "{s}");
+    assert!(s.starts_with("pipe-fall "), "{s}");
+}
+
+#[test]
+fn params_lists_every_key_with_its_default() {
+    let o = compare(&["params", "pipe-fall"]);
+    assert!(o.status.success());
+    let s = stdout(&o);
+    for key in [
+        "eps", "eps_w", "mu", "mu_w", "beta0", "beta0_w", "n", "w0", "width", "v_rms", "t_end",
+        "t_c", "seed", "sample",
+    ] {
+        assert!(
+            s.lines().any(|l| l.split_whitespace().next() == Some(key)),
+            "{key} missing:\n{s}"
+        );
+    }
+    assert!(
+        s.lines()
+            .any(|l| l.starts_with("eps ") && l.contains("0.98")),
+        "{s}"
+    );
+}
+
+#[test]
+fn unknown_key_is_exit_2_with_one_line() {
+    let o = compare(&[
+        "run",
+        "pipe-fall",
+        "--set",
+        "epz=0.9",
+        "--out",
+        "/nonexistent/never",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.starts_with(
+            "error: unknown parameter 'epz' for scenario pipe-fall; known parameters: n, "
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_values_are_exit_2_naming_key_value_and_range() {
+    for (arg, msg) in [
+        (
+            "eps=1.5",
+            "error: bad value '1.5' for parameter 'eps': expected a number in [0, 1]",
+        ),
+        (
+            "n=lots",
+            "error: bad value 'lots' for parameter 'n': expected a whole number in [1, 1000000]",
+        ),
+        (
+            "t_c=-1",
+            "error: bad value '-1' for parameter 't_c': expected a number in [0, 1] s",
+        ),
+        (
+            "grey=pink",
+            "error: bad value 'pink' for parameter 'grey': expected one of log, linear",
+        ),
+        ("eps", "error: malformed argument 'eps': expected key=value"),
+        (
+            "w0=0.6",
+            "error: inconsistent parameters: w0 = 0.6 mm must be below d0 / 2 = 0.5 mm",
+        ),
+    ] {
+        let o = compare(&[
+            "run",
+            "pipe-fall",
+            "--set",
+            arg,
+            "--out",
+            "/nonexistent/never",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{arg}");
+        let e = stderr(&o);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.starts_with(msg), "{arg}: {e}");
+    }
+    let o = compare(&["run", "pipe-flow"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).starts_with("error: unknown scenario 'pipe-flow'; known scenarios: pipe-fall")
+    );
+}
+
+#[test]
+fn collapse_without_tc_is_exit_1_suggesting_t_c() {
+    // eps = 0.3 without the TC model: the dense packing collapses at once
+    // (the event rate crosses the engine's guard within nanoseconds).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let o = compare(&[
+        "run",
+        "pipe-fall",
+        "--quiet",
+        "--set",
+        "n=200",
+        "--set",
+        "t_end=5",
+        "--set",
+        "eps=0.3",
+        "--set",
+        "t_c=0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.starts_with("error: the run collapsed (t_c = 0 s): inelastic collapse"),
+        "{e}"
+    );
+    assert!(
+        e.trim_end()
+            .ends_with("rerun with --set t_c=1e-6 to switch the TC model on"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_small_run_prints_its_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let o = compare(&[
+        "run",
+        "pipe-fall",
+        "--set",
+        "n=100",
+        "--set",
+        "t_end=1ms",
+        "--set",
+        "sample=0.25",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(
+        s.starts_with("pipe-fall: 100 disks (w0 = 0.2 mm) to 1 ms: "),
+        "{s}"
+    );
+    for part in ["events", "wall time", "cracks", "broke along", "outputs in"] {
+        assert!(s.contains(part), "{part} missing:\n{s}");
+    }
+    assert!(out.join("params.toml").exists());
+}
+
+#[test]
+fn sweep_summary_does_not_depend_on_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut tables = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("t{threads}"));
+        let o = compare(&[
+            "sweep",
+            "pipe-fall",
+            "--quiet",
+            "--grid",
+            "eps=0.9,0.99",
+            "--grid",
+            "mu=0.2,5",
+            "--set",
+            "n=100",
+            "--set",
+            "t_end=1",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stdout(&o).starts_with("sweep pipe-fall: 4 points"),
+            "{}",
+            stdout(&o)
+        );
+        let t = compare::output::read_csv(&out.join("summary.csv")).unwrap();
+        assert_eq!(t.rows.len(), 4);
+        assert_eq!(&t.header[..5], &["point", "folder", "eps", "mu", "status"]);
+        assert!(t.rows.iter().all(|r| r[4] == "ok"));
+        // The header carries the resolved base parameters and the grid.
+        assert!(
+            t.params.contains("n = 100") && t.params.contains("seed = 1"),
+            "{}",
+            t.params
+        );
+        assert!(
+            t.params.contains("eps = [\"0.9\", \"0.99\"]"),
+            "{}",
+            t.params
+        );
+        // One folder per point, each with its own parameters.
+        let folder = out.join(&t.rows[3][1]);
+        let p = std::fs::read_to_string(folder.join("params.toml")).unwrap();
+        assert!(p.contains("eps = 0.99") && p.contains("mu = 5.0"), "{p}");
+        tables.push(std::fs::read_to_string(out.join("summary.csv")).unwrap());
+    }
+    assert_eq!(tables[0], tables[1]);
+}
+
+#[test]
+fn sweep_with_a_bad_grid_value_runs_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let o = compare(&[
+        "sweep",
+        "pipe-fall",
+        "--grid",
+        "eps=0.9,2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).starts_with("error: bad value '2' for parameter 'eps'"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+}
