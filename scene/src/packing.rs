@@ -820,8 +820,8 @@ pub struct Relaxation {
 /// then scale as `W / k` whatever the height of the pile: for the default
 /// pile (`W` about 80, `k` about 3e3) the largest reach 10-15 % of a
 /// contact distance, in the strongest force chains (seeds 1-10). Soft enough
-/// for the pile to rearrange and compact (it packs denser than with 3x
-/// stiffer contacts); stiff enough to keep its structure.
+/// for the pile to rearrange and compact (slightly denser, by 0.001-0.003,
+/// than with 3x stiffer contacts); stiff enough to keep its structure.
 pub const SETTLE_STIFFNESS: f64 = 40.0;
 
 /// The loaded stage has converged when no disk feels a net force above this,
