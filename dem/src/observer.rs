@@ -21,10 +21,11 @@ pub struct ContactSummary {
     pub normal_start: Vec2,
     /// The contact force on disk `i` integrated over the contact, kg m/s.
     pub impulse: Vec2,
-    /// Energy taken from the disks' motion by the contact, J: the work of the
-    /// contact force against the contact-point velocity, integrated over the
-    /// contact (trapezoid rule, so of the integrator's order; it can come out
-    /// a round-off below zero for an elastic contact).
+    /// Energy taken from the disks' motion by the contact, J. Spring-dashpot
+    /// mode: the sum over the contact's kicks of impulse times mean velocity,
+    /// which is exactly the kinetic energy the integrator removed (a
+    /// round-off below zero for an elastic contact). Rapier-native mode: the
+    /// drop of the pair's kinetic plus potential energy over the contact.
     pub energy_lost: f64,
     /// Largest overlap during the contact, m.
     pub max_overlap: f64,

@@ -48,8 +48,9 @@ struct Contact {
     f_prev: Vec2,
     /// Edge force components (normal, tangential) at the last step, N.
     edge_prev: (f64, f64),
-    /// Power `F . v_c` at the last step, W.
-    p_prev: f64,
+    /// This step's kicks: (force on `i`, its tangential component) of the
+    /// opening and of the closing kick, for the exact work accounting.
+    kicks: [(Vec2, f64); 2],
     /// Normal and tangential force at the last step, N.
     fnt_prev: (f64, f64),
     /// Stick margin at the last step (see [`crate::law::ContactForce1`]), N.
@@ -93,6 +94,12 @@ pub(crate) struct Soft {
     torque_c: Vec<f64>,
     vel_p: Vec<Vec2>,
     spin_p: Vec<f64>,
+    vel_old: Vec<Vec2>,
+    spin_old: Vec<f64>,
+    vel_half: Vec<Vec2>,
+    spin_half: Vec<f64>,
+    /// Contacts that ended this step, waiting for their last kick's work.
+    finishing: Vec<(u32, Partner, Contact, f64)>,
     disp: Vec<Vec2>,
     pairs: Vec<Pair>,
     keys: Vec<(u32, Partner)>,
@@ -175,6 +182,11 @@ impl Soft {
             torque_c: vec![0.0; n],
             vel_p: vec![Vec2::ZERO; n],
             spin_p: vec![0.0; n],
+            vel_old: vec![Vec2::ZERO; n],
+            spin_old: vec![0.0; n],
+            vel_half: vec![Vec2::ZERO; n],
+            spin_half: vec![0.0; n],
+            finishing: Vec::new(),
             disp: vec![Vec2::ZERO; n],
             pairs: Vec::new(),
             keys: Vec::new(),
@@ -386,7 +398,7 @@ impl Soft {
                             vt_prev: vt,
                             f_prev: Vec2::ZERO,
                             edge_prev: (0.0, 0.0),
-                            p_prev: 0.0,
+                            kicks: [(Vec2::ZERO, 0.0); 2],
                             fnt_prev: (0.0, 0.0),
                             margin_prev: 0.0,
                             impulse: Vec2::ZERO,
@@ -432,12 +444,11 @@ impl Soft {
                 }
                 if !init {
                     c.impulse += (c.f_prev + force_c) * half;
-                    c.work += (c.p_prev + force_c.dot(vc)) * half;
+                    c.kicks = [(c.f_prev, c.fnt_prev.1), (force_c, ft_c)];
                     c.steps += 1;
                 }
                 c.f_prev = force;
                 c.edge_prev = (f.edge_n, f.edge_t);
-                c.p_prev = force.dot(vc);
                 c.fnt_prev = (f.f_n, f.f_t);
                 c.margin_prev = f.margin;
                 c.vt_prev = vt;
@@ -467,12 +478,50 @@ impl Soft {
                     self.torque_c[j] -= self.radius[j] * wgt * et;
                 }
                 c.impulse += (c.f_prev + force_c) * half;
-                c.work += (c.p_prev + force_c.dot(vc)) * half;
-                self.ended
-                    .push(summary(p.i as usize, p.partner, &c, time - tau_out));
+                c.kicks = [(c.f_prev, c.fnt_prev.1), (force_c, wgt * et)];
+                self.finishing.push((p.i, p.partner, c, time - tau_out));
             }
         }
         self.pairs = pairs;
+    }
+
+    /// Adds this step's work of every contact force to its contact. A kick
+    /// `v -> v'` by impulse `P` changes the kinetic energy by exactly
+    /// `P . (v + v') / 2` (and `tau dt/2 (w + w') / 2` for the spin), so the
+    /// sum over a contact's kicks is the energy it took from the disks'
+    /// motion, and the contacts' shares add up to the total change.
+    fn account_work(&mut self) {
+        let half = 0.5 * self.dt;
+        let kicks_v = [(&self.vel_old, &self.vel_half), (&self.vel_half, &self.vel)];
+        let kicks_w = [
+            (&self.spin_old, &self.spin_half),
+            (&self.spin_half, &self.spin),
+        ];
+        let radius = &self.radius;
+        let work = |i: usize, partner: Partner, kicks: &[(Vec2, f64); 2]| -> f64 {
+            let mut w = 0.0;
+            for k in 0..2 {
+                let (f, ft) = kicks[k];
+                let ((va, vb), (wa, wb)) = (kicks_v[k], kicks_w[k]);
+                // The torque of the contact on either disk is -a f_t.
+                let mut p = f.dot(va[i] + vb[i]) - radius[i] * ft * (wa[i] + wb[i]);
+                if let Partner::Disk(j) = partner {
+                    p += -f.dot(va[j] + vb[j]) - radius[j] * ft * (wa[j] + wb[j]);
+                }
+                w += 0.5 * p * half;
+            }
+            w
+        };
+        for p in self.pairs.iter_mut() {
+            if let Some(c) = p.contact.as_mut() {
+                c.work += work(p.i as usize, p.partner, &c.kicks);
+                c.kicks = [(Vec2::ZERO, 0.0); 2];
+            }
+        }
+        for (i, partner, mut c, t_end) in std::mem::take(&mut self.finishing) {
+            c.work += work(i as usize, partner, &c.kicks);
+            self.ended.push(summary(i as usize, partner, &c, t_end));
+        }
     }
 
     /// Removes disk `k` (fell through the outflow) and ends its contacts.
@@ -507,7 +556,10 @@ impl Soft {
             let a = self.force[k] * self.inv_mass[k] + g;
             let alpha = self.torque[k] * self.inv_inertia[k];
             let v = self.vel[k];
+            self.vel_old[k] = v;
+            self.spin_old[k] = self.spin[k];
             let vh = v + a * half;
+            self.vel_half[k] = vh;
             self.vel_p[k] = v + a * dt;
             self.vel[k] = vh;
             self.pos[k] += vh * dt;
@@ -517,6 +569,7 @@ impl Soft {
             let w = self.spin[k];
             self.spin_p[k] = w + alpha * dt;
             self.spin[k] = w + alpha * half;
+            self.spin_half[k] = self.spin[k];
         }
         self.stats.steps += 1;
         self.time = self.stats.steps as f64 * dt;
@@ -549,6 +602,7 @@ impl Soft {
                 bad = Some(k);
             }
         }
+        self.account_work();
         self.stats.contacts_ended += self.ended.len() as u64;
         for s in self.ended.drain(..) {
             obs.on_collision(&s.record());
