@@ -43,8 +43,8 @@ fn sustained_contact_is_second_order_with_rotation() {
         })
         .collect();
     for w in errs.windows(2) {
-        for q in 0..3 {
-            let ratio = w[0][q] / w[1][q];
+        for (q, (coarse, fine)) in w[0].iter().zip(&w[1]).enumerate() {
+            let ratio = coarse / fine;
             assert!((3.5..4.5).contains(&ratio), "quantity {q}: errors {errs:?}");
         }
     }
