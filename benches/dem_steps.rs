@@ -4,6 +4,9 @@
 //! the seed paper's Fig. 1 materials, default parameters (t_c = 1e-5 s,
 //! dt = t_c / 50, Verlet skin 0.2 of the smallest radius).
 //!
+//! `dem::steps/dense_n1600_detect_every_step` is the same with the skin set
+//! to zero, so that rapier's broad and narrow phase run at every step.
+//!
 //! The packing is a seeded triangular array (rows of 20 and 19 disks, lattice
 //! spacing d0, radii uniform in [0.499, 0.5] mm so that it is not a perfect
 //! crystal), settled for 25000 steps (5 ms, long enough for the disks to close the
@@ -61,7 +64,6 @@ fn steps(c: &mut Criterion) {
     group.bench_function(BenchmarkId::from_parameter("dense_n1600"), |b| {
         b.iter(|| engine.step(&mut ()).expect("finite state"))
     });
-    group.finish();
     let st = engine.stats();
     eprintln!(
         "dense_n1600: {} steps, {} detections, {} live contacts",
@@ -69,6 +71,22 @@ fn steps(c: &mut Criterion) {
         st.detections,
         engine.contacts().count()
     );
+
+    // The same packing with rapier's detection run at every step (no
+    // skin): what the Verlet list saves.
+    let params = DemParams {
+        skin_fraction: 0.0,
+        ..DemParams::default()
+    };
+    let mut every = Engine::new(&scene, params).expect("valid scene");
+    for _ in 0..500 {
+        every.step(&mut ()).expect("finite state");
+    }
+    group.bench_function(
+        BenchmarkId::from_parameter("dense_n1600_detect_every_step"),
+        |b| b.iter(|| every.step(&mut ()).expect("finite state")),
+    );
+    group.finish();
 }
 
 criterion_group!(benches, steps);

@@ -48,9 +48,9 @@ struct Contact {
     f_prev: Vec2,
     /// Edge force components (normal, tangential) at the last step, N.
     edge_prev: (f64, f64),
-    /// This step's kicks: (force on `i`, its tangential component) of the
-    /// opening and of the closing kick, for the exact work accounting.
-    kicks: [(Vec2, f64); 2],
+    /// The last step's closing kick (force on `i`, its tangential part),
+    /// whose work is added once the velocities after it are known.
+    close_prev: (Vec2, f64),
     /// Normal and tangential force at the last step, N.
     fnt_prev: (f64, f64),
     /// Stick margin at the last step (see [`crate::law::ContactForce1`]), N.
@@ -98,6 +98,8 @@ pub(crate) struct Soft {
     spin_old: Vec<f64>,
     vel_half: Vec<Vec2>,
     spin_half: Vec<f64>,
+    vel_half_prev: Vec<Vec2>,
+    spin_half_prev: Vec<f64>,
     /// Contacts that ended this step, waiting for their last kick's work.
     finishing: Vec<(u32, Partner, Contact, f64)>,
     disp: Vec<Vec2>,
@@ -186,6 +188,8 @@ impl Soft {
             spin_old: vec![0.0; n],
             vel_half: vec![Vec2::ZERO; n],
             spin_half: vec![0.0; n],
+            vel_half_prev: vec![Vec2::ZERO; n],
+            spin_half_prev: vec![0.0; n],
             finishing: Vec::new(),
             disp: vec![Vec2::ZERO; n],
             pairs: Vec::new(),
@@ -333,7 +337,23 @@ impl Soft {
         let half = 0.5 * dt;
         let time = self.time;
         let mut pairs = std::mem::take(&mut self.pairs);
+        // The work of the kicks so far: the last step's closing kick (from
+        // v(n-1/2) to v(n)) and this step's opening one (v(n) to v(n+1/2)).
+        let radius = &self.radius;
+        let before = Velocities {
+            a: (&self.vel_half_prev, &self.spin_half_prev),
+            b: (&self.vel_old, &self.spin_old),
+        };
+        let opening = Velocities {
+            a: (&self.vel_old, &self.spin_old),
+            b: (&self.vel_half, &self.spin_half),
+        };
         for p in pairs.iter_mut() {
+            let pending_work = |c: &Contact| {
+                let (i, partner) = (p.i as usize, p.partner);
+                before.work(half, c.close_prev, i, partner, radius)
+                    + opening.work(half, (c.f_prev, c.fnt_prev.1), i, partner, radius)
+            };
             let i = p.i as usize;
             let (vi, wi) = if init {
                 (self.vel[i], self.spin[i])
@@ -398,7 +418,7 @@ impl Soft {
                             vt_prev: vt,
                             f_prev: Vec2::ZERO,
                             edge_prev: (0.0, 0.0),
-                            kicks: [(Vec2::ZERO, 0.0); 2],
+                            close_prev: (Vec2::ZERO, 0.0),
                             fnt_prev: (0.0, 0.0),
                             margin_prev: 0.0,
                             impulse: Vec2::ZERO,
@@ -444,7 +464,8 @@ impl Soft {
                 }
                 if !init {
                     c.impulse += (c.f_prev + force_c) * half;
-                    c.kicks = [(c.f_prev, c.fnt_prev.1), (force_c, ft_c)];
+                    c.work += pending_work(&c);
+                    c.close_prev = (force_c, ft_c);
                     c.steps += 1;
                 }
                 c.f_prev = force;
@@ -478,48 +499,30 @@ impl Soft {
                     self.torque_c[j] -= self.radius[j] * wgt * et;
                 }
                 c.impulse += (c.f_prev + force_c) * half;
-                c.kicks = [(c.f_prev, c.fnt_prev.1), (force_c, wgt * et)];
+                c.work += pending_work(&c);
+                c.close_prev = (force_c, wgt * et);
                 self.finishing.push((p.i, p.partner, c, time - tau_out));
             }
         }
         self.pairs = pairs;
     }
 
-    /// Adds this step's work of every contact force to its contact. A kick
-    /// `v -> v'` by impulse `P` changes the kinetic energy by exactly
-    /// `P . (v + v') / 2` (and `tau dt/2 (w + w') / 2` for the spin), so the
-    /// sum over a contact's kicks is the energy it took from the disks'
-    /// motion, and the contacts' shares add up to the total change.
-    fn account_work(&mut self) {
-        let half = 0.5 * self.dt;
-        let kicks_v = [(&self.vel_old, &self.vel_half), (&self.vel_half, &self.vel)];
-        let kicks_w = [
-            (&self.spin_old, &self.spin_half),
-            (&self.spin_half, &self.spin),
-        ];
-        let radius = &self.radius;
-        let work = |i: usize, partner: Partner, kicks: &[(Vec2, f64); 2]| -> f64 {
-            let mut w = 0.0;
-            for k in 0..2 {
-                let (f, ft) = kicks[k];
-                let ((va, vb), (wa, wb)) = (kicks_v[k], kicks_w[k]);
-                // The torque of the contact on either disk is -a f_t.
-                let mut p = f.dot(va[i] + vb[i]) - radius[i] * ft * (wa[i] + wb[i]);
-                if let Partner::Disk(j) = partner {
-                    p += -f.dot(va[j] + vb[j]) - radius[j] * ft * (wa[j] + wb[j]);
-                }
-                w += 0.5 * p * half;
-            }
-            w
+    /// Adds the work of their last closing kick to the contacts that ended
+    /// this step, now that the velocities after it are known, and reports
+    /// them.
+    fn finish_ended(&mut self) {
+        let closing = Velocities {
+            a: (&self.vel_half, &self.spin_half),
+            b: (&self.vel, &self.spin),
         };
-        for p in self.pairs.iter_mut() {
-            if let Some(c) = p.contact.as_mut() {
-                c.work += work(p.i as usize, p.partner, &c.kicks);
-                c.kicks = [(Vec2::ZERO, 0.0); 2];
-            }
-        }
         for (i, partner, mut c, t_end) in std::mem::take(&mut self.finishing) {
-            c.work += work(i as usize, partner, &c.kicks);
+            c.work += closing.work(
+                0.5 * self.dt,
+                c.close_prev,
+                i as usize,
+                partner,
+                &self.radius,
+            );
             self.ended.push(summary(i as usize, partner, &c, t_end));
         }
     }
@@ -530,11 +533,25 @@ impl Soft {
         self.detector.remove_disk(k);
         let time = self.time;
         let ended = &mut self.ended;
+        let half = 0.5 * self.dt;
+        let radius = &self.radius;
+        let before = Velocities {
+            a: (&self.vel_half_prev, &self.spin_half_prev),
+            b: (&self.vel_old, &self.spin_old),
+        };
+        let opening = Velocities {
+            a: (&self.vel_old, &self.spin_old),
+            b: (&self.vel_half, &self.spin_half),
+        };
         self.pairs.retain(|p| {
             let involved = p.i as usize == k || p.partner == Partner::Disk(k);
             if involved {
                 if let Some(c) = &p.contact {
-                    ended.push(summary(p.i as usize, p.partner, c, time));
+                    let (i, partner) = (p.i as usize, p.partner);
+                    let mut c = *c;
+                    c.work += before.work(half, c.close_prev, i, partner, radius)
+                        + opening.work(half, (c.f_prev, c.fnt_prev.1), i, partner, radius);
+                    ended.push(summary(i, partner, &c, time));
                 }
             }
             !involved
@@ -551,6 +568,8 @@ impl Soft {
         let dt = self.dt;
         let half = 0.5 * dt;
         let g = self.gravity;
+        std::mem::swap(&mut self.vel_half, &mut self.vel_half_prev);
+        std::mem::swap(&mut self.spin_half, &mut self.spin_half_prev);
         let mut max_disp2: f64 = 0.0;
         for &k in &self.alive_ids {
             let a = self.force[k] * self.inv_mass[k] + g;
@@ -602,7 +621,7 @@ impl Soft {
                 bad = Some(k);
             }
         }
-        self.account_work();
+        self.finish_ended();
         self.stats.contacts_ended += self.ended.len() as u64;
         for s in self.ended.drain(..) {
             obs.on_collision(&s.record());
@@ -665,12 +684,19 @@ impl Soft {
         self.walls[w].present = false;
         self.detector.remove_wall(w);
         let time = self.time;
+        let half = 0.5 * self.dt;
         let (pending, force, torque, radius) = (
             &mut self.pending,
             &mut self.force,
             &mut self.torque,
             &self.radius,
         );
+        // Called between steps: the last closing kick took the velocities
+        // from v(n-1/2) to v(n).
+        let closing = Velocities {
+            a: (&self.vel_half, &self.spin_half),
+            b: (&self.vel, &self.spin),
+        };
         self.pairs.retain(|p| {
             if p.partner != Partner::Wall(w) {
                 return true;
@@ -681,7 +707,9 @@ impl Soft {
                 force[i] -= c.f_prev;
                 let t = Vec2::new(-c.normal.y, c.normal.x);
                 torque[i] += radius[i] * c.f_prev.dot(t);
-                pending.push(summary(i, p.partner, c, time));
+                let mut c = *c;
+                c.work += closing.work(half, c.close_prev, i, p.partner, radius);
+                pending.push(summary(i, p.partner, &c, time));
             }
             false
         });
@@ -716,6 +744,34 @@ impl Soft {
     /// Normal stiffness `k_n` of disk `i` against wall `w`, N/m.
     pub(crate) fn wall_stiffness(&self, i: usize, w: usize) -> Option<f64> {
         Some(self.wall_laws.get(w)?.k_n(*self.mass.get(i)?))
+    }
+}
+
+/// Velocities before (`a`) and after (`b`) one kick.
+struct Velocities<'a> {
+    a: (&'a [Vec2], &'a [f64]),
+    b: (&'a [Vec2], &'a [f64]),
+}
+
+impl Velocities<'_> {
+    /// The kinetic energy a kick by force `f` (tangential part `ft`, torque
+    /// `-a f_t` on either disk) for `dt/2` gave the pair:
+    /// `P . (v_a + v_b) / 2`, exact for a kick.
+    #[inline]
+    fn work(
+        &self,
+        half: f64,
+        (f, ft): (Vec2, f64),
+        i: usize,
+        partner: Partner,
+        radius: &[f64],
+    ) -> f64 {
+        let ((va, wa), (vb, wb)) = (self.a, self.b);
+        let mut p = f.dot(va[i] + vb[i]) - radius[i] * ft * (wa[i] + wb[i]);
+        if let Partner::Disk(j) = partner {
+            p += -f.dot(va[j] + vb[j]) - radius[j] * ft * (wa[j] + wb[j]);
+        }
+        0.5 * p * half
     }
 }
 
