@@ -51,7 +51,7 @@ pub struct ContactLaw {
 
 /// The force of one contact at one instant, in the contact frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactForce1 {
+pub struct LawForce {
     /// Normal force on disk `i` (along `n`, positive repulsive), N.
     pub f_n: f64,
     /// Tangential force on disk `i` (along `t`), N.
@@ -136,7 +136,7 @@ impl ContactLaw {
     /// (`vn < 0` approaching) and spring elongation `xi` (already advanced to
     /// this instant).
     #[inline]
-    pub fn force(&self, m_ij: f64, delta: f64, vn: f64, vt: f64, xi: f64) -> ContactForce1 {
+    pub fn force(&self, m_ij: f64, delta: f64, vn: f64, vt: f64, xi: f64) -> LawForce {
         let mut f_n = m_ij * (self.kn * delta - self.gn * vn);
         let mut edge_n = -m_ij * self.gn * vn;
         if self.clip {
@@ -164,7 +164,7 @@ impl ContactLaw {
         let edge_cap = self.mu * edge_n.max(0.0);
         let edge_trial = -m_ij * self.gt * vt;
         let edge_t = edge_trial.clamp(-edge_cap, edge_cap);
-        ContactForce1 {
+        LawForce {
             f_n,
             f_t,
             xi,

@@ -4,8 +4,9 @@
 //! Two modes over one [`Engine`]:
 //!
 //! - [`DemMode::SpringDashpot`] (default), the granular reference: rapier's
-//!   collision detection (BVH broad phase and parry2d narrow phase, see
-//!   `detect`) finds the contacts; our own law ([`law`]) gives the forces: a
+//!   collision detection (BVH broad phase and parry2d narrow phase, run as a
+//!   Verlet list with a skin; module `detect`) finds the contacts; our own
+//!   law ([`law`]) gives the forces: a
 //!   linear spring-dashpot normal force with `k_n`, `gamma_n` from `t_c` and
 //!   `eps`, a Cundall-Strack tangential spring with dashpot and the Coulomb
 //!   cap, history kept per contact while it lasts; a second-order velocity
@@ -16,6 +17,9 @@
 //!
 //! Both produce the scene crate's [`scene::Snapshot`] and, when a contact
 //! ends, a [`scene::CollisionRecord`] (plus a fuller [`ContactSummary`]).
+//! [`impact`] measures binary impacts (realised `eps`, `beta`, duration) in
+//! either mode. The model, the integrator and the measured deviations are
+//! described in docs/dem.md.
 //! Everything is f64 and deterministic: the same scene and parameters give
 //! the same bits.
 #![warn(missing_docs)]

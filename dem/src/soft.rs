@@ -53,7 +53,7 @@ struct Contact {
     close_prev: (Vec2, f64),
     /// Normal and tangential force at the last step, N.
     fnt_prev: (f64, f64),
-    /// Stick margin at the last step (see [`crate::law::ContactForce1`]), N.
+    /// Stick margin at the last step (see [`crate::law::LawForce`]), N.
     margin_prev: f64,
     impulse: Vec2,
     /// Work of the contact force on the relative motion, J.
