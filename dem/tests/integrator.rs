@@ -8,7 +8,7 @@ use scene::{Disk, Material, Rect, Scene, Vec2, Wall, GLASS_DENSITY};
 /// (t_c = 1 ms, approach 1 mm/s < g t_c) to stay in contact: normal and
 /// tangential damped oscillations with spin, sticking (mu = 10), all
 /// smooth. The state after 3 t_c against a run at t_c/dt = 6400: halving dt
-/// divides the error by 4. Measured ratios 3.86 to 4.06 for position,
+/// divides the error by 4. Measured ratios 3.86 to 4.11 for position,
 /// velocity and spin between t_c/dt = 25 and 200; bound [3.5, 4.5].
 #[test]
 fn sustained_contact_is_second_order_with_rotation() {

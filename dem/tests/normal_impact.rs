@@ -58,7 +58,8 @@ fn at(frac: f64) -> DemParams {
 /// t_c / dt = 50, over the paper's range 0.9 <= eps <= 1. Measured worst:
 /// 2.0e-4 (eps = 0.9), 4.9e-5 (eps = 0.98), 1.6e-5 (eps = 1), the same for
 /// the wall, equal disks and a disk against one twice its size (k_n scales
-/// with the reduced mass, so t_c and eps do not depend on the masses).
+/// with the reduced mass, so t_c and eps do not depend on the masses); at
+/// t_c/dt = 50.5 the onset and end errors do not cancel: 6.6e-4 at eps 0.9.
 #[test]
 fn restitution_within_0_2_percent_at_dt_fraction_50() {
     for eps in [0.9, 0.95, 0.98, 0.99, 1.0] {
@@ -117,7 +118,7 @@ fn contact_duration_is_t_c() {
 /// first order. (When t_c / dt is an integer the onset and end errors cancel
 /// except for onsets on a step boundary, hence the half-integer ratio.)
 /// Measured at eps = 0.9: worst 2.6e-3 at 50.5, 2.0e-3 at 101, 1.0e-3 at 202
-/// (ratio 2.0); with the correction 2e-4, 5e-5, 1.2e-5. This is why the
+/// (ratio 2.0); with the correction 6.6e-4, 4.8e-5, 1.2e-5. This is why the
 /// correction is on by default.
 #[test]
 fn without_edge_correction_the_error_is_first_order() {
