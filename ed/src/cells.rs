@@ -1,5 +1,5 @@
-//! The cell list: a uniform grid over the scene's domain with doubly linked
-//! membership lists.
+//! The cell list: a uniform grid over the scene's domain (the engine keeps
+//! the doubly linked membership lists inside its particle records).
 //!
 //! Cells are at least one largest diameter wide in each direction, so any
 //! two disks in contact sit in the same or in adjacent cells (the 3 x 3
@@ -70,6 +70,29 @@ impl Grid {
     #[inline]
     pub fn index(&self, c: Coords) -> usize {
         c[1] * self.n[0] + c[0]
+    }
+
+    /// The nine cells of the 3 x 3 stencil around `c` as linear indices, if
+    /// none of them wraps or falls off an edge (the common case, no image
+    /// shifts needed); `None` near the edges.
+    #[inline]
+    pub fn interior_stencil(&self, c: Coords) -> Option<[usize; 9]> {
+        let [nx, ny] = self.n;
+        if c[0] == 0 || c[1] == 0 || c[0] + 1 >= nx || c[1] + 1 >= ny {
+            return None;
+        }
+        let k = self.index(c);
+        Some([
+            k - nx - 1,
+            k - nx,
+            k - nx + 1,
+            k - 1,
+            k,
+            k + 1,
+            k + nx - 1,
+            k + nx,
+            k + nx + 1,
+        ])
     }
 
     /// Wraps a position into the periodic cell in periodic directions.
@@ -168,12 +191,13 @@ impl Grid {
     }
 }
 
-/// Doubly linked membership lists, one per cell.
+/// Singly linked membership lists, one per cell (the engine keeps its own,
+/// inside its particle records; these serve fresh binnings such as
+/// [`crate::Engine::check`]).
 #[derive(Debug, Clone)]
 pub(crate) struct Lists {
     pub head: Vec<u32>,
     pub next: Vec<u32>,
-    prev: Vec<u32>,
 }
 
 impl Lists {
@@ -181,34 +205,13 @@ impl Lists {
         Self {
             head: vec![NONE; n_cells],
             next: vec![NONE; n_particles],
-            prev: vec![NONE; n_particles],
         }
     }
 
     /// Puts particle `i` at the front of cell `c`'s list.
     pub fn insert(&mut self, c: usize, i: usize) {
-        let h = self.head[c];
-        self.next[i] = h;
-        self.prev[i] = NONE;
-        if h != NONE {
-            self.prev[h as usize] = i as u32;
-        }
+        self.next[i] = self.head[c];
         self.head[c] = i as u32;
-    }
-
-    /// Takes particle `i` out of cell `c`'s list.
-    pub fn remove(&mut self, c: usize, i: usize) {
-        let (p, n) = (self.prev[i], self.next[i]);
-        if p == NONE {
-            self.head[c] = n;
-        } else {
-            self.next[p as usize] = n;
-        }
-        if n != NONE {
-            self.prev[n as usize] = p;
-        }
-        self.next[i] = NONE;
-        self.prev[i] = NONE;
     }
 }
 
@@ -246,13 +249,11 @@ mod tests {
     }
 
     #[test]
-    fn lists_insert_and_remove() {
+    fn lists_insert() {
         let mut l = Lists::new(2, 4);
         for i in 0..4 {
             l.insert(i % 2, i);
         }
-        l.remove(0, 2);
-        l.remove(1, 1);
         let collect = |l: &Lists, c: usize| {
             let mut v = vec![];
             let mut k = l.head[c];
@@ -262,7 +263,7 @@ mod tests {
             }
             v
         };
-        assert_eq!(collect(&l, 0), vec![0]);
-        assert_eq!(collect(&l, 1), vec![3]);
+        assert_eq!(collect(&l, 0), vec![2, 0]);
+        assert_eq!(collect(&l, 1), vec![3, 1]);
     }
 }

@@ -44,6 +44,9 @@ struct Kin {
     /// Collision counter for invalidation: bumped whenever the trajectory
     /// changes (collision, exit).
     version: u32,
+    /// Next particle in the same cell ([`NONE`] at the end): kept here so a
+    /// neighbour scan touches one cache line per neighbour.
+    next: u32,
     /// Linear index of its cell.
     cell: u32,
 }
@@ -153,11 +156,17 @@ pub struct Engine {
     params: EdParams,
     g: Vec2,
     half_g: Vec2,
+    /// `g != 0`: predictions take the parabolic path (else a linear one,
+    /// monomorphised, same results).
+    has_gravity: bool,
     walls: Vec<WallState>,
     disk_material: Material,
     outflow_y: Option<f64>,
     grid: Grid,
-    lists: Lists,
+    /// First particle of each cell's list.
+    head: Vec<u32>,
+    /// Previous particle in the same cell (for O(1) removal).
+    prev: Vec<u32>,
     coords: Vec<[usize; 2]>,
     kin: Vec<Kin>,
     spin: Vec<f64>,
@@ -208,7 +217,6 @@ impl Engine {
             2.0 * scene.max_radius(),
             4 * n + 4096,
         );
-        let lists = Lists::new(grid.len(), n);
         let walls = scene
             .walls
             .iter()
@@ -223,12 +231,14 @@ impl Engine {
             params,
             g: scene.gravity,
             half_g: 0.5 * scene.gravity,
+            has_gravity: scene.gravity != Vec2::ZERO,
             walls,
             disk_material: scene.material,
             outflow_y: scene.outflow_y,
             queue: Queue::new(params.queue, n),
+            head: vec![NONE; grid.len()],
+            prev: vec![NONE; n],
             grid,
-            lists,
             coords: vec![[0, 0]; n],
             kin: Vec::with_capacity(n),
             spin: scene.disks.iter().map(|d| d.spin).collect(),
@@ -253,15 +263,16 @@ impl Engine {
             let c = e.grid.coords_of(pos);
             let cell = e.grid.index(c);
             e.coords[i] = c;
-            e.lists.insert(cell, i);
             e.kin.push(Kin {
                 pos,
                 vel: d.vel,
                 t: 0.0,
                 radius: d.radius(),
                 version: 0,
+                next: NONE,
                 cell: cell as u32,
             });
+            e.cell_insert(cell, i);
         }
         for i in 0..n {
             e.predict(i)?;
@@ -558,12 +569,22 @@ impl Engine {
     /// Position and velocity of `i` at the current time, without storing.
     #[inline]
     fn state_at(&self, i: usize) -> (Vec2, Vec2) {
-        let k = &self.kin[i];
+        self.extrapolate::<true>(&self.kin[i])
+    }
+
+    /// Free flight from the particle's own time to now (physics.md section
+    /// 2); `G = false` skips the gravity terms (only used when `g = 0`).
+    #[inline(always)]
+    fn extrapolate<const G: bool>(&self, k: &Kin) -> (Vec2, Vec2) {
         let dt = self.now - k.t;
-        (
-            k.pos + k.vel * dt + self.half_g * (dt * dt),
-            k.vel + self.g * dt,
-        )
+        if G {
+            (
+                k.pos + k.vel * dt + self.half_g * (dt * dt),
+                k.vel + self.g * dt,
+            )
+        } else {
+            (k.pos + k.vel * dt, k.vel)
+        }
     }
 
     /// Brings `i` up to date (delayed update).
@@ -585,15 +606,47 @@ impl Engine {
         }
     }
 
-    /// Minimum-image separation along periodic axes.
+    /// Minimum-image separation along periodic axes (positions are wrapped
+    /// to within round-off, so one period at most is off).
     fn min_image(&self, mut d: Vec2) -> Vec2 {
         for a in 0..2 {
             if self.grid.is_periodic(a) {
                 let p = self.grid.period(a);
-                d[a] -= p * (d[a] / p).round();
+                if d[a] > 0.5 * p {
+                    d[a] -= p;
+                } else if d[a] < -0.5 * p {
+                    d[a] += p;
+                }
             }
         }
         d
+    }
+
+    /// Puts `i` at the front of cell `c`'s list.
+    fn cell_insert(&mut self, c: usize, i: usize) {
+        let h = self.head[c];
+        self.kin[i].next = h;
+        self.kin[i].cell = c as u32;
+        self.prev[i] = NONE;
+        if h != NONE {
+            self.prev[h as usize] = i as u32;
+        }
+        self.head[c] = i as u32;
+    }
+
+    /// Takes `i` out of its cell's list.
+    fn cell_remove(&mut self, i: usize) {
+        let (p, n) = (self.prev[i], self.kin[i].next);
+        if p == NONE {
+            self.head[self.kin[i].cell as usize] = n;
+        } else {
+            self.kin[p as usize].next = n;
+        }
+        if n != NONE {
+            self.prev[n as usize] = p;
+        }
+        self.kin[i].next = NONE;
+        self.prev[i] = NONE;
     }
 
     /// The TC model: elastic and smooth if `i` (or `j`) collided less than
@@ -695,7 +748,7 @@ impl Engine {
     }
 
     fn exit(&mut self, i: usize, obs: &mut impl Observer) {
-        self.lists.remove(self.kin[i].cell as usize, i);
+        self.cell_remove(i);
         self.active[i] = false;
         self.kin[i].version = self.kin[i].version.wrapping_add(1);
         self.n_active -= 1;
@@ -721,9 +774,8 @@ impl Engine {
         let mut coords = old;
         coords[a] = k;
         let cell = self.grid.index(coords);
-        self.lists.remove(self.kin[i].cell as usize, i);
-        self.lists.insert(cell, i);
-        self.kin[i].cell = cell as u32;
+        self.cell_remove(i);
+        self.cell_insert(cell, i);
         self.coords[i] = coords;
 
         let (r, v) = self.state_at(i);
@@ -732,7 +784,7 @@ impl Engine {
             nan: false,
         };
         if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
-            for d in -1..=1 {
+            for d in [-1, 0, 1] {
                 let Some((kb, sb)) = self.grid.offset(b, coords[b], d) else {
                     continue;
                 };
@@ -742,7 +794,12 @@ impl Engine {
                 let mut s = Vec2::ZERO;
                 s[a] = sa;
                 s[b] = sb;
-                self.scan(i, r, v, self.grid.index(cc), s, &mut best);
+                let cell = self.grid.index(cc);
+                if self.has_gravity {
+                    self.scan::<true>(i, r, v, cell, s, &mut best);
+                } else {
+                    self.scan::<false>(i, r, v, cell, s, &mut best);
+                }
             }
         }
         self.schedule(i, r, v, best)
@@ -752,7 +809,16 @@ impl Engine {
 
     /// Full prediction of `i`'s next events from its state now.
     fn predict(&mut self, i: usize) -> Result<(), EdError> {
-        let (r, v) = self.state_at(i);
+        if self.has_gravity {
+            self.predict_with::<true>(i)
+        } else {
+            self.predict_with::<false>(i)
+        }
+    }
+
+    #[inline(always)]
+    fn predict_with<const G: bool>(&mut self, i: usize) -> Result<(), EdError> {
+        let (r, v) = self.extrapolate::<G>(&self.kin[i]);
         let a = self.kin[i].radius;
         let mut best = Best {
             pend: Pending::NONE,
@@ -774,22 +840,20 @@ impl Engine {
             }
         }
         let c = self.coords[i];
-        for dy in -1..=1 {
-            let Some((cy, sy)) = self.grid.offset(1, c[1], dy) else {
-                continue;
-            };
-            for dx in -1..=1 {
-                let Some((cx, sx)) = self.grid.offset(0, c[0], dx) else {
+        if let Some(cells) = self.grid.interior_stencil(c) {
+            for cell in cells {
+                self.scan::<G>(i, r, v, cell, Vec2::ZERO, &mut best);
+            }
+        } else {
+            let cols = [-1, 0, 1].map(|d| self.grid.offset(0, c[0], d));
+            for dy in [-1, 0, 1] {
+                let Some((cy, sy)) = self.grid.offset(1, c[1], dy) else {
                     continue;
                 };
-                self.scan(
-                    i,
-                    r,
-                    v,
-                    self.grid.index([cx, cy]),
-                    Vec2::new(sx, sy),
-                    &mut best,
-                );
+                for &(cx, sx) in cols.iter().flatten() {
+                    let cell = self.grid.index([cx, cy]);
+                    self.scan::<G>(i, r, v, cell, Vec2::new(sx, sy), &mut best);
+                }
             }
         }
         self.schedule(i, r, v, best)
@@ -797,29 +861,37 @@ impl Engine {
 
     /// Pair candidates of `i` (at `r`, `v` now) in cell `cell`, whose
     /// members appear shifted by `shift` (periodic images).
-    #[inline]
-    fn scan(&self, i: usize, r: Vec2, v: Vec2, cell: usize, shift: Vec2, best: &mut Best) {
+    ///
+    /// `i` itself may be in the cell: it has `dr = shift`, `dv = 0`, so
+    /// `dr.dv = 0` and the pair test rejects it like any separating pair.
+    #[inline(always)]
+    fn scan<const G: bool>(
+        &self,
+        i: usize,
+        r: Vec2,
+        v: Vec2,
+        cell: usize,
+        shift: Vec2,
+        best: &mut Best,
+    ) {
         let ai = self.kin[i].radius;
-        let mut j = self.lists.head[cell];
+        let mut j = self.head[cell];
         while j != NONE {
-            let ju = j as usize;
-            let k = &self.kin[ju];
-            if ju != i {
-                let dt = self.now - k.t;
-                let rj = k.pos + k.vel * dt + self.half_g * (dt * dt) + shift;
-                let vj = k.vel + self.g * dt;
-                let horizon = best.pend.time - self.now;
-                if let Some(t) = predict::pair_time_within(r - rj, v - vj, ai + k.radius, horizon) {
-                    best.consider(
-                        self.now + t,
-                        Pend::Pair {
-                            j,
-                            version: k.version,
-                        },
-                    );
-                }
+            let k = &self.kin[j as usize];
+            let (rj, vj) = self.extrapolate::<G>(k);
+            let horizon = best.pend.time - self.now;
+            if let Some(t) =
+                predict::pair_time_within(r - (rj + shift), v - vj, ai + k.radius, horizon)
+            {
+                best.consider(
+                    self.now + t,
+                    Pend::Pair {
+                        j,
+                        version: k.version,
+                    },
+                );
             }
-            j = self.lists.next[ju];
+            j = k.next;
         }
     }
 
@@ -830,7 +902,19 @@ impl Engine {
         let mut nan = best.nan;
         for a in 0..2 {
             let (lo, hi) = self.grid.bounds(a, self.coords[i][a]);
-            if let Some((dt, forward)) = predict::interval_exit(r[a], v[a], self.g[a], lo, hi) {
+            let exit = if self.g[a] == 0.0 {
+                // Linear along this axis: the side it moves towards.
+                if v[a] > 0.0 && hi < f64::INFINITY {
+                    Some((((hi - r[a]) / v[a]).max(0.0), true))
+                } else if v[a] < 0.0 && lo > f64::NEG_INFINITY {
+                    Some((((lo - r[a]) / v[a]).max(0.0), false))
+                } else {
+                    None
+                }
+            } else {
+                predict::interval_exit(r[a], v[a], self.g[a], lo, hi)
+            };
+            if let Some((dt, forward)) = exit {
                 let t = self.now + dt;
                 if t < cross.time {
                     cross = Crossing {

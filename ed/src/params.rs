@@ -16,9 +16,12 @@ pub enum QueueKind {
     /// `std::collections::BinaryHeap` with lazy deletion: the reference.
     BinaryHeap,
     /// A complete binary (tournament) tree over particles, one pending event
-    /// per particle, `O(log N)` update without allocation. The default.
-    #[default]
+    /// per particle, `O(log N)` update without allocation.
     Tournament,
+    /// A calendar (bucket) queue, Paul 2007 / Smallenburg 2022: `O(1)`
+    /// amortised. The default.
+    #[default]
+    Calendar,
 }
 
 /// The collapse guard: stops a run whose event rate runs away (inelastic
@@ -65,7 +68,7 @@ pub struct EdParams {
     /// than `t_c` ago (for walls: when the disk did). `0` switches the TC
     /// model off. Default `0`.
     pub t_c: f64,
-    /// The event queue implementation. Default [`QueueKind::Tournament`].
+    /// The event queue implementation. Default [`QueueKind::Calendar`].
     pub queue: QueueKind,
     /// The collapse guard. Default: on, see [`CollapseGuard::default`].
     pub collapse_guard: CollapseGuard,

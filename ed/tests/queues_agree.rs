@@ -1,4 +1,5 @@
-//! Both queue implementations must give the identical event sequence
+//! All queue implementations (the reference heap, the tournament tree,
+//! the calendar queue) must give the identical event sequence
 //! (times, kinds, partners) on one seed: the order is total (time, then
 //! particle index), so any difference is a queue bug.
 
@@ -27,18 +28,23 @@ fn sequence(
 
 fn assert_same(scene: &Scene, params: EdParams, n: usize) {
     let (ea, ra, a) = sequence(scene, params, QueueKind::BinaryHeap, n);
-    let (eb, rb, b) = sequence(scene, params, QueueKind::Tournament, n);
     assert_eq!(ea.len(), n, "the run must not end early");
-    for (k, (x, y)) in ea.iter().zip(&eb).enumerate() {
-        // Bitwise equality of times: same arithmetic, same order.
-        assert!(
-            x.time.to_bits() == y.time.to_bits() && x.particle == y.particle && x.kind == y.kind,
-            "event {k} differs: heap {x:?}, tournament {y:?}"
-        );
+    for queue in [QueueKind::Tournament, QueueKind::Calendar] {
+        let (eb, rb, b) = sequence(scene, params, queue, n);
+        assert_eq!(eb.len(), n);
+        for (k, (x, y)) in ea.iter().zip(&eb).enumerate() {
+            // Bitwise equality of times: same arithmetic, same order.
+            assert!(
+                x.time.to_bits() == y.time.to_bits()
+                    && x.particle == y.particle
+                    && x.kind == y.kind,
+                "event {k} differs: heap {x:?}, {queue:?} {y:?}"
+            );
+        }
+        assert_eq!(ra.collisions, rb.collisions);
+        assert_eq!(a.stats(), b.stats());
+        assert_eq!(a.snapshot(), b.snapshot());
     }
-    assert_eq!(ra.collisions, rb.collisions);
-    assert_eq!(a.stats(), b.stats());
-    assert_eq!(a.snapshot(), b.snapshot());
     let st = a.stats();
     assert!(
         st.pair_collisions > 0 && st.cell_crossings > 0 && st.stale_events > 0,

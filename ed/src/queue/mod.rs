@@ -12,13 +12,15 @@
 //! event sequence whichever queue it runs on.
 //!
 //! Implementations: [`HeapQueue`] (a `std` binary heap with lazy deletion,
-//! the reference) and [`TournamentQueue`] (a complete binary tree over the
-//! slots, Paul 2007's "complete binary tree" baseline and the one-event-per-
-//! particle layout of Smallenburg 2022).
+//! the reference), [`TournamentQueue`] (a complete binary tree over the
+//! slots, `O(log N)`) and [`CalendarQueue`] (buckets in time, Paul 2007 and
+//! Smallenburg 2022, `O(1)` amortised).
 
+mod calendar;
 mod heap;
 mod tournament;
 
+pub use calendar::CalendarQueue;
 pub use heap::HeapQueue;
 pub use tournament::TournamentQueue;
 
@@ -79,6 +81,8 @@ pub enum Queue {
     Heap(HeapQueue),
     /// The tournament tree.
     Tournament(TournamentQueue),
+    /// The calendar queue.
+    Calendar(CalendarQueue),
 }
 
 impl Queue {
@@ -87,6 +91,7 @@ impl Queue {
         match kind {
             QueueKind::BinaryHeap => Queue::Heap(HeapQueue::new(n)),
             QueueKind::Tournament => Queue::Tournament(TournamentQueue::new(n)),
+            QueueKind::Calendar => Queue::Calendar(CalendarQueue::new(n)),
         }
     }
 }
@@ -97,6 +102,7 @@ impl EventQueue for Queue {
         match self {
             Queue::Heap(q) => q.set(slot, time),
             Queue::Tournament(q) => q.set(slot, time),
+            Queue::Calendar(q) => q.set(slot, time),
         }
     }
 
@@ -105,6 +111,7 @@ impl EventQueue for Queue {
         match self {
             Queue::Heap(q) => q.first(),
             Queue::Tournament(q) => q.first(),
+            Queue::Calendar(q) => q.first(),
         }
     }
 
@@ -113,6 +120,7 @@ impl EventQueue for Queue {
         match self {
             Queue::Heap(q) => q.time(slot),
             Queue::Tournament(q) => q.time(slot),
+            Queue::Calendar(q) => q.time(slot),
         }
     }
 }
@@ -162,17 +170,63 @@ mod tests {
             let mut times = vec![f64::INFINITY; n];
             let mut heap = HeapQueue::new(n);
             let mut tree = TournamentQueue::new(n);
+            let mut cal = CalendarQueue::new(n);
             for (slot, t) in ops {
                 let slot = slot % n;
                 let t = if t == 11 { f64::INFINITY } else { f64::from(t) * 0.5 };
                 times[slot] = t;
                 heap.set(slot, t);
                 tree.set(slot, t);
+                cal.set(slot, t);
                 let r = reference_first(&times);
                 prop_assert_eq!(heap.first(), r);
                 prop_assert_eq!(tree.first(), r);
+                prop_assert_eq!(cal.first(), r);
+                prop_assert_eq!(cal.time(slot).to_bits(), t.to_bits());
                 prop_assert_eq!(heap.time(slot).to_bits(), t.to_bits());
                 prop_assert_eq!(tree.time(slot).to_bits(), t.to_bits());
+            }
+        }
+
+        /// Engine-like use: take the earliest slot, reschedule it later (or
+        /// empty it), and move a few others to later times, with deltas
+        /// spread over twelve decades and many exact ties; every queue must
+        /// agree with the reference at every step.
+        #[test]
+        fn queues_match_reference_in_engine_like_use(
+            n in 1usize..60,
+            seed_times in prop::collection::vec(0u32..1000, 60),
+            ops in prop::collection::vec((0u8..14, 0usize..60, 0u8..4), 0..400),
+        ) {
+            let mut times: Vec<f64> = seed_times[..n].iter().map(|&k| f64::from(k) * 1e-3).collect();
+            let mut heap = HeapQueue::new(n);
+            let mut tree = TournamentQueue::new(n);
+            let mut cal = CalendarQueue::new(n);
+            for (s, &t) in times.iter().enumerate() {
+                heap.set(s, t);
+                tree.set(s, t);
+                cal.set(s, t);
+            }
+            for (decade, other, tie) in ops {
+                let r = reference_first(&times);
+                prop_assert_eq!(heap.first(), r);
+                prop_assert_eq!(tree.first(), r);
+                prop_assert_eq!(cal.first(), r);
+                let Some((slot, now)) = r else { break };
+                let dt = if tie == 0 { 0.0 } else { 10f64.powi(i32::from(decade) - 9) * f64::from(tie) };
+                let t = if decade == 13 { f64::INFINITY } else { now + dt };
+                times[slot] = t;
+                heap.set(slot, t);
+                tree.set(slot, t);
+                cal.set(slot, t);
+                let other = other % n;
+                if times[other] < f64::INFINITY && tie == 3 {
+                    let t2 = now + dt * 0.5;
+                    times[other] = t2;
+                    heap.set(other, t2);
+                    tree.set(other, t2);
+                    cal.set(other, t2);
+                }
             }
         }
     }

@@ -1,0 +1,76 @@
+//! Throughput probes (`#[ignore]`d; for profiling, e.g. under `perf`):
+//! run with `cargo test -p ed --release --test throughput -- --ignored --nocapture`.
+
+mod common;
+
+use ed::{EdParams, Engine, QueueKind};
+use std::time::Instant;
+
+/// Side of the square lattice: `GAS_SIDE` from the environment, default 100
+/// (N = 10^4).
+fn side() -> usize {
+    std::env::var("GAS_SIDE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100)
+}
+
+/// Collisions timed: `GAS_COLLISIONS` from the environment, default 5e6.
+fn measured() -> u64 {
+    std::env::var("GAS_COLLISIONS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5_000_000)
+}
+
+fn gas_probe(queue: QueueKind) {
+    let side = side();
+    let n = (side * side) as u64;
+    let mut e = Engine::new(
+        &common::gas(side, side, 0.5, 42),
+        EdParams {
+            queue,
+            ..EdParams::default()
+        },
+    )
+    .unwrap();
+    while e.stats().pair_collisions < 20 * n {
+        e.step(&mut ()).unwrap();
+    }
+    let before = e.stats();
+    let target = before.pair_collisions + measured();
+    let start = Instant::now();
+    while e.stats().pair_collisions < target {
+        e.step(&mut ()).unwrap();
+    }
+    let dt = start.elapsed().as_secs_f64();
+    let after = e.stats();
+    let coll = (after.pair_collisions - before.pair_collisions) as f64;
+    let ev = (after.events - before.events) as f64;
+    eprintln!(
+        "{queue:?}, N = {n}: {:.3} M collisions/s, {:.3} M events/s (wall clock), stale per collision {:.3}",
+        coll / dt / 1e6,
+        ev / dt / 1e6,
+        (after.stale_events - before.stale_events) as f64 / coll
+    );
+    // The run did what it claims.
+    assert!(coll >= measured() as f64);
+}
+
+#[test]
+#[ignore]
+fn gas_n10000_tournament() {
+    gas_probe(QueueKind::Tournament);
+}
+
+#[test]
+#[ignore]
+fn gas_n10000_calendar() {
+    gas_probe(QueueKind::Calendar);
+}
+
+#[test]
+#[ignore]
+fn gas_n10000_heap() {
+    gas_probe(QueueKind::BinaryHeap);
+}
