@@ -148,10 +148,7 @@ pub enum Access<P> {
     /// A count in `[lo, hi]`.
     Count(fn(&mut P) -> &mut usize, usize, usize),
     /// One of a list of words; the setter parses it.
-    Choice(
-        fn(&mut P, &str) -> Result<(), String>,
-        &'static [&'static str],
-    ),
+    Choice(fn(&mut P, &str) -> Result<(), String>, Vec<&'static str>),
 }
 
 /// One settable parameter.
@@ -301,7 +298,7 @@ mod tests {
                             Err("no".into())
                         }
                     },
-                    &["a", "b"],
+                    vec!["a", "b"],
                 ),
             },
         ]

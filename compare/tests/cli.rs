@@ -146,7 +146,7 @@ fn collapse_without_tc_is_exit_1_suggesting_t_c() {
     );
     assert!(
         e.trim_end()
-            .ends_with("rerun with --set t_c=1e-6 to switch the TC model on"),
+            .ends_with("rerun with --set t_c=1e-8 to switch the TC model on"),
         "{e}"
     );
 }

@@ -109,9 +109,9 @@ fn two_hundred_disks_for_five_ms() {
     let sum = read_csv(&dir.join("summary.csv")).unwrap();
     assert_eq!(sum.rows.len(), 1);
     assert_eq!(sum.numbers("collisions").unwrap()[0], r.collisions as f64);
-    // Figures decode: five panels of 20.2 mm at 8 px/mm side by side.
+    // Figures decode: five panels of 20.2 mm at 6 px/mm side by side.
     let (w, h) = png_size(&dir.join("fig1.png"));
-    assert!(w >= 5 * 162 && h > 100, "{w} x {h}");
+    assert!(w >= 5 * 121 && h > 100, "{w} x {h}");
     let (w, h) = png_size(&dir.join("packing.png"));
     assert!(w > 200 && h > 50, "{w} x {h}");
 }

@@ -1,26 +1,37 @@
-//! Cracks: empty regions that cut the pipe from one side wall to the other.
+//! Cracks: open separations that cut the falling pile from one side wall to
+//! the other into an upper and a lower dense part.
 //!
-//! Definition (stated again in `docs/pipe-fall.md`). Cut the pipe width `L`
-//! into `K = round(L / c)` columns of equal width (default `c = d0 / 2`).
-//! In each column, every disk that reaches into the column strip covers the
-//! height interval `y_c +- sqrt(a^2 - dx^2)`, where `dx` is the horizontal
-//! distance from the disk centre to the strip (0 if the centre is inside):
-//! that is exactly the disk's vertical extent within the strip. A *column
-//! gap* is an interval between two covered intervals of the same column
-//! (so with material above and below it) of height at least `h_min`
-//! (default `0.05 d0`): the rectangle it spans in the column holds no disk
-//! material. Gaps of neighbouring columns are *connected* when their height
-//! intervals overlap by at least `h_min`, so a passage at least `h_min` tall
-//! joins them. A *crack* is a connected set of gaps that reaches both walls
-//! (the first and the last column), with at least `n_min` disks (default two
-//! layers, `2 round(L / d0)`) above and below its mean height, so the
-//! dilute top and bottom layers of the falling pile do not count. It is
-//! therefore a free path across the whole pipe, of clearance at least
-//! `h_min` everywhere, not necessarily straight or horizontal.
+//! Definition (stated again in `docs/pipe-fall.md`). Two disks are *joined*
+//! when their surfaces are closer than the clearance `h` (default
+//! `0.05 d0`): `|r_i - r_j| - a_i - a_j < h`; a disk *touches* a wall when
+//! its surface is closer than `h` to the wall line. The connected
+//! components of the joined graph are *clusters*. A cluster *spans* the
+//! pipe when it touches both walls and holds at least `n_min` disks
+//! (default two layers, `2 round(L / d0)`), so single loose disks and the
+//! dilute top and bottom of the pile never count. A **crack** is the
+//! separation between two spanning clusters that follow each other in
+//! height: each of them is a connected chain from wall to wall, so the one
+//! lies entirely above the other, and since no disk of the one comes within
+//! `h` of a disk of the other, a free path of clearance at least `h` runs
+//! between them from wall to wall (past any small cluster in between, which
+//! is itself `h` away from both). The path need not be straight or
+//! horizontal: along the rows of a triangular packing it zig-zags between
+//! nested disks, whose surface gap is `sqrt(3)/2` times their vertical
+//! separation.
 //!
-//! A crack's *position* is the mean mid-height of its gaps; its *width* is
-//! the mean over columns of the gap height it has in that column (summed if
-//! it branches), and its *narrowest* width the minimum of those.
+//! Measures of a crack, with the pipe width cut into `K = round(L / c)`
+//! columns (default `c = d0 / 2`), disks assigned to the column of their
+//! centre, and the *window* of a column being the column and its two
+//! neighbours (1.5 `d0` wide by default, so it always holds the disks of
+//! both faces of the crack): in each window that holds disks of both
+//! clusters, the *top* of the lower cluster (highest disk top `y + a`), the
+//! *bottom* of the upper one (lowest disk bottom `y - a`), and the
+//! *opening*: the smallest surface gap between a lower-cluster disk and an
+//! upper-cluster disk of the window. The crack's *position* is the mean over
+//! windows of the midpoint between top and bottom, its *width* the mean
+//! opening, its *narrowest width* the smallest opening (at least `h` by
+//! construction); `y_lo` and `y_hi` are the lowest top and the highest
+//! bottom.
 //!
 //! Tracking: a crack seen at time `t` continues a crack seen at the previous
 //! sample `t'` if its position is within `tol` (default `d0 / 2`) of the
@@ -32,15 +43,16 @@
 
 use super::Pipe;
 use scene::Snapshot;
+use std::collections::HashMap;
 
 /// Parameters of the crack detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CrackParams {
-    /// Column width `c`, m (default `d0 / 2`).
+    /// Column width `c` of the measures, m (default `d0 / 2`).
     pub column_width: f64,
-    /// Minimum clearance `h_min`, m (default `0.05 d0`).
+    /// Clearance `h`, m (default `0.05 d0`).
     pub min_gap: f64,
-    /// Minimum number of disks above and below a crack, `n_min`.
+    /// Smallest spanning cluster, `n_min` disks.
     pub min_disks_each_side: usize,
 }
 
@@ -58,30 +70,24 @@ impl CrackParams {
 /// One crack found in one snapshot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Crack {
-    /// Mean mid-height of its gaps, m.
+    /// Mean over columns of the midpoint between the lower cluster's top and
+    /// the upper cluster's bottom, m.
     pub y: f64,
-    /// Lowest bottom of its gaps, m.
+    /// Lowest top of the lower cluster over the columns, m.
     pub y_lo: f64,
-    /// Highest top of its gaps, m.
+    /// Highest bottom of the upper cluster over the columns, m.
     pub y_hi: f64,
-    /// Mean over columns of its height, m.
+    /// Mean over columns of the opening (smallest surface gap), m.
     pub width: f64,
-    /// Smallest over columns of its height, m.
+    /// Smallest opening, m.
     pub min_width: f64,
-    /// Disks with their centre above `y`.
+    /// Disks in the spanning cluster above.
     pub disks_above: usize,
-    /// Disks with their centre below `y`.
+    /// Disks in the spanning cluster below.
     pub disks_below: usize,
     /// Mass-weighted mean `v_y` of the disks whose centre is within `2 a_max`
     /// of `y`, m/s (0 if there are none).
     pub v_y: f64,
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Gap {
-    col: usize,
-    lo: f64,
-    hi: f64,
 }
 
 fn find(parent: &mut [usize], mut k: usize) -> usize {
@@ -92,96 +98,147 @@ fn find(parent: &mut [usize], mut k: usize) -> usize {
     k
 }
 
-/// Finds the cracks of a snapshot (see the module docs), lowest first.
-pub fn find_cracks(snap: &Snapshot, pipe: &Pipe, p: &CrackParams) -> Vec<Crack> {
-    let k_cols = ((pipe.width() / p.column_width).round() as usize).max(1);
-    let cw = pipe.width() / k_cols as f64;
-    let mut cover: Vec<Vec<(f64, f64)>> = vec![Vec::new(); k_cols];
-    for (pos, &a) in snap.pos.iter().zip(&snap.radius) {
-        let first = (((pos.x - a - pipe.x_left) / cw).floor().max(0.0) as usize).min(k_cols - 1);
-        let last = (((pos.x + a - pipe.x_left) / cw).floor().max(0.0) as usize).min(k_cols - 1);
-        for (col, c) in cover.iter_mut().enumerate().take(last + 1).skip(first) {
-            let x0 = pipe.x_left + col as f64 * cw;
-            let dx = if pos.x < x0 {
-                x0 - pos.x
-            } else if pos.x > x0 + cw {
-                pos.x - x0 - cw
-            } else {
-                0.0
-            };
-            if dx < a {
-                let h = (a * a - dx * dx).sqrt();
-                c.push((pos.y - h, pos.y + h));
-            }
-        }
+/// Clusters of joined disks: the cluster index of each disk (by snapshot
+/// position) and the number of clusters.
+fn clusters(snap: &Snapshot, h: f64) -> (Vec<usize>, usize) {
+    let n = snap.len();
+    let a_max = snap.radius.iter().copied().fold(0.0, f64::max);
+    let cell = (2.0 * a_max + h).max(f64::MIN_POSITIVE);
+    let key = |k: usize| {
+        let p = snap.pos[k];
+        ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64)
+    };
+    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for k in 0..n {
+        grid.entry(key(k)).or_default().push(k);
     }
-    let mut gaps: Vec<Gap> = Vec::new();
-    let mut by_col: Vec<Vec<usize>> = vec![Vec::new(); k_cols];
-    for (col, c) in cover.iter_mut().enumerate() {
-        c.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut top = f64::NEG_INFINITY;
-        for &(lo, hi) in c.iter() {
-            if top.is_finite() && lo - top >= p.min_gap {
-                by_col[col].push(gaps.len());
-                gaps.push(Gap {
-                    col,
-                    lo: top,
-                    hi: lo,
-                });
-            }
-            top = top.max(hi);
-        }
-    }
-    // Union the gaps of neighbouring columns that overlap by min_gap.
-    let mut parent: Vec<usize> = (0..gaps.len()).collect();
-    for col in 0..k_cols.saturating_sub(1) {
-        for &g in &by_col[col] {
-            for &h in &by_col[col + 1] {
-                let overlap = gaps[g].hi.min(gaps[h].hi) - gaps[g].lo.max(gaps[h].lo);
-                if overlap >= p.min_gap {
-                    let (rg, rh) = (find(&mut parent, g), find(&mut parent, h));
-                    if rg != rh {
-                        parent[rg.max(rh)] = rg.min(rh);
+    let mut parent: Vec<usize> = (0..n).collect();
+    for i in 0..n {
+        let (cx, cy) = key(i);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let Some(others) = grid.get(&(cx + dx, cy + dy)) else {
+                    continue;
+                };
+                for &j in others {
+                    if j > i
+                        && (snap.pos[i] - snap.pos[j]).length() - snap.radius[i] - snap.radius[j]
+                            < h
+                    {
+                        let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+                        if ri != rj {
+                            parent[ri.max(rj)] = ri.min(rj);
+                        }
                     }
                 }
             }
         }
     }
-    // Components that touch both walls.
-    let mut roots: Vec<usize> = Vec::new();
-    for &g in &by_col[0] {
-        let r = find(&mut parent, g);
-        let touches_right = by_col[k_cols - 1]
-            .clone()
-            .into_iter()
-            .any(|h| find(&mut parent, h) == r);
-        if touches_right && !roots.contains(&r) {
-            roots.push(r);
+    let mut label = vec![usize::MAX; n];
+    let mut count = 0;
+    let mut of = vec![0; n];
+    for (k, slot) in of.iter_mut().enumerate() {
+        let r = find(&mut parent, k);
+        if label[r] == usize::MAX {
+            label[r] = count;
+            count += 1;
         }
+        *slot = label[r];
     }
+    (of, count)
+}
+
+/// Finds the cracks of a snapshot (see the module docs), lowest first.
+pub fn find_cracks(snap: &Snapshot, pipe: &Pipe, p: &CrackParams) -> Vec<Crack> {
+    let n = snap.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let h = p.min_gap;
+    let (of, count) = clusters(snap, h);
+    let mut size = vec![0usize; count];
+    let mut left = vec![false; count];
+    let mut right = vec![false; count];
+    let mut ysum = vec![0.0; count];
+    for (k, &c) in of.iter().enumerate() {
+        let (x, a) = (snap.pos[k].x, snap.radius[k]);
+        size[c] += 1;
+        ysum[c] += snap.pos[k].y;
+        left[c] |= x - a - pipe.x_left < h;
+        right[c] |= pipe.x_right - x - a < h;
+    }
+    let mut spanning: Vec<usize> = (0..count)
+        .filter(|&c| left[c] && right[c] && size[c] >= p.min_disks_each_side.max(1))
+        .collect();
+    spanning.sort_by(|&a, &b| (ysum[a] / size[a] as f64).total_cmp(&(ysum[b] / size[b] as f64)));
+
+    let k_cols = ((pipe.width() / p.column_width).round() as usize).max(1);
+    let cw = pipe.width() / k_cols as f64;
+    let col = |x: f64| (((x - pipe.x_left) / cw).floor().max(0.0) as usize).min(k_cols - 1);
     let a_max = snap.radius.iter().copied().fold(0.0, f64::max);
     let mut cracks = Vec::new();
-    for r in roots {
-        let members: Vec<usize> = (0..gaps.len())
-            .filter(|&g| find(&mut parent, g) == r)
-            .collect();
-        let mut per_col = vec![0.0; k_cols];
-        let (mut ysum, mut lo, mut hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
-        for &g in &members {
-            let gap = gaps[g];
-            per_col[gap.col] += gap.hi - gap.lo;
-            ysum += 0.5 * (gap.lo + gap.hi);
-            lo = lo.min(gap.lo);
-            hi = hi.max(gap.hi);
+    for w in spanning.windows(2) {
+        let (lower, upper) = (w[0], w[1]);
+        // Disks of each cluster by column.
+        let mut lo_cols: Vec<Vec<usize>> = vec![Vec::new(); k_cols];
+        let mut up_cols: Vec<Vec<usize>> = vec![Vec::new(); k_cols];
+        for k in 0..n {
+            if of[k] == lower {
+                lo_cols[col(snap.pos[k].x)].push(k);
+            } else if of[k] == upper {
+                up_cols[col(snap.pos[k].x)].push(k);
+            }
         }
-        let y = ysum / members.len() as f64;
-        let above = snap.pos.iter().filter(|q| q.y > y).count();
-        let below = snap.len() - above;
-        if above < p.min_disks_each_side || below < p.min_disks_each_side {
+        let (mut mid_sum, mut open_sum, mut cols_used) = (0.0, 0.0, 0usize);
+        let (mut y_lo, mut y_hi, mut narrowest) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
+        for c in 0..k_cols {
+            let window = c.saturating_sub(1)..=(c + 1).min(k_cols - 1);
+            let lo: Vec<usize> = window
+                .clone()
+                .flat_map(|cc| lo_cols[cc].iter().copied())
+                .collect();
+            let up: Vec<usize> = window.flat_map(|cc| up_cols[cc].iter().copied()).collect();
+            if lo.is_empty() || up.is_empty() {
+                continue;
+            }
+            let top = lo
+                .iter()
+                .map(|&k| snap.pos[k].y + snap.radius[k])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let bottom = up
+                .iter()
+                .map(|&k| snap.pos[k].y - snap.radius[k])
+                .fold(f64::INFINITY, f64::min);
+            // Only the disks near the crack faces can give the smallest gap.
+            let face_lo: Vec<usize> = lo
+                .into_iter()
+                .filter(|&k| snap.pos[k].y > top - 4.0 * a_max)
+                .collect();
+            let face_up: Vec<usize> = up
+                .into_iter()
+                .filter(|&k| snap.pos[k].y < bottom + 4.0 * a_max)
+                .collect();
+            let mut opening = f64::INFINITY;
+            for &i in &face_lo {
+                for &j in &face_up {
+                    let gap =
+                        (snap.pos[i] - snap.pos[j]).length() - snap.radius[i] - snap.radius[j];
+                    opening = opening.min(gap);
+                }
+            }
+            mid_sum += 0.5 * (top + bottom);
+            open_sum += opening;
+            cols_used += 1;
+            y_lo = y_lo.min(top);
+            y_hi = y_hi.max(bottom);
+            narrowest = narrowest.min(opening);
+        }
+        if cols_used == 0 {
             continue;
         }
+        let y = mid_sum / cols_used as f64;
         let (mut m, mut mv) = (0.0, 0.0);
-        for k in 0..snap.len() {
+        for k in 0..n {
             if (snap.pos[k].y - y).abs() < 2.0 * a_max {
                 m += snap.mass[k];
                 mv += snap.mass[k] * snap.vel[k].y;
@@ -189,16 +246,15 @@ pub fn find_cracks(snap: &Snapshot, pipe: &Pipe, p: &CrackParams) -> Vec<Crack> 
         }
         cracks.push(Crack {
             y,
-            y_lo: lo,
-            y_hi: hi,
-            width: per_col.iter().sum::<f64>() / k_cols as f64,
-            min_width: per_col.iter().copied().fold(f64::INFINITY, f64::min),
-            disks_above: above,
-            disks_below: below,
+            y_lo,
+            y_hi,
+            width: open_sum / cols_used as f64,
+            min_width: narrowest,
+            disks_above: size[upper],
+            disks_below: size[lower],
             v_y: if m > 0.0 { mv / m } else { 0.0 },
         });
     }
-    cracks.sort_by(|a, b| a.y.total_cmp(&b.y));
     cracks
 }
 
@@ -356,29 +412,79 @@ mod tests {
 
     #[test]
     fn a_gap_across_the_pile_is_one_crack() {
-        // Rows 10 and up lifted by g: rows overlap vertically by
-        // 2A - sqrt(3) A = 0.268 A, so the opening between rows 9 and 10 is
-        // g - 0.268 A, about 0.33 A = 0.16 d0 for g = 0.6 A: above h_min.
+        // Rows 10 and up lifted by g = 0.6 A: the nested disks of rows 9 and
+        // 10 (horizontal offset A, vertical sqrt(3) A + g) then have a
+        // surface gap sqrt(A^2 + (sqrt(3) A + g)^2) - 2A = 0.537 A =
+        // 0.27 d0, above the 0.05 d0 clearance; within each half every disk
+        // touches its neighbours.
         let g = 0.6 * A;
         let (s, pipe) = pile(20, |r, _| if r >= 10 { g } else { 0.0 });
         let cracks = find_cracks(&s, &pipe, &params());
         assert_eq!(cracks.len(), 1, "{cracks:?}");
         let c = cracks[0];
         let h = 3f64.sqrt() * A;
-        let opening = g - (2.0 * A - h);
-        // Away from the walls each column is bounded by a full disk top and
-        // bottom; in the two wall columns the shifted rows leave more room,
-        // so the mean is a little larger than the opening and the narrowest
-        // column is exactly the opening (1e-12: round-off).
-        assert_relative_eq!(c.min_width, opening, max_relative = 1e-9);
-        assert!(c.width >= opening && c.width < opening + 0.5 * A, "{c:?}");
-        // The crack lies between the tops of row 9 and the bottoms of row 10.
+        let gap = (A * A + (h + g) * (h + g)).sqrt() - 2.0 * A;
+        // The narrowest opening is that nested gap (1e-9: round-off of a
+        // difference of millimetre lengths). Away from the walls every
+        // window (1.5 d0) holds a nested pair, so its opening is the same;
+        // the two wall windows are only two columns wide and may hold only
+        // the disks of rows 8 and 10 straight above each other, gap
+        // 2 sqrt(3) A + g - 2 A, which bounds how much they raise the mean
+        // over the 21 windows.
+        assert_relative_eq!(c.min_width, gap, max_relative = 1e-9);
+        let stacked = 2.0 * 3f64.sqrt() * A + g - 2.0 * A;
+        assert!(c.width >= gap * (1.0 - 1e-9), "{c:?}");
+        assert!(
+            c.width <= (19.0 * gap + 2.0 * stacked) / 21.0 * (1.0 + 1e-9),
+            "{c:?}"
+        );
+        // The crack lies between the tops of row 9 and the bottoms of row
+        // 10, which interlock: top9 = A + 9h + A, bottom10 = A + 10h + g - A
+        // in every window but the two at the walls, which may see row 8's
+        // top (h lower) or row 11's bottom (h higher).
         let top9 = A + 9.0 * h + A;
         let bottom10 = A + 10.0 * h + g - A;
-        assert!(c.y > top9 - 1e-12 && c.y < bottom10 + 1e-12, "{c:?}");
+        let mid = 0.5 * (top9 + bottom10);
+        assert!((c.y - mid).abs() <= 2.0 / 21.0 * h, "{c:?}");
+        assert!(
+            c.y_lo >= top9 - h - 1e-12 && c.y_lo <= top9 + 1e-12,
+            "{c:?}"
+        );
+        assert!(
+            c.y_hi <= bottom10 + h + 1e-12 && c.y_hi >= bottom10 - 1e-12,
+            "{c:?}"
+        );
         assert_eq!(c.disks_above, 100);
         assert_eq!(c.disks_below, 100);
         assert_relative_eq!(c.v_y, -0.1, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn a_crack_narrower_than_the_clearance_is_not_one() {
+        // Lifted by 0.04 A: the nested gap is about 0.87 * 0.04 A = 0.017 d0,
+        // below the 0.05 d0 clearance, so the two halves stay joined.
+        let (s, pipe) = pile(20, |r, _| if r >= 10 { 0.04 * A } else { 0.0 });
+        assert!(find_cracks(&s, &pipe, &params()).is_empty());
+        let mut fine = params();
+        fine.min_gap = 0.01 * 2.0 * A;
+        assert_eq!(find_cracks(&s, &pipe, &fine).len(), 1);
+    }
+
+    #[test]
+    fn two_gaps_are_two_cracks_lowest_first() {
+        let (s, pipe) = pile(30, |r, _| match r {
+            0..=9 => 0.0,
+            10..=19 => 0.6 * A,
+            _ => 1.6 * A,
+        });
+        let c = find_cracks(&s, &pipe, &params());
+        assert_eq!(c.len(), 2, "{c:?}");
+        assert!(c[0].y < c[1].y);
+        assert!(c[1].width > c[0].width);
+        assert_eq!(
+            (c[0].disks_below, c[0].disks_above, c[1].disks_above),
+            (100, 100, 100)
+        );
     }
 
     #[test]
@@ -408,11 +514,10 @@ mod tests {
 
     #[test]
     fn a_loose_top_layer_is_no_crack() {
-        // The top two rows (one layer reaching each wall: unshifted rows do
-        // not reach into the right wall column, shifted ones not into the
-        // left) float 2 A above the rest: 20 disks above the gap, fewer than
-        // the two layers required (d0 = 2A, L = 21A gives
-        // n_min = 2 * round(10.5) = 22).
+        // The top two rows (an unshifted row touches only the left wall, a
+        // shifted one only the right) float 2 A above the rest: a spanning
+        // cluster of 20 disks, fewer than the two layers required (d0 = 2A,
+        // L = 21A gives n_min = 2 * round(10.5) = 22).
         let (s, pipe) = pile(20, |r, _| if r >= 18 { 2.0 * A } else { 0.0 });
         assert!(find_cracks(&s, &pipe, &params()).is_empty());
         let mut loose = params();

@@ -78,6 +78,26 @@ pub fn packing_fraction_between(snap: &Snapshot, pipe: &Pipe, y_a: f64, y_b: f64
     packing_profile(snap, pipe, &s)[0]
 }
 
+/// Packing fraction of the *core* of a pile: the band between the 10th and
+/// the 90th percentile of the disk centre heights (sorted heights, index
+/// `floor(q (n - 1))`). It follows the dilution of the pile and ignores the
+/// few loose disks above and below it. `NaN` for fewer than two disks or a
+/// band of zero height.
+pub fn core_fraction(snap: &Snapshot, pipe: &Pipe) -> f64 {
+    let mut y: Vec<f64> = snap.pos.iter().map(|p| p.y).collect();
+    if y.len() < 2 {
+        return f64::NAN;
+    }
+    y.sort_by(f64::total_cmp);
+    let q = |f: f64| y[(f * (y.len() - 1) as f64).floor() as usize];
+    let (lo, hi) = (q(0.1), q(0.9));
+    if hi > lo {
+        packing_fraction_between(snap, pipe, lo, hi)
+    } else {
+        f64::NAN
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,6 +152,32 @@ mod tests {
                 assert_relative_eq!(phi, PI / 4.0, max_relative = 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn core_of_a_square_lattice_is_pi_over_4() {
+        // 10 x 21 disks: the 10th and 90th percentiles of the centre heights
+        // are row centres, a whole number of rows apart, so the band holds
+        // exactly pi/4 (see the test above); loose disks far above and below
+        // do not move the percentiles by more than a row.
+        let a = 0.5e-3;
+        let pipe = Pipe::new(0.0, 20.0 * a);
+        let mut pos = Vec::new();
+        for r in 0..21 {
+            for c in 0..10 {
+                pos.push(Vec2::new((2 * c + 1) as f64 * a, (2 * r + 1) as f64 * a));
+            }
+        }
+        let snap = snapshot(pos.clone(), a);
+        assert_relative_eq!(core_fraction(&snap, &pipe), PI / 4.0, max_relative = 1e-12);
+        pos.push(Vec2::new(5.0 * a, 200.0 * a));
+        pos.push(Vec2::new(5.0 * a, -200.0 * a));
+        assert_relative_eq!(
+            core_fraction(&snapshot(pos, a), &pipe),
+            PI / 4.0,
+            max_relative = 1e-12
+        );
+        assert!(core_fraction(&snapshot(vec![Vec2::ZERO], a), &pipe).is_nan());
     }
 
     #[test]

@@ -8,7 +8,7 @@
 //! decades, and a linear scale would paint every disk below ~30 collisions
 //! almost white), or linearly, `t = (A - 1) / (300 - 1)`; the grey level is
 //! `255 (1 - t)`. Disks get a thin dark outline so white disks show on the
-//! pale background; the two side walls are black lines; the time is written
+//! light grey background; the two side walls are black lines; the time is written
 //! under each panel. All panels share one vertical range (the lab frame), so
 //! the fall of the packing shows from panel to panel.
 
@@ -128,7 +128,7 @@ const MARGIN: i64 = 14;
 const GAP: i64 = 24;
 const LABEL_H: i64 = 30;
 const LEGEND_H: i64 = 34;
-const BACKGROUND: Rgb = [222, 230, 240];
+const BACKGROUND: Rgb = [214, 214, 214];
 const OUTLINE: Rgb = [70, 70, 70];
 
 /// Draws the panels side by side.

@@ -166,18 +166,36 @@ impl Canvas {
         self.text(cx - w / 2, y, text, scale, c);
     }
 
-    /// Encodes the canvas as an 8-bit RGB PNG.
+    /// Whether every pixel is a grey (`r = g = b`).
+    pub fn is_grey(&self) -> bool {
+        self.data
+            .chunks_exact(3)
+            .all(|p| p[0] == p[1] && p[1] == p[2])
+    }
+
+    /// Encodes the canvas as an 8-bit PNG: greyscale when every pixel is a
+    /// grey (a third of the size), RGB otherwise.
     pub fn to_png(&self) -> Result<Vec<u8>, CompareError> {
+        let grey = self.is_grey();
+        let data: Vec<u8> = if grey {
+            self.data.chunks_exact(3).map(|p| p[0]).collect()
+        } else {
+            self.data.clone()
+        };
         let mut out = Vec::new();
         {
             let mut enc = png::Encoder::new(&mut out, self.width as u32, self.height as u32);
-            enc.set_color(png::ColorType::Rgb);
+            enc.set_color(if grey {
+                png::ColorType::Grayscale
+            } else {
+                png::ColorType::Rgb
+            });
             enc.set_depth(png::BitDepth::Eight);
             enc.set_compression(png::Compression::High);
             let mut w = enc
                 .write_header()
                 .map_err(|e| CompareError::Png(e.to_string()))?;
-            w.write_image_data(&self.data)
+            w.write_image_data(&data)
                 .map_err(|e| CompareError::Png(e.to_string()))?;
         }
         Ok(out)
@@ -223,6 +241,22 @@ mod tests {
         assert!(dark > 10, "{dark}");
         assert!((8..16).all(|x| (0..8).all(|y| c.get(x, y) == Some(WHITE))));
         assert_eq!(Canvas::text_width("abc", 2), 48);
+    }
+
+    #[test]
+    fn grey_canvas_encodes_as_greyscale() {
+        let mut c = Canvas::new(6, 4, [200, 200, 200]);
+        c.disk(3.0, 2.0, 1.5, BLACK, [90, 90, 90], 0.5);
+        assert!(c.is_grey());
+        let bytes = c.to_png().unwrap();
+        let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        assert_eq!(r.info().color_type, png::ColorType::Grayscale);
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let info = r.next_frame(&mut buf).unwrap();
+        let expect: Vec<u8> = c.data.chunks_exact(3).map(|p| p[0]).collect();
+        assert_eq!(&buf[..info.buffer_size()], &expect[..]);
     }
 
     #[test]

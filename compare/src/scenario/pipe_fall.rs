@@ -35,7 +35,7 @@ use crate::error::CompareError;
 use crate::observables::activity::ActivityCounter;
 use crate::observables::cracks::{find_cracks, CrackParams, CrackTracker};
 use crate::observables::energy::Energies;
-use crate::observables::profile::{packing_profile, Slices};
+use crate::observables::profile::{core_fraction, packing_profile, Slices};
 use crate::observables::spin::{
     neighbour_spin_correlation, weighted_spin_correlation, PairCounter,
 };
@@ -92,7 +92,7 @@ impl Scenario for PipeFall {
                     Access::Count(get, _, _) => format!("{}", get(&mut d)),
                     Access::Choice(..) => match q.key {
                         "grey" => d.grey.to_string(),
-                        "queue" => queue_name(d.queue).to_string(),
+                        "queue" => params::queue_name(d.queue),
                         _ => String::new(),
                     },
                 };
@@ -124,13 +124,6 @@ impl Scenario for PipeFall {
         let p = Self::params_from(settings)?;
         let r = run(&p, out, progress)?;
         Ok(r.summary())
-    }
-}
-
-fn queue_name(q: ed::QueueKind) -> &'static str {
-    match q {
-        ed::QueueKind::Tournament => "tournament",
-        ed::QueueKind::BinaryHeap => "binary_heap",
     }
 }
 
@@ -183,8 +176,8 @@ pub struct PipeFallResult {
     /// Largest overlap found by the engine's check at the samples, relative
     /// to the contact distance (0 if none).
     pub max_overlap_rel: f64,
-    /// Mean activity per disk at each panel time.
-    pub panel_activity: Vec<(f64, f64)>,
+    /// The observables at each Fig. 1 panel time (the last is `t_end`).
+    pub panels: Vec<PanelStats>,
     /// Crack tracks found: count.
     pub cracks: usize,
     /// Crack tracks that lived at least 1 ms.
@@ -195,12 +188,37 @@ pub struct PipeFallResult {
     /// Shear line distance from the left and right wall, mm (time-averaged
     /// velocity profile).
     pub shear_mm: (Option<f64>, Option<f64>),
-    /// Centre of mass lag behind free fall at the end, mm.
+}
+
+/// The observables at one Fig. 1 panel time: the values the summary
+/// reports and the `t_c` study compares.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PanelStats {
+    /// Time, ms.
+    pub t_ms: f64,
+    /// Mean activity per disk.
+    pub activity_mean: f64,
+    /// Median activity of the disks.
+    pub activity_median: f64,
+    /// Collisions in the activity window.
+    pub collisions_window: u64,
+    /// Energy dissipated so far, J/m.
+    pub e_diss: f64,
+    /// Centre of mass height minus that of free fall, mm (positive: the
+    /// pile lags behind free fall).
     pub lag_mm: f64,
-    /// Wall-layer and centre-layer mean v_y at the end, m/s.
-    pub layer_vy: (f64, f64),
-    /// Spin correlation of neighbours and of active contacts at the end.
-    pub spin_end: (Option<f64>, Option<f64>),
+    /// Mean v_y of the wall layer, m/s.
+    pub vy_wall: f64,
+    /// Mean v_y of the centre layer, m/s.
+    pub vy_centre: f64,
+    /// Packing fraction of the pile's core (10th to 90th height percentile).
+    pub phi_core: f64,
+    /// Cracks present.
+    pub cracks: usize,
+    /// Spin correlation of neighbours.
+    pub spin_neighbour: Option<f64>,
+    /// Spin correlation of active contacts.
+    pub spin_active: Option<f64>,
 }
 
 fn opt(x: Option<f64>) -> String {
@@ -223,11 +241,24 @@ impl PipeFallResult {
             ("e_kin0_J_m".into(), num(self.e_kin0)),
             ("e_diss_J_m".into(), num(self.e_diss)),
         ];
-        for (t, a) in &self.panel_activity {
-            fields.push((
-                format!("activity_{}ms", (t * 1e3 * 1e6).round() / 1e6),
-                num(*a),
-            ));
+        for ps in &self.panels {
+            let t = (ps.t_ms * 1e6).round() / 1e6;
+            fields.extend([
+                (format!("activity_{t}ms"), num(ps.activity_mean)),
+                (format!("activity_median_{t}ms"), num(ps.activity_median)),
+                (
+                    format!("collisions_window_{t}ms"),
+                    ps.collisions_window.to_string(),
+                ),
+                (format!("e_diss_J_m_{t}ms"), num(ps.e_diss)),
+                (format!("com_lag_mm_{t}ms"), num(ps.lag_mm)),
+                (format!("vy_wall_{t}ms"), num(ps.vy_wall)),
+                (format!("vy_centre_{t}ms"), num(ps.vy_centre)),
+                (format!("phi_core_{t}ms"), num(ps.phi_core)),
+                (format!("cracks_{t}ms"), ps.cracks.to_string()),
+                (format!("spin_neighbour_{t}ms"), opt(ps.spin_neighbour)),
+                (format!("spin_active_{t}ms"), opt(ps.spin_active)),
+            ]);
         }
         fields.extend([
             ("cracks".into(), self.cracks.to_string()),
@@ -250,11 +281,6 @@ impl PipeFallResult {
             ),
             ("shear_left_mm".into(), opt(self.shear_mm.0)),
             ("shear_right_mm".into(), opt(self.shear_mm.1)),
-            ("com_lag_mm".into(), num(self.lag_mm)),
-            ("vy_wall_end".into(), num(self.layer_vy.0)),
-            ("vy_centre_end".into(), num(self.layer_vy.1)),
-            ("spin_neighbour_end".into(), opt(self.spin_end.0)),
-            ("spin_active_end".into(), opt(self.spin_end.1)),
         ]);
         let rate = self.events as f64 / self.wall_s.max(1e-9);
         let mut text = vec![
@@ -287,14 +313,16 @@ impl PipeFallResult {
             side(self.shear_mm.0),
             side(self.shear_mm.1)
         ));
-        text.push(format!(
-            "at {} ms: centre of mass {:.2} mm behind free fall; v_y wall layer {:.3} m/s, centre {:.3} m/s",
-            p.t_end_ms, self.lag_mm, self.layer_vy.0, self.layer_vy.1
-        ));
+        if let Some(end) = self.panels.last() {
+            text.push(format!(
+                "at {} ms: centre of mass {:.2} mm behind free fall; v_y wall layer {:.3} m/s, centre {:.3} m/s; core packing fraction {:.3}",
+                end.t_ms, end.lag_mm, end.vy_wall, end.vy_centre, end.phi_core
+            ));
+        }
         let act: Vec<String> = self
-            .panel_activity
+            .panels
             .iter()
-            .map(|(t, a)| format!("{:.0} ms: {a:.1}", t * 1e3))
+            .map(|ps| format!("{:.0} ms: {:.1}", ps.t_ms, ps.activity_mean))
             .collect();
         text.push(format!(
             "mean activity (collisions per disk in the last {} ms): {}",
@@ -532,8 +560,7 @@ pub fn run(
     let mut max_rel: f64 = 0.0;
     let mut max_abs: f64 = 0.0;
     let mut max_overlap: f64 = 0.0;
-    let mut panel_activity = Vec::new();
-    let mut last = None;
+    let mut panel_stats = Vec::new();
 
     for &tm in &schedule_ms(p) {
         let t = tm * 1e-3;
@@ -554,7 +581,7 @@ pub fn run(
         // Energies.
         let e = Energies::of(&snap, g);
         let total = e.mechanical() + rec.dissipated;
-        let (e_start, e_kin0) = *e0.get_or_insert((e.mechanical(), e.kinetic()));
+        let (e_start, _) = *e0.get_or_insert((e.mechanical(), e.kinetic()));
         let (bal, bal_rel) = if rec.exits == 0 {
             let b = total - e_start;
             (b, b / e_start.abs())
@@ -664,17 +691,23 @@ pub fn run(
                     act[snap.id[k]].to_string(),
                 ])?;
             }
-            panel_activity.push((t, mean_act));
+            panel_stats.push(PanelStats {
+                t_ms: tm,
+                activity_mean: mean_act,
+                activity_median: median(&present),
+                collisions_window: window_events,
+                e_diss: rec.dissipated,
+                lag_mm: (y_cm - y_free) * 1e3,
+                vy_wall,
+                vy_centre,
+                phi_core: core_fraction(&snap, &pipe),
+                cracks: cracks.len(),
+                spin_neighbour: c_n,
+                spin_active: c_a,
+            });
             panels.push((snap.clone(), act.clone()));
         }
-        let _ = e_kin0;
         progress.update(t, t_end, engine.stats().events);
-        last = Some((
-            snap,
-            (y_cm - y_free) * 1e3,
-            (vy_wall, vy_centre),
-            (c_n, c_a),
-        ));
     }
     outs.finish()?;
     let wall_s = started.elapsed().as_secs_f64();
@@ -756,7 +789,9 @@ pub fn run(
         render_fig1(&fig_panels, &pipe, &layout, &scale).write_png(&out.join("fig1.png"))?;
     }
     let style = SpaceTimeStyle {
-        v_min: 0.0,
+        // Dense packings sit between 0.7 and 0.9: white at 0.5 shows their
+        // dilution; anything more dilute is white too.
+        v_min: 0.5,
         v_max: 0.9,
         plot_w: (space_time.times.len() * 6).clamp(200, 900),
         px_per_slice: ((400.0 / slices.n as f64).ceil() as usize).clamp(1, 8),
@@ -778,9 +813,7 @@ pub fn run(
         })
         .collect();
     let (sl, sr) = shear_lines(&mean_prof, &pipe);
-    let (_, lag_mm, layer_vy, spin_end) = last.expect("the schedule has at least t = 0");
-    let (e_start, e_kin0) = e0.expect("the schedule has at least t = 0");
-    let _ = e_start;
+    let (_, e_kin0) = e0.expect("the schedule has at least t = 0");
     let result = PipeFallResult {
         params: p.clone(),
         phi_bulk: packing.bulk_fraction,
@@ -794,14 +827,11 @@ pub fn run(
         e_kin0,
         exits: rec.exits,
         max_overlap_rel: max_overlap,
-        panel_activity,
+        panels: panel_stats,
         cracks: tracker.tracks().len(),
         cracks_1ms,
         widest_crack: widest,
         shear_mm: (sl.map(|x| x * 1e3), sr.map(|x| x * 1e3)),
-        lag_mm,
-        layer_vy,
-        spin_end,
     };
     let summary = result.summary();
     let mut s = CsvOut::create(
@@ -826,6 +856,22 @@ pub fn run(
         ),
     )?;
     Ok(result)
+}
+
+/// Median of counts (mean of the two middle ones for an even count; NaN
+/// for none).
+fn median(v: &[u32]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_unstable();
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2] as f64
+    } else {
+        0.5 * (s[n / 2 - 1] as f64 + s[n / 2] as f64)
+    }
 }
 
 /// Wraps an engine error; a collapse suggests the TC model.

@@ -48,7 +48,7 @@ pub struct PipeFallParams {
     pub beta0_w: f64,
     /// End of the run after the bottom is removed, ms. Default 45.
     pub t_end_ms: f64,
-    /// TC-model contact duration `t_c`, s (0: TC model off). Default 1e-6
+    /// TC-model contact duration `t_c`, s (0: TC model off). Default 1e-8
     /// (see `docs/pipe-fall.md`, "The TC model").
     pub t_c_s: f64,
     /// Interval between samples of the observables, ms. Default 0.5.
@@ -57,7 +57,8 @@ pub struct PipeFallParams {
     pub window_ms: f64,
     /// Grey interpolation of the Fig. 1 picture. Default log.
     pub grey: GreyScale,
-    /// Resolution of the Fig. 1 picture, pixels per mm. Default 8.
+    /// Resolution of the Fig. 1 picture, pixels per mm. Default 6 (a
+    /// 1600-disk figure of some 350 kB).
     pub px_per_mm: f64,
     /// Height of the slices of the packing-fraction profile, mm. Default 1.
     pub slice_mm: f64,
@@ -73,8 +74,8 @@ pub struct PipeFallParams {
     /// Neighbour distance tolerance of the spin correlation, relative to the
     /// contact distance `a_i + a_j`. Default 0.05.
     pub spin_tol: f64,
-    /// Event queue of the engine: `tournament` or `binary_heap`. Default
-    /// tournament.
+    /// Event queue of the engine (`binary_heap`, `tournament`, ...; all give
+    /// the same events). Default: the engine's default.
     pub queue: ed::QueueKind,
 }
 
@@ -94,18 +95,35 @@ impl Default for PipeFallParams {
             beta0: 0.5,
             beta0_w: 0.5,
             t_end_ms: 45.0,
-            t_c_s: 1e-6,
+            t_c_s: 1e-8,
             sample_ms: 0.5,
             window_ms: 1.0,
             grey: GreyScale::Log,
-            px_per_mm: 8.0,
+            px_per_mm: 6.0,
             slice_mm: 1.0,
             column_mm: 0.505,
             crack_gap_mm: 0.05,
             crack_layers: 2,
             spin_tol: 0.05,
-            queue: ed::QueueKind::Tournament,
+            queue: ed::QueueKind::default(),
         }
+    }
+}
+
+/// Names the engine's queue kinds may have (the ones the engine knows are
+/// offered).
+const QUEUE_WORDS: [&str; 3] = ["binary_heap", "tournament", "calendar"];
+
+/// A queue kind from its name (the engine's serde name).
+pub fn parse_queue(word: &str) -> Option<ed::QueueKind> {
+    toml::Value::String(word.to_string()).try_into().ok()
+}
+
+/// The name of a queue kind (the engine's serde name).
+pub fn queue_name(q: ed::QueueKind) -> String {
+    match toml::Value::try_from(q) {
+        Ok(toml::Value::String(s)) => s,
+        _ => format!("{q:?}"),
     }
 }
 
@@ -226,7 +244,7 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
                     p.grey = v.parse()?;
                     Ok(())
                 },
-                &["log", "linear"],
+                vec!["log", "linear"],
             ),
         ),
         p(
@@ -271,14 +289,14 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
             "event queue of the ED engine",
             Choice(
                 |p, v| {
-                    p.queue = match v {
-                        "tournament" => ed::QueueKind::Tournament,
-                        "binary_heap" => ed::QueueKind::BinaryHeap,
-                        _ => return Err("tournament or binary_heap".into()),
-                    };
+                    p.queue = parse_queue(v).ok_or_else(|| "a queue kind".to_string())?;
                     Ok(())
                 },
-                &["tournament", "binary_heap"],
+                QUEUE_WORDS
+                    .iter()
+                    .copied()
+                    .filter(|w| parse_queue(w).is_some())
+                    .collect(),
             ),
         ),
     ]
