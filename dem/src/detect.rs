@@ -69,6 +69,8 @@ pub(crate) struct Detector {
     scale: f64,
     /// Number of detections run.
     pub runs: u64,
+    /// Pairs the broad phase handed to the narrow phase at the last run.
+    pub broad_pairs: u64,
 }
 
 impl Detector {
@@ -151,6 +153,7 @@ impl Detector {
             cutoff: 2.0 * a_max + skin,
             scale,
             runs: 0,
+            broad_pairs: 0,
         }
     }
 
@@ -264,7 +267,9 @@ impl Detector {
         );
 
         out.clear();
+        self.broad_pairs = 0;
         for pair in self.narrow.contact_pairs() {
+            self.broad_pairs += 1;
             if !pair.manifolds.iter().any(|m| !m.points.is_empty()) {
                 continue;
             }

@@ -104,4 +104,8 @@ pub struct Stats {
     pub exits: u64,
     /// Runs of rapier's collision detection.
     pub detections: u64,
+    /// Pairs rapier's broad phase handed to its narrow phase at the last
+    /// detection (spring-dashpot mode; 0 in the rapier-native mode). O(N)
+    /// for any packing; see docs/dem.md, "Contact detection".
+    pub broad_phase_pairs: u64,
 }

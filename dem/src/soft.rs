@@ -239,6 +239,7 @@ impl Soft {
     pub(crate) fn stats(&self) -> Stats {
         Stats {
             detections: self.detector.runs,
+            broad_phase_pairs: self.detector.broad_pairs,
             ..self.stats
         }
     }

@@ -278,3 +278,50 @@ fn bottom_removal_and_outflow() {
     assert!(e.snapshot().is_empty());
     assert_eq!(e.contacts().count(), 0);
 }
+
+/// Regression: rapier fattens every BVH leaf by 4% of its length unit, which
+/// its collision pipeline fixes at 1 m. With millimetre disks every fat box
+/// then overlapped every other, each detection after the first walked all
+/// N^2 / 2 leaf pairs of the tree, and one detection of 1600 disks took
+/// 0.7 s. The detector now scales the rapier world to unit diameters: a
+/// detection of the same packing takes about 0.5 ms. Ten detections (skin
+/// zero: one per step) must take less than 1 s, 200 times the fixed cost
+/// and a fraction of the broken one (7 s idle, 26 s measured on a loaded
+/// machine), a margin wide enough for a loaded
+/// machine. The broad phase hands about 3 pairs per disk to the narrow
+/// phase (six neighbours, the walls); bound 8 N.
+#[test]
+fn detection_stays_linear_in_n() {
+    let n = 1600;
+    let mut s = Scene::new(Rect::new(Vec2::ZERO, Vec2::new(21e-3, 80e-3)));
+    s.add_wall(Wall::vertical("left", 0.0, true, Material::FIG1_WALL));
+    s.add_wall(Wall::vertical("right", 21e-3, false, Material::FIG1_WALL));
+    s.add_wall(Wall::floor("bottom", 0.0, Material::FIG1_WALL));
+    let dy = 1e-3 * 3f64.sqrt() / 2.0;
+    for k in 0..n {
+        let (row, col) = (k / 20, k % 20);
+        let x = 0.5e-3 + col as f64 * 1e-3 + if row % 2 == 1 { 0.5e-3 } else { 0.0 };
+        s.add_disk(Disk::with_density(
+            Vec2::new(x, 0.5e-3 + row as f64 * dy),
+            0.49e-3,
+            GLASS_DENSITY,
+        ));
+    }
+    let p = DemParams {
+        skin_fraction: 0.0,
+        ..Default::default()
+    };
+    let mut e = Engine::new(&s, p).expect("valid");
+    let start = std::time::Instant::now();
+    for _ in 0..10 {
+        e.step(&mut ()).expect("finite");
+    }
+    let elapsed = start.elapsed().as_secs_f64();
+    assert_eq!(e.stats().detections, 11);
+    assert!(elapsed < 1.0, "10 detections of {n} disks took {elapsed} s");
+    let pairs = e.stats().broad_phase_pairs;
+    assert!(
+        pairs > n as u64 && pairs < 8 * n as u64,
+        "{pairs} broad-phase pairs for {n} disks"
+    );
+}
