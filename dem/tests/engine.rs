@@ -285,11 +285,10 @@ fn bottom_removal_and_outflow() {
 /// N^2 / 2 leaf pairs of the tree, and one detection of 1600 disks took
 /// 0.7 s. The detector now scales the rapier world to unit diameters: a
 /// detection of the same packing takes about 0.5 ms. Ten detections (skin
-/// zero: one per step) must take less than 1 s, 200 times the fixed cost
-/// and a fraction of the broken one (7 s idle, 26 s measured on a loaded
-/// machine), a margin wide enough for a loaded
-/// machine. The broad phase hands about 3 pairs per disk to the narrow
-/// phase (six neighbours, the walls); bound 8 N.
+/// zero: one per step) must take less than 1 s: 200 times the fixed cost,
+/// a fraction of the broken one (7 s on an idle machine, 26 s on a loaded
+/// one). The broad phase hands about 3 pairs per disk to the narrow phase
+/// (six neighbours, the walls); bound 8 N.
 #[test]
 fn detection_stays_linear_in_n() {
     let n = 1600;
