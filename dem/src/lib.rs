@@ -184,3 +184,14 @@ impl Engine {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// The engine can move to another thread (a comparison may run several
+    /// scenes in parallel).
+    #[test]
+    fn engine_is_send() {
+        fn send<T: Send>() {}
+        send::<super::Engine>();
+    }
+}
