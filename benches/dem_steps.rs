@@ -6,6 +6,11 @@
 //!
 //! `dem::steps/dense_n1600_detect_every_step` is the same with the skin set
 //! to zero, so that rapier's broad and narrow phase run at every step.
+//! `dem::steps/pipe_fig1_n1600` is the seed paper's pile from
+//! `scene::packing` (polydisperse, 0.03 m/s) on its bottom, and
+//! `dem::steps/pipe_fall_n1600` the same pile falling after the bottom was
+//! removed (the first milliseconds of the fall, as long as the measurement
+//! lasts).
 //!
 //! The packing is a seeded triangular array (rows of 20 and 19 disks, lattice
 //! spacing d0, radii uniform in [0.499, 0.5] mm so that it is not a perfect
@@ -16,7 +21,8 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use dem::{DemParams, Engine};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
-use scene::{Disk, Material, Rect, Scene, Vec2, Wall, GLASS_DENSITY};
+use scene::packing::{pipe_packing, PipePacking};
+use scene::{Disk, Material, Rect, Scene, Vec2, Wall, WallRole, GLASS_DENSITY};
 
 /// The dense pipe packing: `n` disks of diameter about `d0` in a pipe
 /// `20.2 d0` wide.
@@ -86,7 +92,33 @@ fn steps(c: &mut Criterion) {
         BenchmarkId::from_parameter("dense_n1600_detect_every_step"),
         |b| b.iter(|| every.step(&mut ()).expect("finite state")),
     );
+
+    // The seed paper's pile (scene::packing, Fig. 1 parameters: polydisperse,
+    // 0.03 m/s), at rest on its bottom and then falling once it is removed.
+    let pile = pipe_packing(&PipePacking::default()).expect("the default pile");
+    let mut rest = Engine::new(&pile.scene, DemParams::default()).expect("valid scene");
+    for _ in 0..2000 {
+        rest.step(&mut ()).expect("finite state");
+    }
+    group.bench_function(BenchmarkId::from_parameter("pipe_fig1_n1600"), |b| {
+        b.iter(|| rest.step(&mut ()).expect("finite state"))
+    });
+    let mut fall = Engine::new(&pile.scene, DemParams::default()).expect("valid scene");
+    let bottom = pile
+        .scene
+        .wall_with_role(WallRole::Bottom)
+        .expect("the pile has a bottom");
+    fall.remove_wall(bottom).expect("the bottom exists");
+    group.bench_function(BenchmarkId::from_parameter("pipe_fall_n1600"), |b| {
+        b.iter(|| fall.step(&mut ()).expect("finite state"))
+    });
     group.finish();
+    eprintln!(
+        "pipe_fall_n1600: fell for {:.2} ms, {} detections, {} live contacts",
+        fall.time() * 1e3,
+        fall.stats().detections,
+        fall.contacts().count()
+    );
 }
 
 criterion_group!(benches, steps);
