@@ -57,8 +57,7 @@ pub enum TangentialRescale {
 pub struct DemParams {
     /// Contact duration `t_c` of a binary collision, s (physics.md section 6).
     /// Default `1e-5` s: for the pipe experiment's 1 mm glass disks at
-    /// `~0.03 m/s` this is an overlap of `~1e-7 m` (1e-4 of a diameter), and
-    /// the same value as the TC model's `t_c` there.
+    /// `~0.03 m/s` this is an overlap of `~1e-7 m` (1e-4 of a diameter).
     pub t_c: f64,
     /// Steps per contact duration: `dt = t_c / dt_fraction`. At least 10.
     /// Default 50.
