@@ -25,6 +25,9 @@ pub(crate) const NONE: u32 = u32::MAX;
 pub(crate) struct Grid {
     origin: Vec2,
     width: Vec2,
+    /// Cell boundaries per axis, `n + 1` each: `edges[a][k]` and
+    /// `edges[a][k + 1]` bound cell `k` (infinite at open ends).
+    edges: [Vec<f64>; 2],
     /// Cells per direction.
     pub n: [usize; 2],
     periodic: [bool; 2],
@@ -52,9 +55,28 @@ impl Grid {
             cell *= 1.25;
             n = [count(size.x, cell), count(size.y, cell)];
         }
+        let width = Vec2::new(size.x / n[0] as f64, size.y / n[1] as f64);
+        let edges = [0, 1].map(|a| {
+            (0..=n[a])
+                .map(|k| {
+                    if k == n[a] {
+                        if periodic[a] {
+                            min[a] + size[a]
+                        } else {
+                            f64::INFINITY
+                        }
+                    } else if k == 0 && !periodic[a] {
+                        f64::NEG_INFINITY
+                    } else {
+                        min[a] + k as f64 * width[a]
+                    }
+                })
+                .collect()
+        });
         Self {
             origin: min,
-            width: Vec2::new(size.x / n[0] as f64, size.y / n[1] as f64),
+            width,
+            edges,
             n,
             periodic,
             period: size,
@@ -129,21 +151,8 @@ impl Grid {
     /// the last periodic cell ends exactly at the period).
     #[inline]
     pub fn bounds(&self, a: usize, k: usize) -> (f64, f64) {
-        let n = self.n[a];
-        let lo = self.origin[a] + k as f64 * self.width[a];
-        let hi = if k + 1 == n {
-            self.origin[a] + self.period[a]
-        } else {
-            self.origin[a] + (k + 1) as f64 * self.width[a]
-        };
-        if self.periodic[a] {
-            (lo, hi)
-        } else {
-            (
-                if k == 0 { f64::NEG_INFINITY } else { lo },
-                if k + 1 == n { f64::INFINITY } else { hi },
-            )
-        }
+        let e = &self.edges[a];
+        (e[k], e[k + 1])
     }
 
     /// Steps one cell from `k` along axis `a` (`forward`: towards larger

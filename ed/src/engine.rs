@@ -88,6 +88,15 @@ impl Crossing {
     };
 }
 
+/// A particle's scheduling state, kept together (48 bytes): its best
+/// trajectory event, its next crossing and its cell.
+#[derive(Debug, Clone, Copy)]
+struct Sched {
+    pend: Pending,
+    cross: Crossing,
+    coords: [u32; 2],
+}
+
 #[derive(Debug, Clone)]
 struct WallState {
     normal: Vec2,
@@ -167,15 +176,13 @@ pub struct Engine {
     head: Vec<u32>,
     /// Previous particle in the same cell (for O(1) removal).
     prev: Vec<u32>,
-    coords: Vec<[usize; 2]>,
     kin: Vec<Kin>,
     spin: Vec<f64>,
     mass: Vec<f64>,
     last: Vec<f64>,
     collisions: Vec<u64>,
     active: Vec<bool>,
-    pending: Vec<Pending>,
-    crossing: Vec<Crossing>,
+    sched: Vec<Sched>,
     queue: Queue,
     now: f64,
     stats: Stats,
@@ -239,15 +246,20 @@ impl Engine {
             head: vec![NONE; grid.len()],
             prev: vec![NONE; n],
             grid,
-            coords: vec![[0, 0]; n],
             kin: Vec::with_capacity(n),
             spin: scene.disks.iter().map(|d| d.spin).collect(),
             mass: scene.disks.iter().map(|d| d.mass).collect(),
             last: vec![f64::NEG_INFINITY; n],
             collisions: vec![0; n],
             active: vec![true; n],
-            pending: vec![Pending::NONE; n],
-            crossing: vec![Crossing::NONE; n],
+            sched: vec![
+                Sched {
+                    pend: Pending::NONE,
+                    cross: Crossing::NONE,
+                    coords: [0, 0],
+                };
+                n
+            ],
             now: 0.0,
             stats: Stats::default(),
             n_active: n,
@@ -262,7 +274,7 @@ impl Engine {
             let pos = e.grid.wrap(d.pos);
             let c = e.grid.coords_of(pos);
             let cell = e.grid.index(c);
-            e.coords[i] = c;
+            e.sched[i].coords = c.map(|x| x as u32);
             e.kin.push(Kin {
                 pos,
                 vel: d.vel,
@@ -439,7 +451,7 @@ impl Engine {
             .ok_or(EdError::WallIndex { wall, n_walls })?;
         w.active = false;
         for i in 0..self.kin.len() {
-            if self.active[i] && self.pending[i].what == Pend::Wall(wall as u32) {
+            if self.active[i] && self.sched[i].pend.what == Pend::Wall(wall as u32) {
                 self.predict(i)?;
             }
         }
@@ -480,12 +492,14 @@ impl Engine {
         debug_assert!(time >= self.now, "event at {time} before now {}", self.now);
         self.now = time;
         self.tick_guard()?;
-        let pend = self.pending[i];
-        if pend.time <= self.crossing[i].time {
+        let pend = self.sched[i].pend;
+        if pend.time <= self.sched[i].cross.time {
             match pend.what {
                 Pend::Pair { j, version } => {
                     let j = j as usize;
-                    if self.active[j] && self.kin[j].version == version {
+                    // An exit bumps the version too, so this also rejects
+                    // partners that have left.
+                    if self.kin[j].version == version {
                         self.collide_pair(i, j, obs)?;
                         return Ok(Some(self.event(i, EventKind::Pair { partner: j })));
                     }
@@ -507,7 +521,7 @@ impl Engine {
             self.predict(i)?;
             Ok(None)
         } else {
-            let c = self.crossing[i];
+            let c = self.sched[i].cross;
             self.cross(i, c)?;
             let axis = if c.axis == 0 { Axis::X } else { Axis::Y };
             Ok(Some(self.event(
@@ -620,6 +634,12 @@ impl Engine {
             }
         }
         d
+    }
+
+    /// The cell of `i` as (column, row).
+    #[inline]
+    fn coords(&self, i: usize) -> [usize; 2] {
+        self.sched[i].coords.map(|x| x as usize)
     }
 
     /// Puts `i` at the front of cell `c`'s list.
@@ -752,8 +772,8 @@ impl Engine {
         self.active[i] = false;
         self.kin[i].version = self.kin[i].version.wrapping_add(1);
         self.n_active -= 1;
-        self.pending[i] = Pending::NONE;
-        self.crossing[i] = Crossing::NONE;
+        self.sched[i].pend = Pending::NONE;
+        self.sched[i].cross = Crossing::NONE;
         self.queue.set(i, f64::INFINITY);
         self.stats.exits += 1;
         obs.on_exit(i, self.now);
@@ -765,7 +785,7 @@ impl Engine {
         self.stats.cell_crossings += 1;
         let a = c.axis as usize;
         let b = 1 - a;
-        let old = self.coords[i];
+        let old = self.coords(i);
         let Some((k, shift)) = self.grid.step(a, old[a], c.forward) else {
             // Never predicted through an open edge; be defensive anyway.
             return self.predict(i);
@@ -776,11 +796,11 @@ impl Engine {
         let cell = self.grid.index(coords);
         self.cell_remove(i);
         self.cell_insert(cell, i);
-        self.coords[i] = coords;
+        self.sched[i].coords = coords.map(|x| x as u32);
 
         let (r, v) = self.state_at(i);
         let mut best = Best {
-            pend: self.pending[i],
+            pend: self.sched[i].pend,
             nan: false,
         };
         if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
@@ -802,7 +822,7 @@ impl Engine {
                 }
             }
         }
-        self.schedule(i, r, v, best)
+        self.schedule(i, r, v, &best)
     }
 
     // -------------------------------------------------------- prediction
@@ -839,7 +859,7 @@ impl Engine {
                 best.consider(self.now + dt, Pend::Outflow);
             }
         }
-        let c = self.coords[i];
+        let c = self.coords(i);
         if let Some(cells) = self.grid.interior_stencil(c) {
             for cell in cells {
                 self.scan::<G>(i, r, v, cell, Vec2::ZERO, &mut best);
@@ -856,7 +876,7 @@ impl Engine {
                 }
             }
         }
-        self.schedule(i, r, v, best)
+        self.schedule(i, r, v, &best)
     }
 
     /// Pair candidates of `i` (at `r`, `v` now) in cell `cell`, whose
@@ -864,6 +884,9 @@ impl Engine {
     ///
     /// `i` itself may be in the cell: it has `dr = shift`, `dv = 0`, so
     /// `dr.dv = 0` and the pair test rejects it like any separating pair.
+    /// The contact time comes from the branch-free kernel
+    /// [`predict::pair_time_or_inf`]; the only branch left per neighbour,
+    /// "is it the best so far", is rarely taken, so it predicts well.
     #[inline(always)]
     fn scan<const G: bool>(
         &self,
@@ -879,17 +902,17 @@ impl Engine {
         while j != NONE {
             let k = &self.kin[j as usize];
             let (rj, vj) = self.extrapolate::<G>(k);
-            let horizon = best.pend.time - self.now;
-            if let Some(t) =
-                predict::pair_time_within(r - (rj + shift), v - vj, ai + k.radius, horizon)
-            {
-                best.consider(
-                    self.now + t,
-                    Pend::Pair {
+            let t = self.now + predict::pair_time_or_inf(r - (rj + shift), v - vj, ai + k.radius);
+            if t < best.pend.time {
+                best.pend = Pending {
+                    time: t,
+                    what: Pend::Pair {
                         j,
                         version: k.version,
                     },
-                );
+                };
+            } else if t.is_nan() {
+                best.nan = true;
             }
             j = k.next;
         }
@@ -897,11 +920,11 @@ impl Engine {
 
     /// Stores the best trajectory event, predicts the next crossing, and
     /// sets the slot to the earlier of the two.
-    fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: Best) -> Result<(), EdError> {
+    fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: &Best) -> Result<(), EdError> {
         let mut cross = Crossing::NONE;
         let mut nan = best.nan;
         for a in 0..2 {
-            let (lo, hi) = self.grid.bounds(a, self.coords[i][a]);
+            let (lo, hi) = self.grid.bounds(a, self.coords(i)[a]);
             let exit = if self.g[a] == 0.0 {
                 // Linear along this axis: the side it moves towards.
                 if v[a] > 0.0 && hi < f64::INFINITY {
@@ -934,8 +957,8 @@ impl Engine {
                 time: self.now,
             });
         }
-        self.pending[i] = best.pend;
-        self.crossing[i] = cross;
+        self.sched[i].pend = best.pend;
+        self.sched[i].cross = cross;
         self.queue.set(i, best.pend.time.min(cross.time));
         Ok(())
     }

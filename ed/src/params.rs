@@ -16,11 +16,12 @@ pub enum QueueKind {
     /// `std::collections::BinaryHeap` with lazy deletion: the reference.
     BinaryHeap,
     /// A complete binary (tournament) tree over particles, one pending event
-    /// per particle, `O(log N)` update without allocation.
+    /// per particle, `O(log N)` update without allocation. The default: the
+    /// fastest of the three for the benchmarked gas (docs/performance.md).
+    #[default]
     Tournament,
     /// A calendar (bucket) queue, Paul 2007 / Smallenburg 2022: `O(1)`
-    /// amortised. The default.
-    #[default]
+    /// amortised.
     Calendar,
 }
 
@@ -68,7 +69,7 @@ pub struct EdParams {
     /// than `t_c` ago (for walls: when the disk did). `0` switches the TC
     /// model off. Default `0`.
     pub t_c: f64,
-    /// The event queue implementation. Default [`QueueKind::Calendar`].
+    /// The event queue implementation. Default [`QueueKind::Tournament`].
     pub queue: QueueKind,
     /// The collapse guard. Default: on, see [`CollapseGuard::default`].
     pub collapse_guard: CollapseGuard,

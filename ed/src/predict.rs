@@ -62,6 +62,29 @@ pub fn pair_time_within(dr: Vec2, dv: Vec2, s: f64, horizon: f64) -> Option<f64>
     (t < horizon).then_some(t)
 }
 
+/// [`pair_time`] as a branch-free kernel for neighbour scans: the same
+/// root, bit for bit, or `f64::INFINITY` for no contact.
+///
+/// For `b = dr.dv < 0` the denominator `sqrt(disc) - b` is positive, and
+/// for an overlapping pair (`c <= 0`) `disc >= b^2 > 0` and the quotient is
+/// `<= 0`, which the `max` turns into the "collide at once" zero. So one
+/// expression serves every approaching pair, and the only condition left,
+/// `b < 0 && disc > 0`, becomes a select: no unpredictable branch in the
+/// scan loop. (A separating pair may produce NaN or infinities in the
+/// discarded arm; they never leave it.)
+#[inline(always)]
+pub fn pair_time_or_inf(dr: Vec2, dv: Vec2, s: f64) -> f64 {
+    let b = dr.dot(dv);
+    let c = dr.length_squared() - s * s;
+    let disc = b * b - dv.length_squared() * c;
+    let t = (c / (disc.sqrt() - b)).max(0.0);
+    if b < 0.0 && disc > 0.0 {
+        t
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// First time `t >= 0` at which `x(t) = v t + a t^2 / 2` reaches the level
 /// `h` moving upwards (`x' > 0` there), or `0` if the level is already
 /// passed (`h <= 0`) and `v > 0`. `None` if it never does.
@@ -208,6 +231,29 @@ mod tests {
             ((t - exact) / exact).abs() < 1e-12,
             "stable t = {t:e}, exact {exact:e}"
         );
+    }
+
+    #[test]
+    fn branch_free_kernel_matches_pair_time() {
+        // Bitwise agreement on a spread of cases: hits, misses, grazing,
+        // overlapping (approaching and separating), separating, at rest.
+        let cases = [
+            (Vec2::new(4.0, 0.0), Vec2::new(-2.0, 0.0), 2.0),
+            (Vec2::new(10.0, 3.0), Vec2::new(-1.0, 0.0), 2.0),
+            (Vec2::new(10.0, 2.0), Vec2::new(-1.0, 0.0), 2.0),
+            (Vec2::new(3.0, 1.0), Vec2::new(-1.0, -0.2), 2.5),
+            (Vec2::new(2.0 - 1e-15, 0.0), Vec2::new(-1.0, 0.0), 2.0),
+            (Vec2::new(2.0 - 1e-15, 0.0), Vec2::new(1.0, 0.0), 2.0),
+            (Vec2::new(3.0, 0.0), Vec2::new(1.0, 0.0), 2.0),
+            (Vec2::new(3.0, 0.0), Vec2::ZERO, 2.0),
+            (Vec2::ZERO, Vec2::ZERO, 2.0),
+            (Vec2::new(0.3, -7.0), Vec2::new(0.01, 3.0), 1.1),
+        ];
+        for (dr, dv, s) in cases {
+            let a = pair_time(dr, dv, s).unwrap_or(f64::INFINITY);
+            let b = pair_time_or_inf(dr, dv, s);
+            assert_eq!(a.to_bits(), b.to_bits(), "dr {dr:?} dv {dv:?} s {s}");
+        }
     }
 
     #[test]

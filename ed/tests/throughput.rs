@@ -34,7 +34,11 @@ fn gas_probe(queue: QueueKind) {
         },
     )
     .unwrap();
-    while e.stats().pair_collisions < 20 * n {
+    let equil: u64 = std::env::var("GAS_EQUIL")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    while e.stats().pair_collisions < equil * n {
         e.step(&mut ()).unwrap();
     }
     let before = e.stats();

@@ -5,12 +5,12 @@
 //! at time `t` belongs to bucket `floor((t - base) / w)`. Buckets are
 //! intrusive doubly linked lists over the slots (`O(1)` insert and
 //! delete); events past the last bucket wait in an overflow list. Only the
-//! current bucket is ordered: its members sit in a small array ("near")
-//! whose minimum is found by a scan and cached. When the current bucket
-//! empties, the next non-empty one is moved into "near"; when the last one
-//! empties, the queue is rebuilt from the overflow list, with `base` at the
-//! earliest pending time and `w` re-estimated from the pending times so
-//! that a bucket holds about [`EVENTS_PER_BUCKET`] events.
+//! current bucket is ordered: its members sit in a small array ("near") of
+//! `(key, slot)` pairs whose minimum is found by a scan and cached. When the
+//! current bucket empties, the next non-empty one is moved into "near";
+//! when the last one empties, the queue is rebuilt from the overflow list,
+//! with `base` at the earliest pending time and `w` re-estimated from the
+//! pending times so that a bucket holds about [`EVENTS_PER_BUCKET`] events.
 //!
 //! The order is exactly the total order of [`super::EventQueue`]: the
 //! bucket index is a non-decreasing function of the time, so every event in
@@ -25,31 +25,37 @@ pub const EVENTS_PER_BUCKET: f64 = 2.0;
 
 const NIL: u32 = u32::MAX;
 
-/// Where a slot's event lives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Loc {
-    /// Empty slot.
-    Nowhere,
-    /// In "near", at this index.
-    Near(u32),
-    /// In a bucket's list (or the overflow list, index `buckets`).
-    List(u32),
+/// `loc` of an empty slot.
+const NOWHERE: u32 = u32::MAX;
+/// Flag in `loc` marking a position in "near" (else: a list index).
+const NEAR: u32 = 1 << 31;
+
+/// One slot's bookkeeping, kept together (one cache line per operation).
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    key: u64,
+    next: u32,
+    prev: u32,
+    /// [`NOWHERE`], `NEAR | index in near`, or the list (bucket) index.
+    loc: u32,
 }
 
 /// A calendar queue over `n` slots.
 #[derive(Debug, Clone)]
 pub struct CalendarQueue {
-    key: Vec<u64>,
-    loc: Vec<Loc>,
-    next: Vec<u32>,
-    prev: Vec<u32>,
+    slot: Vec<Slot>,
     /// List heads: `buckets` buckets, then the overflow list.
     head: Vec<u32>,
-    near: Vec<u32>,
-    /// Cached minimum of "near" as (key, slot), if valid.
-    min: Option<(u64, u32)>,
+    /// The current bucket's events as (key, slot).
+    near: Vec<(u64, u32)>,
+    /// Index in `near` of its minimum, if known.
+    min: Option<usize>,
     buckets: usize,
+    /// `buckets` as a float, for placing times.
+    buckets_f: f64,
     cur: usize,
+    /// `cur + 1` as a float: times below it belong to the current bucket.
+    cur_end: f64,
     base: f64,
     inv_w: f64,
     /// Whether `base`/`inv_w` have been set from the contents yet.
@@ -61,107 +67,110 @@ impl CalendarQueue {
     pub fn new(n: usize) -> Self {
         let buckets = n.max(16);
         Self {
-            key: vec![u64::MAX; n],
-            loc: vec![Loc::Nowhere; n],
-            next: vec![NIL; n],
-            prev: vec![NIL; n],
+            slot: vec![
+                Slot {
+                    key: u64::MAX,
+                    next: NIL,
+                    prev: NIL,
+                    loc: NOWHERE,
+                };
+                n
+            ],
             head: vec![NIL; buckets + 1],
             near: Vec::with_capacity(64),
             min: None,
             buckets,
+            buckets_f: buckets as f64,
             cur: 0,
+            cur_end: 1.0,
             base: 0.0,
             inv_w: 0.0,
             calibrated: false,
         }
     }
 
-    fn overflow(&self) -> usize {
-        self.buckets
-    }
-
     fn link(&mut self, list: usize, s: usize) {
         let h = self.head[list];
-        self.next[s] = h;
-        self.prev[s] = NIL;
+        self.slot[s].next = h;
+        self.slot[s].prev = NIL;
+        self.slot[s].loc = list as u32;
         if h != NIL {
-            self.prev[h as usize] = s as u32;
+            self.slot[h as usize].prev = s as u32;
         }
         self.head[list] = s as u32;
-        self.loc[s] = Loc::List(list as u32);
-    }
-
-    fn unlink(&mut self, list: usize, s: usize) {
-        let (p, n) = (self.prev[s], self.next[s]);
-        if p == NIL {
-            self.head[list] = n;
-        } else {
-            self.next[p as usize] = n;
-        }
-        if n != NIL {
-            self.prev[n as usize] = p;
-        }
     }
 
     fn push_near(&mut self, s: usize) {
-        self.loc[s] = Loc::Near(self.near.len() as u32);
-        self.near.push(s as u32);
-        if let Some((mk, ms)) = self.min {
-            if (self.key[s], s as u32) < (mk, ms) {
-                self.min = Some((self.key[s], s as u32));
+        let key = self.slot[s].key;
+        self.slot[s].loc = NEAR | self.near.len() as u32;
+        if let Some(m) = self.min {
+            if (key, s as u32) < self.near[m] {
+                self.min = Some(self.near.len());
             }
         }
+        self.near.push((key, s as u32));
     }
 
     fn remove(&mut self, s: usize) {
-        match self.loc[s] {
-            Loc::Nowhere => {}
-            Loc::Near(p) => {
-                let p = p as usize;
-                self.near.swap_remove(p);
-                if let Some(&moved) = self.near.get(p) {
-                    self.loc[moved as usize] = Loc::Near(p as u32);
-                }
-                if self.min.is_some_and(|(_, ms)| ms as usize == s) {
-                    self.min = None;
-                }
-            }
-            Loc::List(l) => self.unlink(l as usize, s),
+        let loc = self.slot[s].loc;
+        if loc == NOWHERE {
+            return;
         }
-        self.loc[s] = Loc::Nowhere;
+        if loc & NEAR != 0 {
+            let p = (loc & !NEAR) as usize;
+            self.near.swap_remove(p);
+            if let Some(&(_, moved)) = self.near.get(p) {
+                self.slot[moved as usize].loc = NEAR | p as u32;
+            }
+            match self.min {
+                Some(m) if m == p => self.min = None,
+                // The last entry moved into p.
+                Some(m) if m == self.near.len() => self.min = Some(p),
+                _ => {}
+            }
+        } else {
+            let (p, n) = (self.slot[s].prev, self.slot[s].next);
+            if p == NIL {
+                self.head[loc as usize] = n;
+            } else {
+                self.slot[p as usize].next = n;
+            }
+            if n != NIL {
+                self.slot[n as usize].prev = p;
+            }
+        }
+        self.slot[s].loc = NOWHERE;
     }
 
-    /// Where time `t` goes: its bucket relative to the current one.
+    /// Files slot `s` (whose key is set) by its time `t`.
     fn place(&mut self, s: usize, t: f64) {
         if !self.calibrated {
             // Until the first `first()`, everything waits in overflow.
-            let o = self.overflow();
-            self.link(o, s);
+            self.link(self.buckets, s);
             return;
         }
         let x = (t - self.base) * self.inv_w;
-        if x < (self.cur + 1) as f64 {
+        if x < self.cur_end {
             self.push_near(s);
-        } else if x < self.buckets as f64 {
-            self.link(x as usize, s);
+        } else if x < self.buckets_f {
+            self.link(x as u32 as usize, s);
         } else {
-            let o = self.overflow();
-            self.link(o, s);
+            self.link(self.buckets, s);
         }
     }
 
     /// Re-bases the calendar on the overflow list. Returns false if the
     /// queue is empty.
     fn rebuild(&mut self) -> bool {
-        let o = self.overflow();
+        let o = self.buckets;
         let (mut count, mut t_min, mut sum) = (0usize, f64::INFINITY, 0.0);
         let mut s = self.head[o];
         while s != NIL {
-            let t = key_time(self.key[s as usize]);
+            let t = key_time(self.slot[s as usize].key);
             count += 1;
             t_min = t_min.min(t);
             sum += t;
-            s = self.next[s as usize];
+            s = self.slot[s as usize].next;
         }
         if count == 0 {
             return false;
@@ -177,14 +186,14 @@ impl CalendarQueue {
             0.0
         };
         self.cur = 0;
+        self.cur_end = 1.0;
         self.calibrated = true;
         self.min = None;
         let mut s = std::mem::replace(&mut self.head[o], NIL);
         while s != NIL {
             let su = s as usize;
-            let n = self.next[su];
-            let t = key_time(self.key[su]);
-            self.place(su, t);
+            let n = self.slot[su].next;
+            self.place(su, key_time(self.slot[su].key));
             s = n;
         }
         true
@@ -192,29 +201,31 @@ impl CalendarQueue {
 }
 
 impl EventQueue for CalendarQueue {
+    #[inline]
     fn set(&mut self, slot: usize, time: f64) {
         self.remove(slot);
         if time == f64::INFINITY {
-            self.key[slot] = u64::MAX;
+            self.slot[slot].key = u64::MAX;
             return;
         }
-        self.key[slot] = time_key(time);
+        self.slot[slot].key = time_key(time);
         self.place(slot, time);
     }
 
     fn first(&mut self) -> Option<(usize, f64)> {
         loop {
-            if let Some((k, s)) = self.min {
+            if let Some(m) = self.min {
+                let (k, s) = self.near[m];
                 return Some((s as usize, key_time(k)));
             }
             if !self.near.is_empty() {
-                let best = self
-                    .near
-                    .iter()
-                    .map(|&s| (self.key[s as usize], s))
-                    .min()
-                    .expect("near is not empty");
-                self.min = Some(best);
+                let mut m = 0;
+                for (p, e) in self.near.iter().enumerate().skip(1) {
+                    if *e < self.near[m] {
+                        m = p;
+                    }
+                }
+                self.min = Some(m);
                 continue;
             }
             // Advance to the next non-empty bucket, or rebuild.
@@ -222,9 +233,10 @@ impl EventQueue for CalendarQueue {
             if self.calibrated {
                 while self.cur + 1 < self.buckets {
                     self.cur += 1;
+                    self.cur_end += 1.0;
                     let mut s = std::mem::replace(&mut self.head[self.cur], NIL);
                     while s != NIL {
-                        let n = self.next[s as usize];
+                        let n = self.slot[s as usize].next;
                         self.push_near(s as usize);
                         s = n;
                     }
@@ -241,9 +253,9 @@ impl EventQueue for CalendarQueue {
     }
 
     fn time(&self, slot: usize) -> f64 {
-        match self.loc[slot] {
-            Loc::Nowhere => f64::INFINITY,
-            _ => key_time(self.key[slot]),
+        match self.slot[slot].loc {
+            NOWHERE => f64::INFINITY,
+            _ => key_time(self.slot[slot].key),
         }
     }
 }

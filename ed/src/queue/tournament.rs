@@ -2,7 +2,8 @@
 //!
 //! Leaves are the slots (padded to a power of two with empty ones); every
 //! inner node holds the smaller of its children's time keys and the slot
-//! that owns it, so the root is the earliest slot. Because the leaves are in
+//! that owns it (16 bytes a node, siblings side by side), so the root is the
+//! earliest slot. Because the leaves are in
 //! slot order, the left child's slot is always the lower one: the total
 //! order's tie-break (equal times, lower slot first) is "prefer the left
 //! child on equal keys", and a comparison is a single `u64` compare.
@@ -16,13 +17,20 @@ use super::{key_time, time_key, EventQueue};
 /// The key of an empty slot: after every finite time (it is `time_key(+inf)`).
 const EMPTY: u64 = u64::MAX;
 
+/// One node: the smallest key below it and the slot that owns it. 16
+/// bytes, so two siblings share a cache line half.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(C, align(16))]
+struct Node {
+    key: u64,
+    win: u32,
+}
+
 /// A tournament tree over `n` slots.
 #[derive(Debug, Clone)]
 pub struct TournamentQueue {
-    /// `key[1]` is the root, `key[leaves + s]` the leaf of slot `s`.
-    key: Vec<u64>,
-    /// The slot owning each node's key.
-    win: Vec<u32>,
+    /// `node[1]` is the root, `node[leaves + s]` the leaf of slot `s`.
+    node: Vec<Node>,
     leaves: usize,
 }
 
@@ -30,19 +38,15 @@ impl TournamentQueue {
     /// `n` empty slots.
     pub fn new(n: usize) -> Self {
         let leaves = n.max(1).next_power_of_two();
-        let mut win = vec![0u32; 2 * leaves];
+        let mut node = vec![Node { key: EMPTY, win: 0 }; 2 * leaves];
         for s in 0..leaves {
-            win[leaves + s] = s as u32;
+            node[leaves + s].win = s as u32;
         }
         // Inner nodes: the leftmost leaf below each (all keys are equal).
         for k in (1..leaves).rev() {
-            win[k] = win[2 * k];
+            node[k].win = node[2 * k].win;
         }
-        Self {
-            key: vec![EMPTY; 2 * leaves],
-            win,
-            leaves,
-        }
+        Self { node, leaves }
     }
 }
 
@@ -56,43 +60,38 @@ impl EventQueue for TournamentQueue {
             time_key(time)
         };
         let n = 2 * self.leaves;
-        assert!(slot < self.leaves && self.key.len() == n && self.win.len() == n);
-        let (key, win) = (self.key.as_mut_ptr(), self.win.as_mut_ptr());
+        assert!(slot < self.leaves && self.node.len() == n);
+        let node = self.node.as_mut_ptr();
         let mut k = self.leaves + slot;
-        // SAFETY: both arrays have length n = 2 * leaves (asserted above)
-        // and every index used is below n: k starts below n and only
-        // halves; l = k & !1 <= k and l + 1 = k | 1 <= n - 1 because n is
-        // even; the parent k >> 1 is below k.
+        // SAFETY: `node` has length n = 2 * leaves (asserted above) and
+        // every index used is below n: k starts below n and only halves;
+        // l = k & !1 <= k and l + 1 = k | 1 <= n - 1 because n is even; the
+        // parent k >> 1 is below k.
         unsafe {
-            *key.add(k) = kk;
+            (*node.add(k)).key = kk;
             while k > 1 {
                 let l = k & !1;
-                let (kl, kr) = (*key.add(l), *key.add(l + 1));
-                let (bk, bw) = if kr < kl {
-                    (kr, *win.add(l + 1))
-                } else {
-                    (kl, *win.add(l))
-                };
+                let (a, b) = (*node.add(l), *node.add(l + 1));
+                let w = if b.key < a.key { b } else { a };
                 k >>= 1;
-                if *key.add(k) == bk && *win.add(k) == bw {
+                if *node.add(k) == w {
                     break;
                 }
-                *key.add(k) = bk;
-                *win.add(k) = bw;
+                *node.add(k) = w;
             }
         }
     }
 
     #[inline]
     fn first(&mut self) -> Option<(usize, f64)> {
-        match self.key[1] {
-            EMPTY => None,
-            k => Some((self.win[1] as usize, key_time(k))),
+        match self.node[1] {
+            Node { key: EMPTY, .. } => None,
+            Node { key, win } => Some((win as usize, key_time(key))),
         }
     }
 
     fn time(&self, slot: usize) -> f64 {
-        match self.key[self.leaves + slot] {
+        match self.node[self.leaves + slot].key {
             EMPTY => f64::INFINITY,
             k => key_time(k),
         }
