@@ -88,13 +88,29 @@ impl Crossing {
     };
 }
 
-/// A particle's scheduling state, kept together (48 bytes): its best
-/// trajectory event, its next crossing and its cell.
+/// A particle's scheduling state, kept together (56 bytes): its best
+/// trajectory event, its next crossing, its cell and its list link.
 #[derive(Debug, Clone, Copy)]
 struct Sched {
     pend: Pending,
     cross: Crossing,
     coords: [u32; 2],
+    /// Previous particle in the same cell (for O(1) removal).
+    prev: u32,
+}
+
+/// What only collisions need: kept apart from the hot free-flight data,
+/// together so a collision touches one line per disk.
+#[derive(Debug, Clone, Copy)]
+struct Props {
+    /// Mass, kg.
+    mass: f64,
+    /// Spin, rad/s.
+    spin: f64,
+    /// Time of the last collision, s (`-inf` before the first).
+    last: f64,
+    /// Collisions so far (pair and wall).
+    collisions: u64,
 }
 
 #[derive(Debug, Clone)]
@@ -174,13 +190,8 @@ pub struct Engine {
     grid: Grid,
     /// First particle of each cell's list.
     head: Vec<u32>,
-    /// Previous particle in the same cell (for O(1) removal).
-    prev: Vec<u32>,
     kin: Vec<Kin>,
-    spin: Vec<f64>,
-    mass: Vec<f64>,
-    last: Vec<f64>,
-    collisions: Vec<u64>,
+    props: Vec<Props>,
     active: Vec<bool>,
     sched: Vec<Sched>,
     queue: Queue,
@@ -244,19 +255,25 @@ impl Engine {
             outflow_y: scene.outflow_y,
             queue: Queue::new(params.queue, n),
             head: vec![NONE; grid.len()],
-            prev: vec![NONE; n],
             grid,
             kin: Vec::with_capacity(n),
-            spin: scene.disks.iter().map(|d| d.spin).collect(),
-            mass: scene.disks.iter().map(|d| d.mass).collect(),
-            last: vec![f64::NEG_INFINITY; n],
-            collisions: vec![0; n],
+            props: scene
+                .disks
+                .iter()
+                .map(|d| Props {
+                    mass: d.mass,
+                    spin: d.spin,
+                    last: f64::NEG_INFINITY,
+                    collisions: 0,
+                })
+                .collect(),
             active: vec![true; n],
             sched: vec![
                 Sched {
                     pend: Pending::NONE,
                     cross: Crossing::NONE,
                     coords: [0, 0],
+                    prev: NONE,
                 };
                 n
             ],
@@ -349,9 +366,9 @@ impl Engine {
             s.id.push(i);
             s.pos.push(self.grid.wrap(p));
             s.vel.push(v);
-            s.spin.push(self.spin[i]);
+            s.spin.push(self.props[i].spin);
             s.radius.push(self.kin[i].radius);
-            s.mass.push(self.mass[i]);
+            s.mass.push(self.props[i].mass);
         }
         s
     }
@@ -417,13 +434,13 @@ impl Engine {
 
     /// Collisions (pair and wall) disk `id` has had; 0 for an unknown id.
     pub fn collision_count(&self, id: usize) -> u64 {
-        self.collisions.get(id).copied().unwrap_or(0)
+        self.props.get(id).map_or(0, |p| p.collisions)
     }
 
     /// Time of disk `id`'s last collision, s; `None` if it has had none (or
     /// the id is unknown).
     pub fn last_collision_time(&self, id: usize) -> Option<f64> {
-        self.last.get(id).copied().filter(|t| t.is_finite())
+        self.props.get(id).map(|p| p.last).filter(|t| t.is_finite())
     }
 
     /// Whether disk `id` is still in the simulation (not exited).
@@ -614,8 +631,8 @@ impl Engine {
     fn body(&self, i: usize) -> Body {
         Body {
             vel: self.kin[i].vel,
-            spin: self.spin[i],
-            mass: self.mass[i],
+            spin: self.props[i].spin,
+            mass: self.props[i].mass,
             radius: self.kin[i].radius,
         }
     }
@@ -647,33 +664,33 @@ impl Engine {
         let h = self.head[c];
         self.kin[i].next = h;
         self.kin[i].cell = c as u32;
-        self.prev[i] = NONE;
+        self.sched[i].prev = NONE;
         if h != NONE {
-            self.prev[h as usize] = i as u32;
+            self.sched[h as usize].prev = i as u32;
         }
         self.head[c] = i as u32;
     }
 
     /// Takes `i` out of its cell's list.
     fn cell_remove(&mut self, i: usize) {
-        let (p, n) = (self.prev[i], self.kin[i].next);
+        let (p, n) = (self.sched[i].prev, self.kin[i].next);
         if p == NONE {
             self.head[self.kin[i].cell as usize] = n;
         } else {
             self.kin[p as usize].next = n;
         }
         if n != NONE {
-            self.prev[n as usize] = p;
+            self.sched[n as usize].prev = p;
         }
         self.kin[i].next = NONE;
-        self.prev[i] = NONE;
+        self.sched[i].prev = NONE;
     }
 
     /// The TC model: elastic and smooth if `i` (or `j`) collided less than
     /// `t_c` ago (physics.md section 4).
     fn effective(&self, m: Material, i: usize, j: Option<usize>) -> Material {
         let t_c = self.params.t_c;
-        let recent = |k: usize| self.now - self.last[k] < t_c;
+        let recent = |k: usize| self.now - self.props[k].last < t_c;
         if t_c > 0.0 && (recent(i) || j.is_some_and(recent)) {
             Material::ELASTIC_SMOOTH
         } else {
@@ -683,7 +700,7 @@ impl Engine {
 
     fn check_finite(&self, i: usize) -> Result<(), EdError> {
         let k = &self.kin[i];
-        if k.pos.is_finite() && k.vel.is_finite() && self.spin[i].is_finite() {
+        if k.pos.is_finite() && k.vel.is_finite() && self.props[i].spin.is_finite() {
             Ok(())
         } else {
             Err(EdError::NonFinite {
@@ -705,12 +722,12 @@ impl Engine {
         let o = rules::pair(normal, &self.body(i), &self.body(j), &m);
         self.kin[i].vel = o.i.vel;
         self.kin[j].vel = o.j.vel;
-        self.spin[i] = o.i.spin;
-        self.spin[j] = o.j.spin;
+        self.props[i].spin = o.i.spin;
+        self.props[j].spin = o.j.spin;
         for k in [i, j] {
             self.kin[k].version = self.kin[k].version.wrapping_add(1);
-            self.collisions[k] += 1;
-            self.last[k] = self.now;
+            self.props[k].collisions += 1;
+            self.props[k].last = self.now;
         }
         self.stats.pair_collisions += 1;
         debug_assert!(
@@ -741,10 +758,10 @@ impl Engine {
         let m = self.effective(self.walls[w].material, i, None);
         let o = rules::wall(normal, &self.body(i), &m);
         self.kin[i].vel = o.i.vel;
-        self.spin[i] = o.i.spin;
+        self.props[i].spin = o.i.spin;
         self.kin[i].version = self.kin[i].version.wrapping_add(1);
-        self.collisions[i] += 1;
-        self.last[i] = self.now;
+        self.props[i].collisions += 1;
+        self.props[i].last = self.now;
         self.stats.wall_collisions += 1;
         debug_assert!(
             {
