@@ -12,6 +12,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
 use std::path::PathBuf;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 /// Event-driven granular simulations and their comparison with a soft-sphere
@@ -73,7 +74,8 @@ pub enum Command {
 /// A progress bar on stderr: simulated time and events per second.
 struct Bar {
     bar: ProgressBar,
-    start: Instant,
+    /// Wall time of the first report (the run's t = 0, after set-up).
+    start: OnceLock<Instant>,
 }
 
 impl Bar {
@@ -93,14 +95,15 @@ impl Bar {
         );
         Self {
             bar,
-            start: Instant::now(),
+            start: OnceLock::new(),
         }
     }
 }
 
 impl Progress for Bar {
     fn update(&self, t_s: f64, t_end_s: f64, events: u64) {
-        let rate = events as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+        let start = self.start.get_or_init(Instant::now);
+        let rate = events as f64 / start.elapsed().as_secs_f64().max(1e-9);
         self.bar
             .set_position((1000.0 * t_s / t_end_s).round() as u64);
         self.bar.set_message(format!(

@@ -4,16 +4,23 @@
 
 use clap::Parser;
 use compare::cli::{execute, Cli};
+use compare::CompareError;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let mut stdout = std::io::stdout().lock();
-    match execute(cli, &mut stdout).map_err(|e| (e.exit_code(), anyhow::Error::new(e))) {
+    match execute(cli, &mut stdout) {
         Ok(()) => ExitCode::SUCCESS,
-        Err((code, e)) => {
-            eprintln!("error: {e}");
-            ExitCode::from(code as u8)
+        // The reader of our output went away (`compare ... | head`): the
+        // work is done, nothing to report.
+        Err(CompareError::Io { source, .. }) if source.kind() == std::io::ErrorKind::BrokenPipe => {
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            let code = e.exit_code() as u8;
+            eprintln!("error: {}", anyhow::Error::new(e));
+            ExitCode::from(code)
         }
     }
 }

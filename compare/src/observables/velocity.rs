@@ -86,16 +86,30 @@ pub fn free_fall(y0: f64, v0: f64, g_y: f64, t: f64) -> (f64, f64) {
     (y0 + v0 * t + 0.5 * g_y * t * t, v0 + g_y * t)
 }
 
-/// Distance from the wall of the shear line in the left and in the right
-/// half of a velocity profile (from [`velocity_profile`], an even number of
-/// columns): the column boundary, counted from each wall towards the axis,
-/// across which the inner column moves down fastest relative to the outer
-/// one. `None` for a half with an empty column or fewer than two columns.
-pub fn shear_lines(profile: &[(f64, f64, usize)], pipe: &Pipe) -> (Option<f64>, Option<f64>) {
+/// A shear line: where, and by how much, the velocity jumps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShearLine {
+    /// Distance of the column boundary from the wall, m.
+    pub from_wall: f64,
+    /// The jump: outer column's mean `v_y` minus inner column's, m/s
+    /// (positive: the inner one falls faster).
+    pub jump: f64,
+}
+
+/// The shear line in the left and in the right half of a velocity profile
+/// (from [`velocity_profile`], an even number of columns): the column
+/// boundary, counted from each wall towards the axis, across which the inner
+/// column moves down fastest relative to the outer one. `None` for a half
+/// with an empty column or fewer than two columns. In a plug flow every jump
+/// is noise, so read `from_wall` together with `jump`.
+pub fn shear_lines(
+    profile: &[(f64, f64, usize)],
+    pipe: &Pipe,
+) -> (Option<ShearLine>, Option<ShearLine>) {
     let n = profile.len();
     let half = n / 2;
     let w = pipe.width() / n as f64;
-    let best = |cols: &[f64]| -> Option<f64> {
+    let best = |cols: &[f64]| -> Option<ShearLine> {
         if cols.len() < 2 || cols.iter().any(|v| !v.is_finite()) {
             return None;
         }
@@ -109,7 +123,10 @@ pub fn shear_lines(profile: &[(f64, f64, usize)], pipe: &Pipe) -> (Option<f64>, 
                 best_k = k;
             }
         }
-        Some((best_k + 1) as f64 * w)
+        Some(ShearLine {
+            from_wall: (best_k + 1) as f64 * w,
+            jump: best_jump,
+        })
     };
     let left: Vec<f64> = profile[..half].iter().map(|c| c.1).collect();
     let right: Vec<f64> = profile[n - half..].iter().rev().map(|c| c.1).collect();
@@ -162,8 +179,11 @@ mod tests {
         assert_relative_eq!(wall, -0.1, epsilon = 1e-15);
         assert_relative_eq!(centre, -0.3, epsilon = 1e-15);
         let (l, r) = shear_lines(&prof, &pipe);
-        assert_relative_eq!(l.unwrap(), 1e-3, epsilon = 1e-15);
-        assert_relative_eq!(r.unwrap(), 1e-3, epsilon = 1e-15);
+        let (l, r) = (l.unwrap(), r.unwrap());
+        assert_relative_eq!(l.from_wall, 1e-3, epsilon = 1e-15);
+        assert_relative_eq!(r.from_wall, 1e-3, epsilon = 1e-15);
+        assert_relative_eq!(l.jump, 0.2, epsilon = 1e-15);
+        assert_relative_eq!(r.jump, 0.2, epsilon = 1e-15);
     }
 
     #[test]

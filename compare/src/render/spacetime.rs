@@ -38,7 +38,7 @@ pub struct SpaceTimeStyle {
     pub y_tick: f64,
 }
 
-const LEFT: i64 = 70;
+const LEFT: i64 = 110;
 const TOP: i64 = 30;
 const BOTTOM: i64 = 50;
 const RIGHT: i64 = 90;

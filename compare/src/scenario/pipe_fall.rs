@@ -40,7 +40,7 @@ use crate::observables::spin::{
     neighbour_spin_correlation, weighted_spin_correlation, PairCounter,
 };
 use crate::observables::velocity::{
-    centre_of_mass, free_fall, layer_velocities, shear_lines, velocity_profile,
+    centre_of_mass, free_fall, layer_velocities, shear_lines, velocity_profile, ShearLine,
 };
 use crate::observables::Pipe;
 use crate::output::{create_dir, num, write_text, CsvOut};
@@ -185,9 +185,9 @@ pub struct PipeFallResult {
     /// The widest crack: (position at first sighting mm, max width mm,
     /// first sighting ms, lifetime ms).
     pub widest_crack: Option<(f64, f64, f64, f64)>,
-    /// Shear line distance from the left and right wall, mm (time-averaged
-    /// velocity profile).
-    pub shear_mm: (Option<f64>, Option<f64>),
+    /// Shear lines at the left and right wall of the time-averaged velocity
+    /// profile.
+    pub shear: [Option<ShearLine>; 2],
 }
 
 /// The observables at one Fig. 1 panel time: the values the summary
@@ -279,8 +279,19 @@ impl PipeFallResult {
                 "widest_crack_lifetime_ms".into(),
                 opt(self.widest_crack.map(|c| c.3)),
             ),
-            ("shear_left_mm".into(), opt(self.shear_mm.0)),
-            ("shear_right_mm".into(), opt(self.shear_mm.1)),
+            (
+                "shear_left_mm".into(),
+                opt(self.shear[0].map(|s| s.from_wall * 1e3)),
+            ),
+            ("shear_left_jump".into(), opt(self.shear[0].map(|s| s.jump))),
+            (
+                "shear_right_mm".into(),
+                opt(self.shear[1].map(|s| s.from_wall * 1e3)),
+            ),
+            (
+                "shear_right_jump".into(),
+                opt(self.shear[1].map(|s| s.jump)),
+            ),
         ]);
         let rate = self.events as f64 / self.wall_s.max(1e-9);
         let mut text = vec![
@@ -307,11 +318,15 @@ impl PipeFallResult {
             ),
             None => format!("cracks: none (no gap >= {} mm spanning the pipe)", p.crack_gap_mm),
         });
-        let side = |s: Option<f64>| s.map_or("n/a".into(), |x| format!("{x:.2} mm"));
+        let side = |s: Option<ShearLine>| {
+            s.map_or("n/a".into(), |s| {
+                format!("{:.2} mm (jump {:.3} m/s)", s.from_wall * 1e3, s.jump)
+            })
+        };
         text.push(format!(
             "broke along: {} from the left wall, {} from the right wall (largest jump of the mean v_y across the width)",
-            side(self.shear_mm.0),
-            side(self.shear_mm.1)
+            side(self.shear[0]),
+            side(self.shear[1])
         ));
         if let Some(end) = self.panels.last() {
             text.push(format!(
@@ -831,7 +846,7 @@ pub fn run(
         cracks: tracker.tracks().len(),
         cracks_1ms,
         widest_crack: widest,
-        shear_mm: (sl.map(|x| x * 1e3), sr.map(|x| x * 1e3)),
+        shear: [sl, sr],
     };
     let summary = result.summary();
     let mut s = CsvOut::create(
