@@ -17,10 +17,10 @@ use super::{key_time, time_key, EventQueue};
 /// The key of an empty slot: after every finite time (it is `time_key(+inf)`).
 const EMPTY: u64 = u64::MAX;
 
-/// One node: the smallest key below it and the slot that owns it. 16
-/// bytes, so two siblings share a cache line half.
+/// One node: the smallest key below it and the slot that owns it, packed
+/// into 12 bytes (the tree stays within the per-core cache at N = 10^4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(C, align(16))]
+#[repr(C, packed(4))]
 struct Node {
     key: u64,
     win: u32,
