@@ -44,14 +44,14 @@ struct Kin {
     /// Collision counter for invalidation: bumped whenever the trajectory
     /// changes (collision, exit).
     version: u32,
-    /// Next particle in the same cell ([`NONE`] at the end): kept here so a
-    /// neighbour scan touches one cache line per neighbour.
+    /// Next particle in the same cell (the ghost at the end): kept here so
+    /// a neighbour scan touches one cache line per neighbour.
     next: u32,
     /// Linear index of its cell.
     cell: u32,
 }
 
-/// A particle's best trajectory event.
+/// A particle's best trajectory event, as the loop reads it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Pend {
     None,
@@ -60,17 +60,56 @@ enum Pend {
     Outflow,
 }
 
+/// The kind of a [`Pending`] event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+enum PendKind {
+    None,
+    Pair,
+    Wall,
+    Outflow,
+}
+
+/// A particle's best trajectory event, stored as plain fields so the
+/// neighbour scan can update it with selects instead of branches: `a` is
+/// the partner (pair) or the wall, `b` the partner's collision counter.
 #[derive(Debug, Clone, Copy)]
 struct Pending {
     time: f64,
-    what: Pend,
+    kind: PendKind,
+    a: u32,
+    b: u32,
 }
 
 impl Pending {
     const NONE: Pending = Pending {
         time: f64::INFINITY,
-        what: Pend::None,
+        kind: PendKind::None,
+        a: 0,
+        b: 0,
     };
+
+    fn new(time: f64, what: Pend) -> Self {
+        let (kind, a, b) = match what {
+            Pend::None => (PendKind::None, 0, 0),
+            Pend::Pair { j, version } => (PendKind::Pair, j, version),
+            Pend::Wall(w) => (PendKind::Wall, w, 0),
+            Pend::Outflow => (PendKind::Outflow, 0, 0),
+        };
+        Self { time, kind, a, b }
+    }
+
+    fn what(&self) -> Pend {
+        match self.kind {
+            PendKind::None => Pend::None,
+            PendKind::Pair => Pend::Pair {
+                j: self.a,
+                version: self.b,
+            },
+            PendKind::Wall => Pend::Wall(self.a),
+            PendKind::Outflow => Pend::Outflow,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -188,8 +227,14 @@ pub struct Engine {
     disk_material: Material,
     outflow_y: Option<f64>,
     grid: Grid,
-    /// First particle of each cell's list.
+    /// First particle of each cell's list (the ghost if empty).
     head: Vec<u32>,
+    /// Index of the ghost record, `N`: one extra `Kin` with a NaN position
+    /// that ends every cell list. A scan evaluates each cell's head without
+    /// asking whether the cell is empty (a coin flip for the branch
+    /// predictor at the densities of interest); against the ghost the pair
+    /// kernel's comparisons are false and it returns "no contact".
+    ghost: u32,
     kin: Vec<Kin>,
     props: Vec<Props>,
     active: Vec<bool>,
@@ -211,7 +256,7 @@ impl Best {
     #[inline]
     fn consider(&mut self, time: f64, what: Pend) {
         if time < self.pend.time {
-            self.pend = Pending { time, what };
+            self.pend = Pending::new(time, what);
         } else if time.is_nan() {
             self.nan = true;
         }
@@ -254,7 +299,8 @@ impl Engine {
             disk_material: scene.material,
             outflow_y: scene.outflow_y,
             queue: Queue::new(params.queue, n),
-            head: vec![NONE; grid.len()],
+            head: vec![n as u32; grid.len()],
+            ghost: n as u32,
             grid,
             kin: Vec::with_capacity(n),
             props: scene
@@ -298,11 +344,20 @@ impl Engine {
                 t: 0.0,
                 radius: d.radius(),
                 version: 0,
-                next: NONE,
+                next: n as u32,
                 cell: cell as u32,
             });
             e.cell_insert(cell, i);
         }
+        e.kin.push(Kin {
+            pos: Vec2::NAN,
+            vel: Vec2::ZERO,
+            t: 0.0,
+            radius: 0.0,
+            version: 0,
+            next: n as u32,
+            cell: u32::MAX,
+        });
         for i in 0..n {
             e.predict(i)?;
         }
@@ -361,7 +416,7 @@ impl Engine {
             time: self.now,
             ..Snapshot::default()
         };
-        for i in (0..self.kin.len()).filter(|&i| self.active[i]) {
+        for i in (0..self.props.len()).filter(|&i| self.active[i]) {
             let (p, v) = self.state_at(i);
             s.id.push(i);
             s.pos.push(self.grid.wrap(p));
@@ -378,7 +433,7 @@ impl Engine {
     /// does not rely on the engine's own cell bookkeeping.
     pub fn check(&self) -> Vec<Overlap> {
         let mut out = Vec::new();
-        let n = self.kin.len();
+        let n = self.props.len();
         let mut lists = Lists::new(self.grid.len(), n);
         let mut pos = vec![Vec2::ZERO; n];
         let mut coords = vec![[0usize; 2]; n];
@@ -467,8 +522,8 @@ impl Engine {
             .get_mut(wall)
             .ok_or(EdError::WallIndex { wall, n_walls })?;
         w.active = false;
-        for i in 0..self.kin.len() {
-            if self.active[i] && self.sched[i].pend.what == Pend::Wall(wall as u32) {
+        for i in 0..self.props.len() {
+            if self.active[i] && self.sched[i].pend.what() == Pend::Wall(wall as u32) {
                 self.predict(i)?;
             }
         }
@@ -511,7 +566,7 @@ impl Engine {
         self.tick_guard()?;
         let pend = self.sched[i].pend;
         if pend.time <= self.sched[i].cross.time {
-            match pend.what {
+            match pend.what() {
                 Pend::Pair { j, version } => {
                     let j = j as usize;
                     // An exit bumps the version too, so this also rejects
@@ -665,7 +720,7 @@ impl Engine {
         self.kin[i].next = h;
         self.kin[i].cell = c as u32;
         self.sched[i].prev = NONE;
-        if h != NONE {
+        if h != self.ghost {
             self.sched[h as usize].prev = i as u32;
         }
         self.head[c] = i as u32;
@@ -679,10 +734,10 @@ impl Engine {
         } else {
             self.kin[p as usize].next = n;
         }
-        if n != NONE {
+        if n != self.ghost {
             self.sched[n as usize].prev = p;
         }
-        self.kin[i].next = NONE;
+        self.kin[i].next = self.ghost;
         self.sched[i].prev = NONE;
     }
 
@@ -903,7 +958,9 @@ impl Engine {
     /// `dr.dv = 0` and the pair test rejects it like any separating pair.
     /// The contact time comes from the branch-free kernel
     /// [`predict::pair_time_or_inf`]; the only branch left per neighbour,
-    /// "is it the best so far", is rarely taken, so it predicts well.
+    /// "is it the best so far", is rarely taken, so it predicts well. Every
+    /// list ends with the ghost, which is evaluated like a neighbour and
+    /// never wins (empty cells cost one kernel call and no branch).
     #[inline(always)]
     fn scan<const G: bool>(
         &self,
@@ -916,57 +973,50 @@ impl Engine {
     ) {
         let ai = self.kin[i].radius;
         let mut j = self.head[cell];
-        while j != NONE {
+        loop {
             let k = &self.kin[j as usize];
             let (rj, vj) = self.extrapolate::<G>(k);
             let t = self.now + predict::pair_time_or_inf(r - (rj + shift), v - vj, ai + k.radius);
             if t < best.pend.time {
                 best.pend = Pending {
                     time: t,
-                    what: Pend::Pair {
-                        j,
-                        version: k.version,
-                    },
+                    kind: PendKind::Pair,
+                    a: j,
+                    b: k.version,
                 };
             } else if t.is_nan() {
                 best.nan = true;
             }
             j = k.next;
+            if j == self.ghost {
+                break;
+            }
         }
     }
 
     /// Stores the best trajectory event, predicts the next crossing, and
     /// sets the slot to the earlier of the two.
     fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: &Best) -> Result<(), EdError> {
-        let mut cross = Crossing::NONE;
-        let mut nan = best.nan;
-        for a in 0..2 {
-            let (lo, hi) = self.grid.bounds(a, self.coords(i)[a]);
-            let exit = if self.g[a] == 0.0 {
-                // Linear along this axis: the side it moves towards.
-                if v[a] > 0.0 && hi < f64::INFINITY {
-                    Some((((hi - r[a]) / v[a]).max(0.0), true))
-                } else if v[a] < 0.0 && lo > f64::NEG_INFINITY {
-                    Some((((lo - r[a]) / v[a]).max(0.0), false))
-                } else {
-                    None
-                }
+        let c = self.coords(i);
+        let exit = |a: usize| -> (f64, bool) {
+            let (lo, hi) = self.grid.bounds(a, c[a]);
+            if self.g[a] == 0.0 {
+                predict::linear_exit_or_inf(r[a], v[a], lo, hi)
             } else {
                 predict::interval_exit(r[a], v[a], self.g[a], lo, hi)
-            };
-            if let Some((dt, forward)) = exit {
-                let t = self.now + dt;
-                if t < cross.time {
-                    cross = Crossing {
-                        time: t,
-                        axis: a as u8,
-                        forward,
-                    };
-                } else if t.is_nan() {
-                    nan = true;
-                }
+                    .unwrap_or((f64::INFINITY, false))
             }
-        }
+        };
+        let ((dx, fx), (dy, fy)) = (exit(0), exit(1));
+        let (tx, ty) = (self.now + dx, self.now + dy);
+        // The earlier axis (x on ties), chosen by selects.
+        let use_y = ty < tx;
+        let cross = Crossing {
+            time: if use_y { ty } else { tx },
+            axis: u8::from(use_y),
+            forward: if use_y { fy } else { fx },
+        };
+        let nan = best.nan | tx.is_nan() | ty.is_nan();
         if nan {
             return Err(EdError::NonFinite {
                 what: "predicted event time",

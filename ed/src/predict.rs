@@ -165,6 +165,19 @@ pub fn interval_exit(x: f64, v: f64, a: f64, lo: f64, hi: f64) -> Option<(f64, b
     }
 }
 
+/// [`interval_exit`] for `a = 0` as a branch-free kernel: the same time,
+/// bit for bit, or `f64::INFINITY` for never, and whether the exit is
+/// through `hi`. The side is picked by the sign of `v` with a select (a
+/// coin flip for a branch predictor); an infinite bound gives an infinite
+/// time by itself; `v = 0` is never.
+#[inline(always)]
+pub fn linear_exit_or_inf(x: f64, v: f64, lo: f64, hi: f64) -> (f64, bool) {
+    let forward = v > 0.0;
+    let bound = if forward { hi } else { lo };
+    let dt = ((bound - x) / v).max(0.0);
+    (if v == 0.0 { f64::INFINITY } else { dt }, forward)
+}
+
 /// Time until a centre at height `y` (velocity `vy`, acceleration `gy`)
 /// falls below `level` (the outflow): [`exit_up`] mirrored.
 #[inline]
@@ -303,6 +316,28 @@ mod tests {
         assert!((t - 2.0).abs() < 1e-14);
         // A side wall parallel to gravity, moving away: never.
         assert_eq!(wall_time(0.1, 1.0, 0.0), None);
+    }
+
+    #[test]
+    fn linear_kernel_matches_interval_exit() {
+        let inf = f64::INFINITY;
+        for (x, v, lo, hi) in [
+            (3.0, -1.0, 0.0, 10.0),
+            (3.0, 1.0, 0.0, 10.0),
+            (3.0, 0.0, 0.0, 10.0),
+            (3.0, -1.0, -inf, 10.0),
+            (3.0, 1.0, 0.0, inf),
+            (-1e-17, -2.0, 0.0, 1.0),
+            (1.0 + 1e-16, 0.5, 0.0, 1.0),
+            (0.3, 7.1, -inf, inf),
+        ] {
+            let a = interval_exit(x, v, 0.0, lo, hi).map_or(inf, |e| e.0);
+            let (b, fwd) = linear_exit_or_inf(x, v, lo, hi);
+            assert_eq!(a.to_bits(), b.to_bits(), "x {x} v {v} [{lo}, {hi})");
+            if let Some((_, f)) = interval_exit(x, v, 0.0, lo, hi) {
+                assert_eq!(f, fwd);
+            }
+        }
     }
 
     #[test]
