@@ -1,10 +1,12 @@
 //! The `compare` command line: clap-derived arguments, turned into
-//! validated settings and dispatched to a scenario run, a sweep or a
-//! listing. `main.rs` only parses, calls [`execute`] and maps errors to exit
+//! validated settings and dispatched to a scenario run (by name or from a
+//! scenario file, as a table or `--json`), a convergence study, a sweep or
+//! a listing. `main.rs` only parses, calls [`execute`] and maps errors to exit
 //! statuses ([`CompareError::exit_code`]: 2 for bad input, 1 for a failed
 //! run).
 
 use crate::error::CompareError;
+use crate::harness::{file, Convergence, MetricKind, ScenarioFile};
 use crate::params::split_assignment;
 use crate::scenario::{self, Progress};
 use crate::sweep::{parse_axis, run_sweep};
@@ -28,9 +30,11 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run one scenario with its defaults, overridden by --set.
+    /// Run one scenario with its defaults, overridden by a scenario file and
+    /// then by --set.
     Run {
-        /// Scenario name (see `compare list`).
+        /// Scenario name (see `compare list`), or a scenario file
+        /// `path/to/file.toml` (`scenario = "name"` plus parameters).
         scenario: String,
         /// Override a parameter (repeatable); see `compare params SCENARIO`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -41,6 +45,44 @@ pub enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Print one JSON object (metrics, parameters, seed, versions, final
+        /// values) on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Show the table's values at this x (in each series' x unit)
+        /// instead of each curve's last value.
+        #[arg(long, value_name = "X")]
+        at: Option<f64>,
+    },
+    /// Run a comparison scenario at shrinking DEM contact durations and fit
+    /// the order of the ED/DEM discrepancy.
+    Converge {
+        /// Scenario name (see `compare list`), or a scenario file.
+        scenario: String,
+        /// DEM contact durations, s, e.g. 1e-5,1e-6,1e-7.
+        #[arg(
+            long = "tc",
+            value_name = "T1,T2,...",
+            value_delimiter = ',',
+            required = true
+        )]
+        tc: Vec<f64>,
+        /// Override a parameter for every run (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// The metric shown in the table (max_rel_err, max_abs_err, l2,
+        /// final_rel_err, final_abs_err); --json has them all.
+        #[arg(long, default_value = "max_abs_err")]
+        metric: String,
+        /// Output folder [default: out/SCENARIO-converge].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Print one JSON object on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
     },
     /// Run a scenario over a grid of parameters, in parallel.
     Sweep {
@@ -119,6 +161,34 @@ fn settings(args: &[String]) -> Result<Vec<(String, String)>, CompareError> {
     args.iter().map(|a| split_assignment(a)).collect()
 }
 
+/// A scenario and the settings to run it with.
+type Resolved = (Box<dyn scenario::Scenario>, Vec<(String, String)>);
+
+/// The scenario and settings of a `run` or `converge` argument: a scenario
+/// name with its `--set` values, or a scenario file whose settings come
+/// first and are overridden by `--set`. Errors in a file's settings name
+/// the file.
+fn resolve(arg: &str, set: &[String]) -> Result<Resolved, CompareError> {
+    let set = settings(set)?;
+    if !file::is_scenario_file(arg) {
+        let s = scenario::find(arg)?;
+        s.check(&set)?;
+        return Ok((s, set));
+    }
+    let path = PathBuf::from(arg);
+    let f = ScenarioFile::read(&path)?;
+    let in_file = |e: CompareError| CompareError::InFile {
+        path: path.clone(),
+        source: Box::new(e),
+    };
+    let s = scenario::find(&f.scenario).map_err(in_file)?;
+    s.check(&f.settings).map_err(in_file)?;
+    let mut all = f.settings;
+    all.extend(set);
+    s.check(&all)?;
+    Ok((s, all))
+}
+
 fn io(e: std::io::Error) -> CompareError {
     CompareError::io(std::path::Path::new("standard output"), e)
 }
@@ -153,19 +223,63 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
             set,
             out: dir,
             quiet,
+            json,
+            at,
         } => {
-            let s = scenario::find(&scenario)?;
-            let set = settings(&set)?;
-            s.check(&set)?;
+            let (s, set) = resolve(&scenario, &set)?;
             let dir = dir.unwrap_or_else(|| PathBuf::from("out").join(s.name()));
-            let bar = Bar::new(quiet);
-            let r = s.run(&set, &dir, &bar);
+            let bar = Bar::new(quiet || json);
+            let r = s.run_comparison(&set, &dir, &bar);
             bar.bar.finish_and_clear();
-            let summary = r?;
-            for line in &summary.text {
-                writeln!(out, "{line}").map_err(io)?;
+            let c = r?;
+            if json {
+                writeln!(out, "{}", c.to_json()).map_err(io)?;
+            } else {
+                for line in c.table(at) {
+                    writeln!(out, "{line}").map_err(io)?;
+                }
+                writeln!(out, "outputs in {}", dir.display()).map_err(io)?;
             }
-            writeln!(out, "outputs in {}", dir.display()).map_err(io)?;
+        }
+        Command::Converge {
+            scenario,
+            tc,
+            set,
+            metric,
+            out: dir,
+            quiet,
+            json,
+        } => {
+            let kind = MetricKind::from_name(&metric).ok_or_else(|| CompareError::BadValue {
+                key: "--metric".into(),
+                value: metric.clone(),
+                expected: format!(
+                    "one of {}",
+                    MetricKind::ALL.map(MetricKind::name).join(", ")
+                ),
+            })?;
+            if let Some(bad) = tc.iter().find(|t| !(t.is_finite() && **t > 0.0)) {
+                return Err(CompareError::BadValue {
+                    key: "--tc".into(),
+                    value: bad.to_string(),
+                    expected: "contact durations > 0 s".into(),
+                });
+            }
+            let (s, set) = resolve(&scenario, &set)?;
+            let dir =
+                dir.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-converge", s.name())));
+            let bar = Bar::new(quiet || json);
+            let r = Convergence::run(s.as_ref(), &set, &tc, &dir, &bar);
+            bar.bar.finish_and_clear();
+            let c = r?;
+            if json {
+                writeln!(out, "{}", c.to_json()).map_err(io)?;
+            } else {
+                for line in c.table(kind) {
+                    writeln!(out, "{line}").map_err(io)?;
+                }
+                writeln!(out, "outputs in {}", dir.display()).map_err(io)?;
+            }
         }
         Command::Sweep {
             scenario,

@@ -100,6 +100,26 @@ pub enum CompareError {
         /// The first failure's message.
         first: String,
     },
+    /// A scenario file that cannot be used (not TOML, no `scenario` key,
+    /// a value that is not a plain number or word).
+    #[error("scenario file {path}: {message}")]
+    ScenarioFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it and what was expected.
+        message: String,
+    },
+    /// An error in the settings of a scenario file.
+    #[error("in scenario file {path}: {source}")]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The error its settings gave.
+        source: Box<CompareError>,
+    },
+    /// The soft-sphere reference failed.
+    #[error("the DEM reference failed: {0}")]
+    Dem(#[from] dem::DemError),
     /// The parameters could not be written as TOML.
     #[error("cannot write parameters as TOML: {0}")]
     Toml(String),
@@ -130,7 +150,9 @@ impl CompareError {
             | Self::BadValue { .. }
             | Self::Malformed { .. }
             | Self::Inconsistent(_)
-            | Self::UnknownScenario { .. } => 2,
+            | Self::UnknownScenario { .. }
+            | Self::ScenarioFile { .. } => 2,
+            Self::InFile { source, .. } => source.exit_code(),
             _ => 1,
         }
     }

@@ -8,11 +8,14 @@
 //! - [`params`]: `key=value` parameter tables with units and ranges;
 //! - [`scenario`]: the experiments (`pipe-fall`: physics.md section 5);
 //! - [`sweep`]: parameter grids run in parallel;
+//! - [`harness`]: ED/DEM/analytic series, discrepancy metrics, tables,
+//!   plots, JSON and the convergence study;
 //! - [`cli`]: the `compare` command line.
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod error;
+pub mod harness;
 pub mod observables;
 pub mod output;
 pub mod params;

@@ -7,6 +7,7 @@
 pub mod pipe_fall;
 
 use crate::error::CompareError;
+use crate::harness::Comparison;
 use std::path::Path;
 
 /// Receives progress reports of a running scenario. `()` ignores them.
@@ -67,6 +68,29 @@ pub trait Scenario: Sync {
         out: &Path,
         progress: &dyn Progress,
     ) -> Result<Summary, CompareError>;
+
+    /// Runs like [`Scenario::run`] and returns the whole comparison
+    /// (series, metrics, final values) for tables and `--json`. Comparison
+    /// scenarios override it (and implement `run` as its
+    /// [`Comparison::summary`]); the default wraps `run`'s summary in a
+    /// comparison without series.
+    fn run_comparison(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<Comparison, CompareError> {
+        let params = self.resolved(settings)?;
+        let summary = self.run(settings, out, progress)?;
+        Ok(Comparison::from_summary(self.name(), params, summary))
+    }
+
+    /// The `--set` key of the DEM contact duration `t_c` (in s) that
+    /// `compare converge` varies; `None` (the default) if the scenario has
+    /// no DEM run.
+    fn dem_t_c_key(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// Every scenario.

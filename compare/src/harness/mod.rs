@@ -1,0 +1,70 @@
+//! The comparison harness: what every ED/DEM comparison scenario produces
+//! and how it is shown.
+//!
+//! A scenario measures observables against an x variable (time, impact
+//! angle, ...) from several [`Source`]s: the event-driven engine ("ED"),
+//! the soft-sphere reference ("DEM", spring-dashpot mode, physics.md
+//! section 6), rapier's own solver ("rapier-native", physics.md section 7)
+//! and a closed form ("analytic", e.g. Walton's rule, physics.md section 3).
+//! It collects them in [`Series`] and puts them in a [`Comparison`], which
+//!
+//! - computes named discrepancy [`metrics`] between pairs of sources
+//!   (maximum relative and absolute error, L2 over x, relative and absolute
+//!   error of the final value: [`MetricKind`] says what each is),
+//! - writes one CSV per series (through [`crate::output::CsvOut`], so the
+//!   parameters and the seed head every file), `metrics.csv`, `params.toml`
+//!   (a scenario file that reruns the case) and a PNG line plot per
+//!   observable with every source ([`plot`]),
+//! - renders a side-by-side terminal table ([`table`]) and one JSON object
+//!   (metrics, parameters, seed, versions, final values) for `--json`.
+//!
+//! [`converge`] runs a scenario at shrinking DEM contact durations and fits
+//! the order of the ED/DEM discrepancy (`d ~ t_c^p`: the slope of
+//! `ln d` against `ln t_c`, least squares); hard-disk behaviour is the limit
+//! `t_c -> 0` of the soft model (physics.md section 6). [`file`] reads
+//! scenario TOML files (`scenario = "name"` plus parameters).
+
+pub mod comparison;
+pub mod converge;
+pub mod file;
+pub mod metrics;
+pub mod plot;
+pub mod series;
+pub mod table;
+
+pub use comparison::{Comparison, FinalValue, Versions};
+pub use converge::{fit_order, Convergence, Order};
+pub use file::ScenarioFile;
+pub use metrics::{Metric, MetricKind};
+pub use series::{Curve, Observable, Series, Source};
+
+use crate::params::{Access, Param};
+use crate::scenario::ParamInfo;
+
+/// The `compare params` listing of a `--set` table, with the defaults read
+/// from `defaults`; `choice` gives the default of a [`Access::Choice`]
+/// parameter by key (the table cannot read those back).
+pub fn param_infos<P>(
+    table: Vec<Param<P>>,
+    mut defaults: P,
+    choice: impl Fn(&str, &P) -> String,
+) -> Vec<ParamInfo> {
+    table
+        .into_iter()
+        .map(|q| {
+            let default = match &q.access {
+                Access::F64(get, _) => format!("{}", get(&mut defaults)),
+                Access::Int(get, _, _) => format!("{}", get(&mut defaults)),
+                Access::Count(get, _, _) => format!("{}", get(&mut defaults)),
+                Access::Choice(..) => choice(q.key, &defaults),
+            };
+            ParamInfo {
+                key: q.key,
+                unit: q.unit.symbol(),
+                default,
+                expected: q.expected(),
+                help: q.help,
+            }
+        })
+        .collect()
+}
