@@ -27,6 +27,12 @@ pub enum Unit {
     MPerS,
     /// Pixels per millimetre.
     PxPerMm,
+    /// Degrees (angles).
+    Deg,
+    /// Radians per second (spins).
+    RadPerS,
+    /// Kilograms per cubic metre (densities).
+    KgPerM3,
 }
 
 impl Unit {
@@ -39,6 +45,9 @@ impl Unit {
             Unit::S => "s",
             Unit::MPerS => "m/s",
             Unit::PxPerMm => "px/mm",
+            Unit::Deg => "deg",
+            Unit::RadPerS => "rad/s",
+            Unit::KgPerM3 => "kg/m^3",
         }
     }
 
