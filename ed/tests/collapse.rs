@@ -71,6 +71,44 @@ fn the_same_pile_with_tc_runs() {
 }
 
 #[test]
+fn a_bouncing_ball_collapses_at_the_closed_form_time() {
+    // A disk dropped from rest onto a floor with restitution e bounces
+    // infinitely often before t_inf = t1 (1 + e) / (1 - e), t1 the first
+    // fall time (a geometric series of flight times 2 t1 e^k). The guard
+    // must stop it there, not hang, and not before.
+    let (h, a, e) = (0.5, 0.05, 0.5);
+    let mut s = scene::Scene::new(scene::Rect::new(
+        scene::Vec2::ZERO,
+        scene::Vec2::new(1.0, 1.0),
+    ));
+    s.add_disk(scene::Disk::new(scene::Vec2::new(0.5, h), a, 0.1));
+    s.add_wall(scene::Wall::floor(
+        "floor",
+        0.0,
+        scene::Material::new(e, 0.0, -1.0),
+    ));
+    let mut engine = Engine::new(&s, EdParams::default()).unwrap();
+    let err = engine.run_until(2.0, &mut ()).unwrap_err();
+    let EdError::InelasticCollapse { time, .. } = err else {
+        panic!("expected InelasticCollapse, got {err:?}");
+    };
+    let t1 = (2.0 * (h - a) / 9.81).sqrt();
+    let t_inf = t1 * (1.0 + e) / (1.0 - e);
+    // The guard fires once 64 bounces fit in a window too short for the
+    // rate ceiling (1e9 Hz): by then the remaining flight time is below
+    // 64 ns, far below this 1e-6 relative tolerance (~1 microsecond).
+    assert!(
+        (time - t_inf).abs() < 1e-6 * t_inf,
+        "stopped at {time}, t_inf = {t_inf}"
+    );
+    // ... and not past it, up to the round-off of ~50 bounce times.
+    assert!(
+        time <= t_inf * (1.0 + 1e-12),
+        "stopped at {time} > t_inf = {t_inf}"
+    );
+}
+
+#[test]
 fn a_low_ceiling_fires_and_a_disabled_guard_does_not() {
     // A ceiling below the gas's natural rate (a few events per particle
     // per unit time) fires; switched off, the same run completes.
