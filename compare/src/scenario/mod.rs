@@ -4,6 +4,7 @@
 //! and returns a [`Summary`]. [`all`] lists them; adding one is adding a
 //! type and a line there.
 
+pub mod binary_collision;
 pub mod pipe_fall;
 
 use crate::error::CompareError;
@@ -95,7 +96,7 @@ pub trait Scenario: Sync {
 
 /// Every scenario.
 pub fn all() -> Vec<Box<dyn Scenario>> {
-    vec![Box::new(pipe_fall::PipeFall)]
+    vec![Box::new(binary_collision::BinaryCollision), Box::new(pipe_fall::PipeFall)]
 }
 
 /// The scenario called `name`.
