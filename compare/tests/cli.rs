@@ -25,8 +25,10 @@ fn list_names_pipe_fall() {
     let o = compare(&["list"]);
     assert!(o.status.success());
     let s = stdout(&o);
-    assert_eq!(s.lines().count(), 1, "{s}");
-    assert!(s.starts_with("pipe-fall "), "{s}");
+    // One line per scenario, each "name  description".
+    assert_eq!(s.lines().count(), compare::scenario::all().len(), "{s}");
+    assert!(s.lines().any(|l| l.starts_with("pipe-fall ")), "{s}");
+    assert!(s.lines().all(|l| l.split_whitespace().count() > 1), "{s}");
 }
 
 #[test]

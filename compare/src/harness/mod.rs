@@ -27,6 +27,7 @@
 pub mod comparison;
 pub mod converge;
 pub mod file;
+pub mod impact;
 pub mod metrics;
 pub mod plot;
 pub mod series;
@@ -67,4 +68,45 @@ pub fn param_infos<P>(
             }
         })
         .collect()
+}
+
+/// The parameters of a comparison scenario: a serde struct with defaults
+/// whose field names are its `--set` keys (so the `params.toml` a run
+/// writes is a scenario file that reruns it), a `--set` table and the
+/// checks the table's ranges cannot make.
+pub trait ScenarioParams: Default + Clone + serde::Serialize {
+    /// The `--set` table.
+    fn table() -> Vec<Param<Self>>;
+
+    /// Checks combinations of values. Default: nothing to check.
+    fn validate(&self) -> Result<(), crate::CompareError> {
+        Ok(())
+    }
+
+    /// The default of a [`Access::Choice`] parameter, as text.
+    fn choice_default(&self, key: &str) -> String {
+        let _ = key;
+        String::new()
+    }
+
+    /// Defaults overridden by `settings`, validated.
+    fn from_settings(
+        scenario: &str,
+        settings: &[(String, String)],
+    ) -> Result<Self, crate::CompareError> {
+        let mut p = Self::default();
+        crate::params::apply_all(&Self::table(), scenario, &mut p, settings)?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The parameters as a TOML document.
+    fn to_toml(&self) -> Result<String, crate::CompareError> {
+        toml::to_string(self).map_err(|e| crate::CompareError::Toml(e.to_string()))
+    }
+
+    /// The `compare params` listing.
+    fn infos() -> Vec<ParamInfo> {
+        param_infos(Self::table(), Self::default(), |k, p| p.choice_default(k))
+    }
 }

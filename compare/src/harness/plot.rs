@@ -3,7 +3,7 @@
 //!
 //! Layout: title on top, the plot box with "nice" ticks (steps of 1, 2 or
 //! 5 times a power of ten, about five per axis) and their values, the axis
-//! labels, and a legend of the sources present in the top-right corner.
+//! labels, and a legend of the sources present to the right of the box.
 //! ED is black, DEM blue, rapier-native orange, each with point markers
 //! when it has few enough points to tell them apart; the analytic curve is
 //! a thicker green line without markers. Lines are anti-aliased: a pixel
@@ -21,7 +21,7 @@ pub const WIDTH: usize = 640;
 pub const HEIGHT: usize = 420;
 
 const LEFT: f64 = 84.0;
-const RIGHT: f64 = 16.0;
+const RIGHT: f64 = 150.0;
 const TOP: f64 = 34.0;
 const BOTTOM: f64 = 52.0;
 /// At most this many points get markers.
@@ -231,20 +231,7 @@ pub fn plot(series: &Series, obs: &Observable, title: &str) -> Canvas {
         .into_iter()
         .filter(|&s| obs.curve(s).is_some())
         .collect();
-    let lw = present
-        .iter()
-        .map(|s| Canvas::text_width(s.name(), 1))
-        .max()
-        .unwrap_or(0) as f64
-        + 40.0;
-    let (lx, mut ly) = (px1 - lw - 6.0, py0 + 6.0);
-    c.fill_rect(
-        lx as i64,
-        ly as i64,
-        lw as i64,
-        (14 * present.len() + 6) as i64,
-        WHITE,
-    );
+    let (lx, mut ly) = (px1 + 8.0, py0 + 6.0);
     for s in present {
         let yc = ly + 9.0;
         let width = if s == Source::Analytic { 2.5 } else { 1.5 };

@@ -1,0 +1,430 @@
+//! `binary-collision`: two disks colliding at impact angles `psi` from 0
+//! to near 90 degrees (physics.md sections 3 and 6-8).
+//!
+//! Protocol: for each `psi` in `psi_max * k / (n_psi - 1)`, `k = 0 ..
+//! n_psi - 1`, two disks (diameter `d1`, the second `size_ratio` times as
+//! large, spins `w1`, `w2`) meet at a normal contact speed `v_n` and a
+//! tangential one `v_n tan psi`, without gravity and with zero total
+//! momentum ([`crate::harness::impact`]). The same impact runs in the
+//! event-driven engine, the DEM (spring-dashpot, contact duration `t_c`,
+//! `t_c / dt_fraction` steps) and, with `native = true`, rapier's own
+//! solver; Walton's closed form is the analytic curve.
+//!
+//! Observables against `psi` (deg), in the frame of the normal at first
+//! touch: the effective `eps` and `beta`, the spins after, and the rebound
+//! angle of the contact-point velocity. Walton: `eps` exactly,
+//! `beta = min(beta0, -1 + mu (1 + eps) 3 / tan psi)`, sticking up to
+//! `tan psi = mu (1 + eps) 3 / (1 + beta0)` (physics.md section 3).
+//! Expected differences (docs/validation.md): the DEM's Coulomb cap acts
+//! near the start and end of every contact, where the normal force is
+//! small, so its `beta` departs from `beta0` even in stick and most near
+//! the stick-slip transition; its normal turns during the contact by about
+//! `v_t t_c / (a_1 + a_2)`, which moves `eps` at large `psi` (shrinking with
+//! `t_c`); rapier-native sticks with `beta = 0`.
+
+use super::{ParamInfo, Progress, Scenario, Summary};
+use crate::error::CompareError;
+use crate::harness::impact::{Impact, Partner, Rebound};
+use crate::harness::{Comparison, Observable, ScenarioParams, Series, Source};
+use crate::params::{Access, Param, Range, Unit};
+use scene::Material;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::time::Instant;
+
+/// Every parameter of a binary-collision sweep. Field names are the
+/// `--set` keys; the unit of each is in its doc.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BinaryCollisionParams {
+    /// Normal restitution `eps`. Default 0.98 (the seed paper's disks).
+    pub eps: f64,
+    /// Coulomb friction `mu`. Default 0.5.
+    pub mu: f64,
+    /// Maximum tangential restitution `beta0`. Default 0.5.
+    pub beta0: f64,
+    /// Diameter of disk 1, mm. Default 1.
+    pub d1: f64,
+    /// Radius of disk 2 over radius of disk 1. Default 1.
+    pub size_ratio: f64,
+    /// Density, kg/m^3. Default 2500 (glass).
+    pub density: f64,
+    /// Normal contact speed `v_n`, m/s. Default 0.03 (the pipe's
+    /// `sqrt(<v^2>)`, physics.md section 5).
+    pub v_n: f64,
+    /// Initial spin of disk 1, rad/s. Default 0.
+    pub w1: f64,
+    /// Initial spin of disk 2, rad/s. Default 0.
+    pub w2: f64,
+    /// Largest impact angle, deg. Default 85.
+    pub psi_max: f64,
+    /// Number of impact angles (0 to `psi_max`). Default 18 (every 5 deg).
+    pub n_psi: usize,
+    /// DEM contact duration `t_c`, s. Default 1e-5 (the DEM's default).
+    pub t_c: f64,
+    /// DEM steps per contact duration. Default 50.
+    pub dt_fraction: f64,
+    /// DEM steps of free flight before the disks touch. Default 3.25 (the
+    /// onset falls inside a step, as in a many-disk run).
+    pub gap_steps: f64,
+    /// Also run rapier's own solver. Default true.
+    pub native: bool,
+}
+
+impl Default for BinaryCollisionParams {
+    fn default() -> Self {
+        Self {
+            eps: 0.98,
+            mu: 0.5,
+            beta0: 0.5,
+            d1: 1.0,
+            size_ratio: 1.0,
+            density: scene::GLASS_DENSITY,
+            v_n: 0.03,
+            w1: 0.0,
+            w2: 0.0,
+            psi_max: 85.0,
+            n_psi: 18,
+            t_c: 1e-5,
+            dt_fraction: 50.0,
+            gap_steps: 3.25,
+            native: true,
+        }
+    }
+}
+
+/// A `true`/`false` parameter.
+pub(crate) fn set_bool(slot: &mut bool, v: &str) -> Result<(), String> {
+    match v {
+        "true" => *slot = true,
+        "false" => *slot = false,
+        _ => return Err("expected true or false".into()),
+    }
+    Ok(())
+}
+
+const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
+
+/// Material ranges shared by the impact scenarios: `eps` in (0, 1] (the
+/// DEM's dashpot is infinite at 0), `mu >= 0`, `beta0` in [-1, 1].
+pub(crate) const EPS: Range = Range::left_open(0.0, 1.0);
+pub(crate) const MU: Range = Range::closed(0.0, f64::INFINITY);
+pub(crate) const BETA0: Range = Range::closed(-1.0, 1.0);
+
+impl ScenarioParams for BinaryCollisionParams {
+    fn table() -> Vec<Param<Self>> {
+        use Access::*;
+        let p = |key, unit, help, access| Param {
+            key,
+            unit,
+            help,
+            access,
+        };
+        vec![
+            p(
+                "eps",
+                Unit::None,
+                "normal restitution eps",
+                F64(|p| &mut p.eps, EPS),
+            ),
+            p(
+                "mu",
+                Unit::None,
+                "Coulomb friction mu",
+                F64(|p| &mut p.mu, MU),
+            ),
+            p(
+                "beta0",
+                Unit::None,
+                "maximum tangential restitution beta0",
+                F64(|p| &mut p.beta0, BETA0),
+            ),
+            p(
+                "d1",
+                Unit::Mm,
+                "diameter of disk 1",
+                F64(|p| &mut p.d1, POSITIVE),
+            ),
+            p(
+                "size_ratio",
+                Unit::None,
+                "radius of disk 2 over that of disk 1",
+                F64(|p| &mut p.size_ratio, Range::closed(0.01, 100.0)),
+            ),
+            p(
+                "density",
+                Unit::KgPerM3,
+                "density of the disks",
+                F64(|p| &mut p.density, POSITIVE),
+            ),
+            p(
+                "v_n",
+                Unit::MPerS,
+                "normal contact speed",
+                F64(|p| &mut p.v_n, POSITIVE),
+            ),
+            p(
+                "w1",
+                Unit::RadPerS,
+                "initial spin of disk 1",
+                F64(|p| &mut p.w1, Range::closed(-1e6, 1e6)),
+            ),
+            p(
+                "w2",
+                Unit::RadPerS,
+                "initial spin of disk 2",
+                F64(|p| &mut p.w2, Range::closed(-1e6, 1e6)),
+            ),
+            p(
+                "psi_max",
+                Unit::Deg,
+                "largest impact angle",
+                F64(|p| &mut p.psi_max, Range::closed(0.0, 89.9)),
+            ),
+            p(
+                "n_psi",
+                Unit::None,
+                "number of impact angles from 0 to psi_max",
+                Count(|p| &mut p.n_psi, 1, 1000),
+            ),
+            p(
+                "t_c",
+                Unit::S,
+                "DEM contact duration",
+                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
+            ),
+            p(
+                "dt_fraction",
+                Unit::None,
+                "DEM steps per contact duration",
+                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
+            ),
+            p(
+                "gap_steps",
+                Unit::None,
+                "DEM steps of free flight before the touch",
+                F64(|p| &mut p.gap_steps, Range::closed(0.0, 1e3)),
+            ),
+            p(
+                "native",
+                Unit::None,
+                "also run rapier's own solver",
+                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
+            ),
+        ]
+    }
+
+    fn choice_default(&self, key: &str) -> String {
+        match key {
+            "native" => self.native.to_string(),
+            _ => String::new(),
+        }
+    }
+}
+
+impl BinaryCollisionParams {
+    /// The impact angles, deg.
+    pub fn angles(&self) -> Vec<f64> {
+        if self.n_psi == 1 {
+            return vec![self.psi_max];
+        }
+        (0..self.n_psi)
+            .map(|k| self.psi_max * k as f64 / (self.n_psi - 1) as f64)
+            .collect()
+    }
+
+    /// The impact at angle `psi` (deg).
+    pub fn impact(&self, psi_deg: f64) -> Impact {
+        let a1 = 0.5e-3 * self.d1;
+        Impact {
+            partner: Partner::Disk {
+                radius: a1 * self.size_ratio,
+                spin: self.w2,
+            },
+            radius: a1,
+            spin: self.w1,
+            density: self.density,
+            material: Material::new(self.eps, self.mu, self.beta0),
+            v_n: self.v_n,
+            v_t: self.v_n * psi_deg.to_radians().tan(),
+        }
+    }
+
+    /// The DEM parameters of a mode.
+    pub fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
+        dem::DemParams {
+            t_c: self.t_c,
+            dt_fraction: self.dt_fraction,
+            mode,
+            ..dem::DemParams::default()
+        }
+    }
+}
+
+/// The observables of an impact sweep, with their relative-error scales:
+/// `beta` against 1 (its range is [-1, 1] and it crosses 0), spins against
+/// `v_n / a_1` (the spin a contact speed `v_n` gives), angles against 1 deg.
+pub fn impact_observables(pair: bool, spin_scale: f64) -> Vec<Observable> {
+    let mut v = vec![
+        Observable::new("eps", "", "effective normal restitution -v_n'/v_n"),
+        Observable::new("beta", "", "effective tangential restitution -v_t'/v_t").with_scale(1.0),
+        Observable::new("spin1", "rad/s", "spin of disk 1 after the impact").with_scale(spin_scale),
+    ];
+    if pair {
+        v.push(
+            Observable::new("spin2", "rad/s", "spin of disk 2 after the impact")
+                .with_scale(spin_scale),
+        );
+    }
+    v.push(
+        Observable::new(
+            "rebound_angle",
+            "deg",
+            "angle of the contact-point velocity after the impact to the normal",
+        )
+        .with_scale(1.0),
+    );
+    v
+}
+
+/// Adds one rebound at `x` to the observables of [`impact_observables`].
+pub fn push_rebound(series: &mut Series, source: Source, x: f64, r: &Rebound) {
+    let values = [
+        ("eps", r.eps),
+        ("beta", r.beta),
+        ("spin1", r.spin1),
+        ("spin2", r.spin2),
+        ("rebound_angle", r.angle_deg),
+    ];
+    for (name, y) in values {
+        if let Some(o) = series.observable_mut(name) {
+            o.push(source, x, y);
+        }
+    }
+}
+
+/// Runs `impact(x)` for each x in ED, DEM, optionally rapier-native and
+/// Walton into a series of [`impact_observables`].
+#[allow(clippy::too_many_arguments)]
+pub fn impact_series(
+    name: &str,
+    about: &str,
+    x_name: &str,
+    x_unit: &str,
+    xs: &[f64],
+    impact: impl Fn(f64) -> Impact,
+    dem_params: dem::DemParams,
+    gap_steps: f64,
+    native: bool,
+) -> Result<Series, CompareError> {
+    let first = impact(xs.first().copied().unwrap_or(0.0));
+    let pair = matches!(first.partner, Partner::Disk { .. });
+    let mut s = Series::new(name, about, x_name, x_unit);
+    for o in impact_observables(pair, first.v_n / first.radius) {
+        s.add(o);
+    }
+    let t_touch = gap_steps * dem_params.dt();
+    for &x in xs {
+        let imp = impact(x);
+        push_rebound(&mut s, Source::Ed, x, &imp.run_ed(t_touch)?);
+        push_rebound(&mut s, Source::Dem, x, &imp.run_dem(dem_params, gap_steps)?);
+        if native {
+            let p = dem::DemParams {
+                mode: dem::DemMode::RapierNative,
+                ..dem_params
+            };
+            push_rebound(&mut s, Source::RapierNative, x, &imp.run_dem(p, gap_steps)?);
+        }
+        push_rebound(&mut s, Source::Analytic, x, &imp.walton());
+    }
+    Ok(s)
+}
+
+/// The metric pairs of an impact sweep: DEM and rapier-native against ED,
+/// ED against Walton's closed form (DEM against Walton would repeat DEM
+/// against ED, since ED applies Walton's rule).
+pub fn standard_metrics(c: &mut Comparison) {
+    c.compare(Source::Dem, Source::Ed)
+        .compare(Source::RapierNative, Source::Ed)
+        .compare(Source::Ed, Source::Analytic);
+}
+
+/// The binary-collision sweep, without writing anything.
+pub fn compute(p: &BinaryCollisionParams) -> Result<Comparison, CompareError> {
+    let started = Instant::now();
+    let mut c = Comparison::new("binary-collision", p.to_toml()?);
+    let s = impact_series(
+        "sweep",
+        "two disks against the impact angle",
+        "psi",
+        "deg",
+        &p.angles(),
+        |psi| p.impact(psi),
+        p.dem(dem::DemMode::SpringDashpot),
+        p.gap_steps,
+        p.native,
+    )?;
+    c.add_series(s);
+    standard_metrics(&mut c);
+    let tan_stick = p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0);
+    c.text.push(format!(
+        "Walton: sticking up to psi = {:.2} deg (tan psi = mu (1 + eps) 3 / (1 + beta0) = {:.4}); DEM t_c = {:e} s, {} steps per contact",
+        tan_stick.atan().to_degrees(),
+        tan_stick,
+        p.t_c,
+        p.dt_fraction
+    ));
+    c.wall_s = started.elapsed().as_secs_f64();
+    Ok(c)
+}
+
+/// The binary-collision scenario.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BinaryCollision;
+
+impl Scenario for BinaryCollision {
+    fn name(&self) -> &'static str {
+        "binary-collision"
+    }
+
+    fn about(&self) -> &'static str {
+        "two disks over impact angles 0-85 deg: eps, beta, spins, rebound angle; ED, DEM, rapier-native, Walton"
+    }
+
+    fn params(&self) -> Vec<ParamInfo> {
+        BinaryCollisionParams::infos()
+    }
+
+    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
+        BinaryCollisionParams::from_settings(self.name(), settings).map(|_| ())
+    }
+
+    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
+        BinaryCollisionParams::from_settings(self.name(), settings)?.to_toml()
+    }
+
+    fn run(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<Summary, CompareError> {
+        Ok(self.run_comparison(settings, out, progress)?.summary())
+    }
+
+    fn run_comparison(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        _progress: &dyn Progress,
+    ) -> Result<Comparison, CompareError> {
+        let p = BinaryCollisionParams::from_settings(self.name(), settings)?;
+        let c = compute(&p)?;
+        c.write_outputs(out)?;
+        Ok(c)
+    }
+
+    fn dem_t_c_key(&self) -> Option<&'static str> {
+        Some("t_c")
+    }
+}
