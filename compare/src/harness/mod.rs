@@ -30,6 +30,7 @@ pub mod file;
 pub mod impact;
 pub mod metrics;
 pub mod plot;
+pub mod sample;
 pub mod series;
 pub mod table;
 
