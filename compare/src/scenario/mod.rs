@@ -5,8 +5,10 @@
 //! type and a line there.
 
 pub mod binary_collision;
+pub mod cooling;
 pub mod pipe_fall;
 pub mod wall_friction;
+pub mod short_fall;
 
 use crate::error::CompareError;
 use crate::harness::Comparison;
@@ -97,10 +99,11 @@ pub trait Scenario: Sync {
 
 /// Every scenario.
 pub fn all() -> Vec<Box<dyn Scenario>> {
-    vec![
+    vec![Box::new(wall_friction::WallFriction), 
         Box::new(binary_collision::BinaryCollision),
         Box::new(pipe_fall::PipeFall),
-        Box::new(wall_friction::WallFriction),
+        Box::new(short_fall::ShortFall),
+        Box::new(cooling::Cooling),
     ]
 }
 

@@ -1,0 +1,309 @@
+//! The parameters of the short-fall scenario, their defaults and the
+//! `--set` table.
+//!
+//! Lengths in mm, times in ms, contact durations in s; field names carry
+//! the unit. Defaults: the small pile, `N = 100` disks of the
+//! paper's polydispersity (`d0 = 1 mm`, `w0 = 0.2 mm`) in a pipe 5.2 mm
+//! wide (about 5 disks across and 20 high), the Fig. 1 materials and
+//! initial `sqrt(<v^2>) = 0.03 m/s` (physics.md section 5), released for
+//! 10 ms.
+
+use crate::error::CompareError;
+use crate::params::{Access, Param, Range, Unit};
+use scene::packing::PipePacking;
+use scene::Material;
+use serde::{Deserialize, Serialize};
+
+/// Every parameter of a short-fall run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShortFallParams {
+    /// Number of disks `N`. Default 100.
+    pub n: usize,
+    /// Mean diameter `d0`, mm. Default 1.
+    pub d0_mm: f64,
+    /// Half-width `w0` of the uniform diameter distribution, mm (0:
+    /// monodisperse lattice). Default 0.2.
+    pub w0_mm: f64,
+    /// Pipe width `L`, mm. Default 5.2.
+    pub width_mm: f64,
+    /// Initial `sqrt(<v^2>)`, m/s. Default 0.03.
+    pub v_rms_m_s: f64,
+    /// Seed of the packing (diameters, velocity directions) of the first
+    /// realization; realization `k` uses `seed + k`. Default 1.
+    pub seed: u64,
+    /// Realizations (packings of consecutive seeds) run and averaged: the
+    /// fall of one small pile is chaotic, its ensemble mean is not.
+    /// Default 8.
+    pub runs: usize,
+    /// Disk-disk normal restitution. Default 0.98.
+    pub eps: f64,
+    /// Disk-wall normal restitution. Default 0.99.
+    pub eps_w: f64,
+    /// Disk-disk Coulomb friction. Default 0.5.
+    pub mu: f64,
+    /// Disk-wall Coulomb friction. Default 10.
+    pub mu_w: f64,
+    /// Disk-disk maximum tangential restitution. Default 0.5.
+    pub beta0: f64,
+    /// Disk-wall maximum tangential restitution. Default 0.5.
+    pub beta0_w: f64,
+    /// End of the run after the bottom is removed, ms. Default 10.
+    pub t_end_ms: f64,
+    /// Interval between samples, ms. Default 0.25.
+    pub sample_ms: f64,
+    /// TC-model contact duration of the event-driven engine, s (0: off).
+    /// Default 1e-8, as in the pipe-fall scenario: inside the hard-disk
+    /// limit (docs/pipe-fall.md, "The TC model"), and still a guard
+    /// against inelastic collapse. It is not the DEM contact duration:
+    /// with `t_c = dem_t_c` the TC model makes the frequent collisions of
+    /// the dense pile elastic and the pile dissipates about half as much
+    /// (docs/validation-fall-cooling.md).
+    pub t_c_s: f64,
+    /// Contact duration `t_c` of the DEM reference, s. Default 1e-5.
+    pub dem_t_c_s: f64,
+    /// DEM steps per contact duration. Default 50.
+    pub dem_dt_fraction: f64,
+    /// Height of the slices of the packing-fraction profile, mm. Default 1.
+    pub slice_mm: f64,
+    /// A disk belongs to the wall layer (slip velocity) when its gap to a
+    /// side wall is below this, mm. Default 0.05 (`d0 / 20`).
+    pub wall_gap_mm: f64,
+}
+
+impl Default for ShortFallParams {
+    fn default() -> Self {
+        Self {
+            n: 100,
+            d0_mm: 1.0,
+            w0_mm: 0.2,
+            width_mm: 5.2,
+            v_rms_m_s: 0.03,
+            seed: 1,
+            runs: 8,
+            eps: 0.98,
+            eps_w: 0.99,
+            mu: 0.5,
+            mu_w: 10.0,
+            beta0: 0.5,
+            beta0_w: 0.5,
+            t_end_ms: 10.0,
+            sample_ms: 0.25,
+            t_c_s: 1e-8,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
+            slice_mm: 1.0,
+            wall_gap_mm: 0.05,
+        }
+    }
+}
+
+const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
+
+/// The `--set` table of the short-fall scenario.
+pub fn table() -> Vec<Param<ShortFallParams>> {
+    use Access::*;
+    let p = |key, unit, help, access| Param {
+        key,
+        unit,
+        help,
+        access,
+    };
+    vec![
+        p(
+            "n",
+            Unit::None,
+            "number of disks N",
+            Count(|p| &mut p.n, 1, 20_000),
+        ),
+        p(
+            "d0",
+            Unit::Mm,
+            "mean diameter d0",
+            F64(|p| &mut p.d0_mm, Range::closed(1e-3, 1e3)),
+        ),
+        p(
+            "w0",
+            Unit::Mm,
+            "diameters uniform in [d0 - w0, d0 + w0] (0: monodisperse)",
+            F64(|p| &mut p.w0_mm, Range::closed(0.0, 1e3)),
+        ),
+        p(
+            "width",
+            Unit::Mm,
+            "pipe width L",
+            F64(|p| &mut p.width_mm, Range::left_open(0.0, 1e6)),
+        ),
+        p(
+            "v_rms",
+            Unit::MPerS,
+            "initial sqrt(<v^2>)",
+            F64(|p| &mut p.v_rms_m_s, Range::closed(0.0, 100.0)),
+        ),
+        p(
+            "seed",
+            Unit::None,
+            "seed of the first packing",
+            Int(|p| &mut p.seed, 0, u64::MAX),
+        ),
+        p(
+            "runs",
+            Unit::None,
+            "realizations (seeds seed, seed + 1, ...) averaged",
+            Count(|p| &mut p.runs, 1, 10_000),
+        ),
+        p(
+            "eps",
+            Unit::None,
+            "disk-disk normal restitution",
+            F64(|p| &mut p.eps, Range::left_open(0.0, 1.0)),
+        ),
+        p(
+            "eps_w",
+            Unit::None,
+            "disk-wall normal restitution",
+            F64(|p| &mut p.eps_w, Range::left_open(0.0, 1.0)),
+        ),
+        p(
+            "mu",
+            Unit::None,
+            "disk-disk Coulomb friction",
+            F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
+        ),
+        p(
+            "mu_w",
+            Unit::None,
+            "disk-wall Coulomb friction",
+            F64(|p| &mut p.mu_w, Range::closed(0.0, 1e6)),
+        ),
+        p(
+            "beta0",
+            Unit::None,
+            "disk-disk maximum tangential restitution",
+            F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
+        ),
+        p(
+            "beta0_w",
+            Unit::None,
+            "disk-wall maximum tangential restitution",
+            F64(|p| &mut p.beta0_w, Range::closed(-1.0, 1.0)),
+        ),
+        p(
+            "t_end",
+            Unit::Ms,
+            "end of the run",
+            F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
+        ),
+        p(
+            "sample",
+            Unit::Ms,
+            "interval between samples",
+            F64(|p| &mut p.sample_ms, POSITIVE),
+        ),
+        p(
+            "t_c",
+            Unit::S,
+            "TC-model contact duration of the ED engine (0: off)",
+            F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
+        ),
+        p(
+            "dem_t_c",
+            Unit::S,
+            "contact duration of the DEM reference",
+            F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
+        ),
+        p(
+            "dem_dt_fraction",
+            Unit::None,
+            "DEM steps per contact duration",
+            F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
+        ),
+        p(
+            "slice",
+            Unit::Mm,
+            "slice height of the packing-fraction profile",
+            F64(|p| &mut p.slice_mm, POSITIVE),
+        ),
+        p(
+            "wall_gap",
+            Unit::Mm,
+            "largest gap to a side wall of a disk in the wall layer",
+            F64(|p| &mut p.wall_gap_mm, POSITIVE),
+        ),
+    ]
+}
+
+impl ShortFallParams {
+    /// The parameters as a TOML document.
+    pub fn to_toml(&self) -> Result<String, CompareError> {
+        toml::to_string(self).map_err(|e| CompareError::Toml(e.to_string()))
+    }
+
+    /// Checks what the `--set` ranges cannot: combinations.
+    pub fn validate(&self) -> Result<(), CompareError> {
+        let bad = |msg: String| Err(CompareError::Inconsistent(msg));
+        if self.w0_mm >= 0.5 * self.d0_mm {
+            return bad(format!(
+                "w0 = {} mm must be below d0 / 2 = {} mm",
+                self.w0_mm,
+                0.5 * self.d0_mm
+            ));
+        }
+        if self.width_mm < self.d0_mm + self.w0_mm {
+            return bad(format!(
+                "width = {} mm must be at least the largest diameter d0 + w0 = {} mm",
+                self.width_mm,
+                self.d0_mm + self.w0_mm
+            ));
+        }
+        if self.sample_ms > self.t_end_ms {
+            return bad(format!(
+                "sample = {} ms must not exceed t_end = {} ms",
+                self.sample_ms, self.t_end_ms
+            ));
+        }
+        if self.t_end_ms / self.sample_ms > 1e5 {
+            return bad(format!(
+                "t_end / sample = {} samples, expected at most 1e5",
+                self.t_end_ms / self.sample_ms
+            ));
+        }
+        if self.v_rms_m_s > 0.0 && self.n < 2 {
+            return bad("v_rms > 0 needs n >= 2 (the net momentum is removed)".into());
+        }
+        let steps = self.t_end_ms * 1e-3 * self.dem_dt_fraction / self.dem_t_c_s;
+        if steps > 1e9 {
+            return bad(format!(
+                "t_end / (dem_t_c / dem_dt_fraction) = {steps:e} DEM steps, expected at most 1e9"
+            ));
+        }
+        Ok(())
+    }
+
+    /// The packing: prepared without dissipation or friction (physics.md
+    /// section 5); the run switches the real materials on at `t = 0`.
+    pub fn packing(&self) -> PipePacking {
+        PipePacking {
+            n: self.n,
+            d0_m: self.d0_mm * 1e-3,
+            w0_m: self.w0_mm * 1e-3,
+            width_m: self.width_mm * 1e-3,
+            v_rms_m_s: self.v_rms_m_s,
+            seed: self.seed,
+            disk_material: Material::ELASTIC_SMOOTH,
+            wall_material: Material::ELASTIC_SMOOTH,
+            bottom_material: Material::ELASTIC_SMOOTH,
+            ..PipePacking::default()
+        }
+    }
+
+    /// The disk-disk material switched on at `t = 0`.
+    pub fn disk_material(&self) -> Material {
+        Material::new(self.eps, self.mu, self.beta0)
+    }
+
+    /// The side-wall material switched on at `t = 0`.
+    pub fn wall_material(&self) -> Material {
+        Material::new(self.eps_w, self.mu_w, self.beta0_w)
+    }
+}
