@@ -7,8 +7,8 @@
 pub mod binary_collision;
 pub mod cooling;
 pub mod pipe_fall;
-pub mod wall_friction;
 pub mod short_fall;
+pub mod wall_friction;
 
 use crate::error::CompareError;
 use crate::harness::Comparison;
@@ -99,9 +99,10 @@ pub trait Scenario: Sync {
 
 /// Every scenario.
 pub fn all() -> Vec<Box<dyn Scenario>> {
-    vec![Box::new(wall_friction::WallFriction), 
+    vec![
         Box::new(binary_collision::BinaryCollision),
         Box::new(pipe_fall::PipeFall),
+        Box::new(wall_friction::WallFriction),
         Box::new(short_fall::ShortFall),
         Box::new(cooling::Cooling),
     ]
