@@ -302,7 +302,7 @@ impl Engine {
             head: vec![n as u32; grid.len()],
             ghost: n as u32,
             grid,
-            kin: Vec::with_capacity(n),
+            kin: Vec::with_capacity(n + 1),
             props: scene
                 .disks
                 .iter()
