@@ -113,8 +113,11 @@ fn bad_values_are_exit_2_naming_key_value_and_range() {
     }
     let o = compare(&["run", "pipe-flow"]);
     assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
     assert!(
-        stderr(&o).starts_with("error: unknown scenario 'pipe-flow'; known scenarios: pipe-fall")
+        e.starts_with("error: unknown scenario 'pipe-flow'; known scenarios: ")
+            && e.contains("pipe-fall"),
+        "{e}"
     );
 }
 

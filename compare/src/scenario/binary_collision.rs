@@ -263,8 +263,9 @@ impl BinaryCollisionParams {
 
 /// The observables of an impact sweep, with their relative-error scales:
 /// `beta` against 1 (its range is [-1, 1] and it crosses 0), spins against
-/// `v_n / a_1` (the spin a contact speed `v_n` gives), angles against 1 deg.
-pub fn impact_observables(pair: bool, spin_scale: f64) -> Vec<Observable> {
+/// `v_n / a_1` (the spin a contact speed `v_n` gives), angles against 1 deg,
+/// and `vt1` against `v_n`.
+pub fn impact_observables(pair: bool, spin_scale: f64, v_scale: f64) -> Vec<Observable> {
     let mut v = vec![
         Observable::new("eps", "", "effective normal restitution -v_n'/v_n"),
         Observable::new("beta", "", "effective tangential restitution -v_t'/v_t").with_scale(1.0),
@@ -276,6 +277,14 @@ pub fn impact_observables(pair: bool, spin_scale: f64) -> Vec<Observable> {
                 .with_scale(spin_scale),
         );
     }
+    v.push(
+        Observable::new(
+            "vt1",
+            "m/s",
+            "tangential velocity of disk 1's centre after the impact, along t = (-1, 0)",
+        )
+        .with_scale(v_scale),
+    );
     v.push(
         Observable::new(
             "rebound_angle",
@@ -295,6 +304,7 @@ pub fn push_rebound(series: &mut Series, source: Source, x: f64, r: &Rebound) {
         ("spin1", r.spin1),
         ("spin2", r.spin2),
         ("rebound_angle", r.angle_deg),
+        ("vt1", -r.vel1.x),
     ];
     for (name, y) in values {
         if let Some(o) = series.observable_mut(name) {
@@ -320,7 +330,7 @@ pub fn impact_series(
     let first = impact(xs.first().copied().unwrap_or(0.0));
     let pair = matches!(first.partner, Partner::Disk { .. });
     let mut s = Series::new(name, about, x_name, x_unit);
-    for o in impact_observables(pair, first.v_n / first.radius) {
+    for o in impact_observables(pair, first.v_n / first.radius, first.v_n) {
         s.add(o);
     }
     let t_touch = gap_steps * dem_params.dt();

@@ -5,9 +5,12 @@
 //! type and a line there.
 
 pub mod binary_collision;
+pub mod chung_ooi;
 pub mod cooling;
+pub mod free_fall;
 pub mod pipe_fall;
 pub mod short_fall;
+pub mod stack;
 pub mod wall_friction;
 
 use crate::error::CompareError;
@@ -105,6 +108,9 @@ pub fn all() -> Vec<Box<dyn Scenario>> {
         Box::new(wall_friction::WallFriction),
         Box::new(short_fall::ShortFall),
         Box::new(cooling::Cooling),
+        Box::new(free_fall::FreeFall),
+        Box::new(stack::Stack),
+        Box::new(chung_ooi::ChungOoi),
     ]
 }
 

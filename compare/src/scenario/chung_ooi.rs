@@ -1,0 +1,508 @@
+//! `chung-ooi`: the particle-impact benchmarks of Chung & Ooi (Granular
+//! Matter 13, 643 (2011)) carried over to disks (physics.md section 8),
+//! with the glass values of Foerster et al. (Phys. Fluids 6, 1108 (1994)):
+//! `eps = 0.97`, `mu = 0.092`, `beta0 = 0.44`, for disk-disk and wall
+//! contacts alike. Every case is a sweep of binary impacts
+//! ([`crate::harness::impact`]) in the event-driven engine, the DEM, rapier's
+//! own solver and Walton's closed form, one series each:
+//!
+//! 1. `normal_pair`: normal impact of two equal disks against the speed
+//!    `v_n` (m/s): `eps`, and the DEM's contact duration and largest
+//!    overlap against the linear spring-dashpot's closed form (duration
+//!    `t_c`; overlap `delta(t) = (v_n / w) e^(-eta t) sin(w t)` with
+//!    `w = pi / t_c`, `eta = -ln(eps) / t_c`, largest at
+//!    `tan(w t*) = w / eta`, physics.md section 6);
+//! 2. `normal_wall`: the same against a wall;
+//! 3. `restitution`: normal impact on a wall against the restitution
+//!    coefficient `eps` itself;
+//! 4. `oblique_speed`: oblique impact on a wall at constant speed `v` and
+//!    impact angle `psi` from 0 to 85 deg (`v_n = v cos psi`,
+//!    `v_t = v sin psi`);
+//! 5. `oblique_tangential`: oblique impact on a wall at constant normal
+//!    speed `v` and tangential speed from 0 to `10 v` (m/s);
+//! 6. `spin_wall`: a disk moving normally onto a wall with initial spin
+//!    `w0` (rad/s), from `-w_max` to `w_max` (its contact point slides at
+//!    `-a w0`);
+//! 7. `spin_pair`: two equal disks meeting head-on, both spinning at `w0`
+//!    (their contact points rub at `-2 a w0`);
+//! 8. `size_pair`: two disks of radius ratio `a2 / a1` from 1/4 to 8
+//!    meeting at the impact angle `psi_pair`.
+//!
+//! Walton's sticking limit for glass is `tan psi = mu (1 + eps) 3 /
+//! (1 + beta0) = 0.3776` (20.7 deg).
+
+use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, EPS, MU};
+use super::{ParamInfo, Progress, Scenario, Summary};
+use crate::error::CompareError;
+use crate::harness::impact::{Impact, Partner};
+use crate::harness::{Comparison, Observable, ScenarioParams, Series, Source};
+use crate::params::{Access, Param, Range, Unit};
+use scene::Material;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::time::Instant;
+
+/// Every parameter of the Chung & Ooi benchmarks. Field names are the
+/// `--set` keys.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ChungOoiParams {
+    /// Normal restitution. Default 0.97 (glass).
+    pub eps: f64,
+    /// Coulomb friction. Default 0.092 (glass).
+    pub mu: f64,
+    /// Maximum tangential restitution. Default 0.44 (glass).
+    pub beta0: f64,
+    /// Diameter of disk 1, mm. Default 1.
+    pub d: f64,
+    /// Density, kg/m^3. Default 2500 (glass).
+    pub density: f64,
+    /// The impact speed of the oblique cases (normal speed of the normal
+    /// and tangential cases), m/s. Default 0.1.
+    pub v: f64,
+    /// Largest spin of the spin cases, rad/s. Default 400 (a contact-point
+    /// speed `a w` of 2 v for a 1 mm disk).
+    pub w_max: f64,
+    /// Impact angle of the `size_pair` case, deg. Default 30 (sliding).
+    pub psi_pair: f64,
+    /// Points per sweep. Default 12.
+    pub points: usize,
+    /// DEM contact duration `t_c`, s. Default 1e-5.
+    pub t_c: f64,
+    /// DEM steps per contact duration. Default 50.
+    pub dt_fraction: f64,
+    /// DEM steps of free flight before the touch. Default 3.25.
+    pub gap_steps: f64,
+    /// Also run rapier's own solver. Default true.
+    pub native: bool,
+}
+
+impl Default for ChungOoiParams {
+    fn default() -> Self {
+        Self {
+            eps: 0.97,
+            mu: 0.092,
+            beta0: 0.44,
+            d: 1.0,
+            density: scene::GLASS_DENSITY,
+            v: 0.1,
+            w_max: 400.0,
+            psi_pair: 30.0,
+            points: 12,
+            t_c: 1e-5,
+            dt_fraction: 50.0,
+            gap_steps: 3.25,
+            native: true,
+        }
+    }
+}
+
+const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
+
+impl ScenarioParams for ChungOoiParams {
+    fn table() -> Vec<Param<Self>> {
+        use Access::*;
+        let p = |key, unit, help, access| Param {
+            key,
+            unit,
+            help,
+            access,
+        };
+        vec![
+            p(
+                "eps",
+                Unit::None,
+                "normal restitution",
+                F64(|p| &mut p.eps, EPS),
+            ),
+            p("mu", Unit::None, "Coulomb friction", F64(|p| &mut p.mu, MU)),
+            p(
+                "beta0",
+                Unit::None,
+                "maximum tangential restitution",
+                F64(|p| &mut p.beta0, BETA0),
+            ),
+            p(
+                "d",
+                Unit::Mm,
+                "diameter of disk 1",
+                F64(|p| &mut p.d, POSITIVE),
+            ),
+            p(
+                "density",
+                Unit::KgPerM3,
+                "density",
+                F64(|p| &mut p.density, POSITIVE),
+            ),
+            p(
+                "v",
+                Unit::MPerS,
+                "impact speed (normal speed of the normal and tangential cases)",
+                F64(|p| &mut p.v, POSITIVE),
+            ),
+            p(
+                "w_max",
+                Unit::RadPerS,
+                "largest spin of the spin cases",
+                F64(|p| &mut p.w_max, Range::left_open(0.0, 1e6)),
+            ),
+            p(
+                "psi_pair",
+                Unit::Deg,
+                "impact angle of the size_pair case",
+                F64(|p| &mut p.psi_pair, Range::closed(0.0, 89.0)),
+            ),
+            p(
+                "points",
+                Unit::None,
+                "points per sweep",
+                Count(|p| &mut p.points, 2, 1000),
+            ),
+            p(
+                "t_c",
+                Unit::S,
+                "DEM contact duration",
+                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
+            ),
+            p(
+                "dt_fraction",
+                Unit::None,
+                "DEM steps per contact duration",
+                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
+            ),
+            p(
+                "gap_steps",
+                Unit::None,
+                "DEM steps of free flight before the touch",
+                F64(|p| &mut p.gap_steps, Range::closed(0.0, 1e3)),
+            ),
+            p(
+                "native",
+                Unit::None,
+                "also run rapier's own solver",
+                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
+            ),
+        ]
+    }
+
+    fn choice_default(&self, key: &str) -> String {
+        match key {
+            "native" => self.native.to_string(),
+            _ => String::new(),
+        }
+    }
+}
+
+impl ChungOoiParams {
+    fn material(&self) -> Material {
+        Material::new(self.eps, self.mu, self.beta0)
+    }
+
+    fn radius(&self) -> f64 {
+        0.5e-3 * self.d
+    }
+
+    fn dem(&self) -> dem::DemParams {
+        dem::DemParams {
+            t_c: self.t_c,
+            dt_fraction: self.dt_fraction,
+            ..dem::DemParams::default()
+        }
+    }
+
+    /// `points` values evenly spaced over `[lo, hi]`.
+    fn span(&self, lo: f64, hi: f64) -> Vec<f64> {
+        let n = self.points.max(2);
+        (0..n)
+            .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+            .collect()
+    }
+
+    /// `points` values spaced evenly in the logarithm over `[lo, hi]`.
+    fn log_span(&self, lo: f64, hi: f64) -> Vec<f64> {
+        self.span(lo.ln(), hi.ln())
+            .into_iter()
+            .map(f64::exp)
+            .collect()
+    }
+
+    fn impact(&self, partner: Partner, v_n: f64, v_t: f64) -> Impact {
+        Impact {
+            partner,
+            radius: self.radius(),
+            spin: 0.0,
+            density: self.density,
+            material: self.material(),
+            v_n,
+            v_t,
+        }
+    }
+
+    fn equal(&self) -> Partner {
+        Partner::Disk {
+            radius: self.radius(),
+            spin: 0.0,
+        }
+    }
+}
+
+/// The linear spring-dashpot's largest overlap for approach speed `v_n`,
+/// contact duration `t_c` and restitution `eps` (module docs), m.
+pub fn max_overlap(v_n: f64, t_c: f64, eps: f64) -> f64 {
+    let w = std::f64::consts::PI / t_c;
+    let eta = -eps.ln() / t_c;
+    let t_star = if eta > 0.0 {
+        (w / eta).atan() / w
+    } else {
+        0.5 * t_c
+    };
+    v_n / w * (-eta * t_star).exp() * (w * t_star).sin()
+}
+
+/// A normal-impact series with the contact duration and largest overlap
+/// added (DEM, rapier-native and closed form; the event-driven engine's
+/// impacts last no time).
+fn normal_series(
+    p: &ChungOoiParams,
+    name: &str,
+    about: &str,
+    partner: Partner,
+) -> Result<Series, CompareError> {
+    let speeds = p.log_span(0.01, 1.0);
+    let imp = |v_n: f64| p.impact(partner, v_n, 0.0);
+    let mut s = impact_series(
+        name,
+        about,
+        "v_n",
+        "m/s",
+        &speeds,
+        imp,
+        p.dem(),
+        p.gap_steps,
+        p.native,
+    )?;
+    // beta, the rebound angle and vt1 say nothing without tangential motion.
+    s.observables
+        .retain(|o| !matches!(o.name.as_str(), "beta" | "rebound_angle" | "vt1"));
+    let mut dur = Observable::new("duration", "us", "contact duration");
+    let mut ovl = Observable::new("max_overlap", "nm", "largest overlap");
+    let dem_native = [
+        (Source::Dem, p.dem()),
+        (
+            Source::RapierNative,
+            dem::DemParams {
+                mode: dem::DemMode::RapierNative,
+                ..p.dem()
+            },
+        ),
+    ];
+    for &v_n in &speeds {
+        for (src, params) in dem_native {
+            if src == Source::RapierNative && !p.native {
+                continue;
+            }
+            let r = imp(v_n).run_dem(params, p.gap_steps)?;
+            dur.push(src, v_n, r.duration * 1e6);
+            ovl.push(src, v_n, r.max_overlap * 1e9);
+        }
+        dur.push(Source::Analytic, v_n, p.t_c * 1e6);
+        ovl.push(Source::Analytic, v_n, max_overlap(v_n, p.t_c, p.eps) * 1e9);
+    }
+    s.add(dur);
+    s.add(ovl);
+    Ok(s)
+}
+
+/// The benchmarks, without writing anything.
+pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
+    let started = Instant::now();
+    let mut c = Comparison::new("chung-ooi", p.to_toml()?);
+    let dem_p = p.dem();
+    let a = p.radius();
+    c.add_series(normal_series(
+        p,
+        "normal_pair",
+        "1: normal impact of two equal disks",
+        p.equal(),
+    )?);
+    c.add_series(normal_series(
+        p,
+        "normal_wall",
+        "2: normal impact on a wall",
+        Partner::Wall,
+    )?);
+    // 3: restitution coefficients (DEM refuses eps = 0: infinite dashpot).
+    let mut s = impact_series(
+        "restitution",
+        "3: normal impact on a wall at several restitution coefficients",
+        "eps_in",
+        "",
+        &p.span(0.1, 1.0),
+        |e| Impact {
+            material: Material::new(e, p.mu, p.beta0),
+            ..p.impact(Partner::Wall, p.v, 0.0)
+        },
+        dem_p,
+        p.gap_steps,
+        p.native,
+    )?;
+    s.observables.retain(|o| o.name == "eps");
+    c.add_series(s);
+    c.add_series(impact_series(
+        "oblique_speed",
+        "4: oblique impact on a wall at constant speed",
+        "psi",
+        "deg",
+        &p.span(0.0, 85.0),
+        |psi: f64| {
+            let r = psi.to_radians();
+            p.impact(Partner::Wall, p.v * r.cos(), p.v * r.sin())
+        },
+        dem_p,
+        p.gap_steps,
+        p.native,
+    )?);
+    c.add_series(impact_series(
+        "oblique_tangential",
+        "5: oblique impact on a wall at constant normal speed",
+        "v_t",
+        "m/s",
+        &p.span(0.0, 10.0 * p.v),
+        |v_t| p.impact(Partner::Wall, p.v, v_t),
+        dem_p,
+        p.gap_steps,
+        p.native,
+    )?);
+    c.add_series(impact_series(
+        "spin_wall",
+        "6: normal impact on a wall with initial spin",
+        "w0",
+        "rad/s",
+        &p.span(-p.w_max, p.w_max),
+        |w0| Impact {
+            spin: w0,
+            ..p.impact(Partner::Wall, p.v, -a * w0)
+        },
+        dem_p,
+        p.gap_steps,
+        p.native,
+    )?);
+    c.add_series(impact_series(
+        "spin_pair",
+        "7: two equal disks head-on, both spinning at w0",
+        "w0",
+        "rad/s",
+        &p.span(-p.w_max, p.w_max),
+        |w0| Impact {
+            spin: w0,
+            partner: Partner::Disk {
+                radius: a,
+                spin: w0,
+            },
+            ..p.impact(p.equal(), p.v, -2.0 * a * w0)
+        },
+        dem_p,
+        p.gap_steps,
+        p.native,
+    )?);
+    let tan_pair = p.psi_pair.to_radians().tan();
+    c.add_series(impact_series(
+        "size_pair",
+        &format!("8: two disks of different size at psi = {} deg", p.psi_pair),
+        "size_ratio",
+        "",
+        &p.log_span(0.25, 8.0),
+        |ratio| {
+            p.impact(
+                Partner::Disk {
+                    radius: a * ratio,
+                    spin: 0.0,
+                },
+                p.v,
+                p.v * tan_pair,
+            )
+        },
+        dem_p,
+        p.gap_steps,
+        p.native,
+    )?);
+    standard_metrics(&mut c);
+    c.compare(Source::Dem, Source::Analytic);
+    // DEM against the closed form only where ED has no curve (durations,
+    // overlaps): drop the duplicates of DEM vs ED.
+    let has_ed: Vec<(String, String)> = c
+        .series
+        .iter()
+        .flat_map(|s| {
+            s.observables
+                .iter()
+                .filter(|o| o.curve(Source::Ed).is_some())
+                .map(move |o| (s.name.clone(), o.name.clone()))
+        })
+        .collect();
+    c.metrics.retain(|m| {
+        !(m.source == Source::Dem
+            && m.reference == Source::Analytic
+            && has_ed.contains(&(m.series.clone(), m.observable.clone())))
+    });
+    let tan_stick = p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0);
+    c.text.push(format!(
+        "Walton: sticking up to psi = {:.2} deg (tan psi = {:.4}); DEM t_c = {:e} s",
+        tan_stick.atan().to_degrees(),
+        tan_stick,
+        p.t_c
+    ));
+    c.wall_s = started.elapsed().as_secs_f64();
+    Ok(c)
+}
+
+/// The Chung & Ooi benchmarks.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ChungOoi;
+
+impl Scenario for ChungOoi {
+    fn name(&self) -> &'static str {
+        "chung-ooi"
+    }
+
+    fn about(&self) -> &'static str {
+        "Chung & Ooi's eight particle-impact benchmarks with glass disks: ED, DEM, rapier-native, Walton"
+    }
+
+    fn params(&self) -> Vec<ParamInfo> {
+        ChungOoiParams::infos()
+    }
+
+    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
+        ChungOoiParams::from_settings(self.name(), settings).map(|_| ())
+    }
+
+    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
+        ChungOoiParams::from_settings(self.name(), settings)?.to_toml()
+    }
+
+    fn run(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<Summary, CompareError> {
+        Ok(self.run_comparison(settings, out, progress)?.summary())
+    }
+
+    fn run_comparison(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        _progress: &dyn Progress,
+    ) -> Result<Comparison, CompareError> {
+        let p = ChungOoiParams::from_settings(self.name(), settings)?;
+        let c = compute(&p)?;
+        c.write_outputs(out)?;
+        Ok(c)
+    }
+
+    fn dem_t_c_key(&self) -> Option<&'static str> {
+        Some("t_c")
+    }
+}
