@@ -5,6 +5,9 @@
 //!   packing fraction 0.5, periodic both ways, no gravity, seeded,
 //!   equilibrated (20 collisions per disk) before timing. The same run
 //!   measured in events (collisions + cell crossings) and in collisions.
+//! - `ed::collisions/gas_phi0.5_n{1024,99856,1000000}`: the same gas at
+//!   other sizes (the scaling series), and `ed::collisions/gas_phi0.7_n10000`:
+//!   the dense gas.
 //! - `ed::events/pipe_n1600_5ms`: the seed paper's pipe (physics.md section
 //!   5): 1600 disks from `scene::packing` (width 20.2 d0, d0 = 1 mm,
 //!   w0 = 0.2 mm, Fig. 1 materials), the first 5 ms after the bottom is
@@ -49,14 +52,53 @@ fn gas(side: usize, phi: f64, seed: u64) -> Scene {
     s
 }
 
-fn bench_gas(c: &mut Criterion) {
-    let n = 10_000u64;
-    let mut engine = Engine::new(&gas(100, 0.5, 42), EdParams::default()).expect("valid gas");
-    while engine.stats().pair_collisions < 20 * n {
+/// A gas of `side^2` disks at packing fraction `phi`, equilibrated for
+/// `equil` collisions per disk.
+fn equilibrated(side: usize, phi: f64, equil: u64) -> Engine {
+    let n = (side * side) as u64;
+    let mut engine = Engine::new(&gas(side, phi, 42), EdParams::default()).expect("valid gas");
+    while engine.stats().pair_collisions < equil * n {
         engine.step(&mut ()).expect("elastic gas runs");
     }
-    let before = engine.stats();
+    engine
+}
 
+/// Prints the event mix of a gas run between two counters.
+fn report_mix(name: &str, before: &ed::Stats, after: &ed::Stats) {
+    let d = |f: fn(&ed::Stats) -> u64| f(after) - f(before);
+    let collisions = d(|s| s.pair_collisions);
+    eprintln!(
+        "{name}: {} events = {} collisions + {} cell crossings ({:.3} crossings per collision), {} stale ({:.3} per collision)",
+        d(|s| s.events),
+        collisions,
+        d(|s| s.cell_crossings),
+        d(|s| s.cell_crossings) as f64 / collisions as f64,
+        d(|s| s.stale_events),
+        d(|s| s.stale_events) as f64 / collisions as f64,
+    );
+}
+
+/// One benchmark of [`BATCH`] pair collisions per iteration.
+fn bench_collisions(c: &mut Criterion, name: &str, mut engine: Engine, samples: usize) {
+    let before = engine.stats();
+    let mut group = c.benchmark_group("ed::collisions");
+    group.sample_size(samples);
+    group.throughput(Throughput::Elements(BATCH));
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            let target = engine.stats().pair_collisions + BATCH;
+            while engine.stats().pair_collisions < target {
+                engine.step(&mut ()).expect("elastic gas runs");
+            }
+        })
+    });
+    group.finish();
+    report_mix(name, &before, &engine.stats());
+}
+
+fn bench_gas(c: &mut Criterion) {
+    let mut engine = equilibrated(100, 0.5, 20);
+    let before = engine.stats();
     let mut group = c.benchmark_group("ed::events");
     group.throughput(Throughput::Elements(BATCH));
     group.bench_function("gas_phi0.5_n10000", |b| {
@@ -67,31 +109,23 @@ fn bench_gas(c: &mut Criterion) {
         })
     });
     group.finish();
+    report_mix("events gas_phi0.5_n10000", &before, &engine.stats());
+    bench_collisions(c, "gas_phi0.5_n10000", engine, 100);
+}
 
-    let mut group = c.benchmark_group("ed::collisions");
-    group.throughput(Throughput::Elements(BATCH));
-    group.bench_function("gas_phi0.5_n10000", |b| {
-        b.iter(|| {
-            let target = engine.stats().pair_collisions + BATCH;
-            while engine.stats().pair_collisions < target {
-                engine.step(&mut ()).expect("elastic gas runs");
-            }
-        })
-    });
-    group.finish();
+/// The scaling series: phi = 0.5 at N = 32^2, 316^2 and 1000^2 (N = 10^4
+/// is [`bench_gas`]). The largest is equilibrated for 5 collisions per disk
+/// instead of 20 (its set-up would otherwise take longer than the whole
+/// rest) and sampled 10 times.
+fn bench_scaling(c: &mut Criterion) {
+    bench_collisions(c, "gas_phi0.5_n1024", equilibrated(32, 0.5, 20), 100);
+    bench_collisions(c, "gas_phi0.5_n99856", equilibrated(316, 0.5, 20), 30);
+    bench_collisions(c, "gas_phi0.5_n1000000", equilibrated(1000, 0.5, 5), 10);
+}
 
-    let after = engine.stats();
-    let d = |f: fn(&ed::Stats) -> u64| f(&after) - f(&before);
-    let collisions = d(|s| s.pair_collisions);
-    eprintln!(
-        "gas: {} events = {} collisions + {} cell crossings ({:.3} crossings per collision), {} stale ({:.3} per collision)",
-        d(|s| s.events),
-        collisions,
-        d(|s| s.cell_crossings),
-        d(|s| s.cell_crossings) as f64 / collisions as f64,
-        d(|s| s.stale_events),
-        d(|s| s.stale_events) as f64 / collisions as f64,
-    );
+/// The dense gas: phi = 0.7 (near the liquid-hexatic region), N = 10^4.
+fn bench_dense(c: &mut Criterion) {
+    bench_collisions(c, "gas_phi0.7_n10000", equilibrated(100, 0.7, 20), 100);
 }
 
 fn bench_pipe(c: &mut Criterion) {
@@ -124,5 +158,5 @@ fn bench_pipe(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_gas, bench_pipe);
+criterion_group!(benches, bench_gas, bench_dense, bench_scaling, bench_pipe);
 criterion_main!(benches);

@@ -804,7 +804,9 @@ impl Engine {
             energy_lost: o.energy_lost,
         });
         self.predict(i)?;
-        self.predict(j)
+        self.predict(j)?;
+        self.prefetch_partner();
+        Ok(())
     }
 
     fn collide_wall(&mut self, i: usize, w: usize, obs: &mut impl Observer) -> Result<(), EdError> {
@@ -1027,6 +1029,58 @@ impl Engine {
         self.sched[i].pend = best.pend;
         self.sched[i].cross = cross;
         self.queue.set(i, best.pend.time.min(cross.time));
+        self.prefetch_next();
         Ok(())
     }
+
+    // ---------------------------------------------------------- prefetch
+
+    /// Asks the cache for the records of the particle the queue will most
+    /// likely pop next (its root): a pure hint, results do not depend on it.
+    /// Called after every reschedule, so after the first of a pair
+    /// collision's two predictions the fetch overlaps the second.
+    #[inline(always)]
+    fn prefetch_next(&self) {
+        if let Some(s) = self.queue.peek_hint() {
+            if let (Some(sc), Some(k), Some(p)) =
+                (self.sched.get(s), self.kin.get(s), self.props.get(s))
+            {
+                prefetch(sc);
+                prefetch(k);
+                prefetch(p);
+            }
+        }
+    }
+
+    /// The second stage: the partner of the next particle's pair event
+    /// (reads the next particle's record, fetched by [`Self::prefetch_next`]).
+    #[inline(always)]
+    fn prefetch_partner(&self) {
+        if let Some(s) = self.queue.peek_hint() {
+            if let Some(sc) = self.sched.get(s) {
+                if sc.pend.kind == PendKind::Pair {
+                    let j = sc.pend.a as usize;
+                    if let (Some(k), Some(p)) = (self.kin.get(j), self.props.get(j)) {
+                        prefetch(k);
+                        prefetch(p);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Prefetches the cache line holding `r` (x86-64 `prefetcht0`; nothing
+/// elsewhere).
+#[inline(always)]
+fn prefetch<T>(r: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `r` is a valid reference; a prefetch never faults and has no
+    // architectural effect.
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>((r as *const T).cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = r;
 }

@@ -212,6 +212,12 @@ impl EventQueue for CalendarQueue {
         self.place(slot, time);
     }
 
+    /// The cached minimum of the current bucket, when it is known.
+    #[inline]
+    fn peek_hint(&self) -> Option<usize> {
+        self.min.map(|m| self.near[m].1 as usize)
+    }
+
     fn first(&mut self) -> Option<(usize, f64)> {
         loop {
             if let Some(m) = self.min {

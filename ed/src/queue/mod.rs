@@ -35,6 +35,12 @@ pub trait EventQueue {
     fn first(&mut self) -> Option<(usize, f64)>;
     /// The time currently set for `slot` (`INFINITY` if empty).
     fn time(&self, slot: usize) -> f64;
+    /// A cheap guess at the slot [`EventQueue::first`] will return, without
+    /// changing the queue; `None` if the guess is not cheap. Only a hint:
+    /// the engine uses it to prefetch the next particle's records.
+    fn peek_hint(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Maps a time to a `u64` whose unsigned order is `f64::total_cmp`'s order.
@@ -121,6 +127,15 @@ impl EventQueue for Queue {
             Queue::Heap(q) => q.time(slot),
             Queue::Tournament(q) => q.time(slot),
             Queue::Calendar(q) => q.time(slot),
+        }
+    }
+
+    #[inline]
+    fn peek_hint(&self) -> Option<usize> {
+        match self {
+            Queue::Heap(q) => q.peek_hint(),
+            Queue::Tournament(q) => q.peek_hint(),
+            Queue::Calendar(q) => q.peek_hint(),
         }
     }
 }

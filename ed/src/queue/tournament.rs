@@ -90,6 +90,12 @@ impl EventQueue for TournamentQueue {
         }
     }
 
+    /// The root's slot: exactly what `first` returns.
+    #[inline]
+    fn peek_hint(&self) -> Option<usize> {
+        Some(self.node[1].win as usize)
+    }
+
     fn time(&self, slot: usize) -> f64 {
         match self.node[self.leaves + slot].key {
             EMPTY => f64::INFINITY,
