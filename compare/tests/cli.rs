@@ -257,3 +257,170 @@ fn sweep_with_a_bad_grid_value_runs_nothing() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn binary_collision_runs_on_defaults_and_prints_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bc");
+    let started = std::time::Instant::now();
+    let o = compare(&["run", "binary-collision", "--out", out.to_str().unwrap()]);
+    let wall = started.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    // The side-by-side table: a values block with every source and a
+    // discrepancy block with every metric.
+    for needle in [
+        "observable",
+        "ED",
+        "DEM",
+        "rapier-native",
+        "analytic",
+        "DEM vs ED",
+        "max_rel_err",
+        "l2",
+        "final_rel_err",
+        "Walton: sticking up to psi = 63.20 deg",
+    ] {
+        assert!(s.contains(needle), "{needle} missing:\n{s}");
+    }
+    // 18 angles times three engines of one impact each: well under a
+    // second of work (measured 0.05 s); 30 s would mean something hangs.
+    assert!(wall < 30.0, "{wall} s");
+    for f in ["params.toml", "sweep.csv", "metrics.csv", "sweep_beta.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn json_is_one_object_with_metrics_parameters_seed_versions_finals() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("j");
+    let o = compare(&[
+        "run",
+        "binary-collision",
+        "--set",
+        "n_psi=4",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert_eq!(s.lines().count(), 1, "{s}");
+    let j: serde_json::Value = serde_json::from_str(&s).unwrap();
+    assert_eq!(j["scenario"], "binary-collision");
+    assert_eq!(j["parameters"]["n_psi"], 4);
+    assert!(j["seed"].is_null(), "binary collisions have no randomness");
+    assert!(j["versions"]["rapier2d-f64"]
+        .as_str()
+        .unwrap()
+        .starts_with("0.35"));
+    let metrics = j["metrics"].as_array().unwrap();
+    assert!(metrics.iter().any(|m| m["source"] == "DEM"
+        && m["reference"] == "ED"
+        && m["observable"] == "eps"
+        && m["kind"] == "max_abs_err"
+        && m["value"].as_f64().unwrap() < 0.05));
+    let finals = j["final_values"].as_array().unwrap();
+    assert!(finals
+        .iter()
+        .any(|f| f["source"] == "analytic" && f["observable"] == "eps" && f["value"] == 0.98));
+}
+
+#[test]
+fn scenario_files_run_and_reject_unknown_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("case.toml");
+    std::fs::write(
+        &file,
+        "scenario = \"binary-collision\"\nn_psi = 3\neps = 0.9\nt_c = \"2us\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("o");
+    let o = compare(&[
+        "run",
+        file.to_str().unwrap(),
+        "--set",
+        "mu=0.3",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(j["parameters"]["eps"], 0.9);
+    assert_eq!(j["parameters"]["mu"], 0.3);
+    assert_eq!(j["parameters"]["t_c"], 2e-6);
+    // The params.toml a run writes is itself a scenario file.
+    let again = compare(&[
+        "run",
+        out.join("params.toml").to_str().unwrap(),
+        "--json",
+        "--out",
+        dir.path().join("o2").to_str().unwrap(),
+    ]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    let k: serde_json::Value = serde_json::from_str(&stdout(&again)).unwrap();
+    assert_eq!(j["parameters"], k["parameters"]);
+    assert_eq!(j["metrics"], k["metrics"]);
+
+    std::fs::write(&file, "scenario = \"binary-collision\"\nepz = 0.9\n").unwrap();
+    let o = compare(&["run", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.starts_with(&format!(
+            "error: in scenario file {}: unknown parameter 'epz' for scenario binary-collision; known parameters: eps,",
+            file.display()
+        )),
+        "{e}"
+    );
+    std::fs::write(&file, "eps = 0.9\n").unwrap();
+    let o = compare(&["run", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no scenario key"), "{}", stderr(&o));
+}
+
+#[test]
+fn converge_fits_the_order_of_the_discrepancy() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let o = compare(&[
+        "converge",
+        "binary-collision",
+        "--tc",
+        "1e-5,1e-6,1e-7",
+        "--set",
+        "native=false",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let order = |obs: &str| {
+        j["orders"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["observable"] == obs && r["kind"] == "max_abs_err")
+            .unwrap()["order"]
+            .as_f64()
+            .unwrap()
+    };
+    // The normal's turn v_t t_c / (a_1 + a_2) dominates eps: first order
+    // (measured 0.97). The Coulomb cap's beta deviation is scale-free: no
+    // convergence (measured -0.00).
+    assert!((order("eps") - 1.0).abs() < 0.15, "{}", order("eps"));
+    assert!(order("beta").abs() < 0.1, "{}", order("beta"));
+    assert_eq!(j["runs"].as_array().unwrap().len(), 3);
+    assert!(out.join("converge.csv").exists());
+    let o = compare(&["converge", "pipe-fall", "--tc", "1e-5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("has no DEM contact duration"),
+        "{}",
+        stderr(&o)
+    );
+}
