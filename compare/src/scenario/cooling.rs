@@ -55,11 +55,14 @@ use crate::error::CompareError;
 use crate::harness::{param_infos, Comparison, Curve, Observable, Series, Source};
 use crate::observables::energy::Energies;
 use crate::params::apply_all;
+use crate::scenario::short_fall::mean_sem;
 use init::Pcg32;
+use rayon::prelude::*;
 use scene::{
     CollisionRecord, Disk, Material, Partner, Periodic, Rect, Scene, Snapshot, Vec2, Q_DISK,
 };
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 use theory::Gas;
 
@@ -141,6 +144,9 @@ pub struct EngineRun {
     pub e_diss: Vec<f64>,
     /// Centre of each pressure interval, s.
     pub t_mid: Vec<f64>,
+    /// Mean translational temperature of each interval (the mean of its end
+    /// values), J/m.
+    pub t_tr_interval: Vec<f64>,
     /// Pressure over each interval, Pa (N/m^2 for cylinders of unit length).
     pub pressure: Vec<f64>,
     /// `P / (n <T_tr>)` over each interval.
@@ -151,17 +157,62 @@ pub struct EngineRun {
     pub wall_s: f64,
 }
 
-/// The result of a cooling run.
+impl EngineRun {
+    /// The ensemble mean of runs sampled at the same times: temperatures,
+    /// collisions, dissipation, interval temperatures and pressures averaged
+    /// point by point; `Z` recomputed from the mean pressure and
+    /// temperature; wall times summed. `n_density`: `N / V`, 1/m^2.
+    pub fn mean(runs: &[&EngineRun], n_density: f64) -> EngineRun {
+        let Some(first) = runs.first() else {
+            return EngineRun::default();
+        };
+        let n = runs.len() as f64;
+        let avg = |f: &dyn Fn(&EngineRun) -> &Vec<f64>| -> Vec<f64> {
+            (0..f(first).len())
+                .map(|k| runs.iter().map(|r| f(r)[k]).sum::<f64>() / n)
+                .collect()
+        };
+        let mut m = EngineRun {
+            t: first.t.clone(),
+            t_tr: avg(&|r| &r.t_tr),
+            t_rot: avg(&|r| &r.t_rot),
+            tau: avg(&|r| &r.tau),
+            e_diss: avg(&|r| &r.e_diss),
+            t_mid: first.t_mid.clone(),
+            t_tr_interval: avg(&|r| &r.t_tr_interval),
+            pressure: avg(&|r| &r.pressure),
+            z: Vec::new(),
+            z_mean: f64::NAN,
+            wall_s: runs.iter().map(|r| r.wall_s).sum(),
+        };
+        m.set_z(n_density);
+        m
+    }
+
+    /// Fills `z` and `z_mean` from the pressures and interval
+    /// temperatures.
+    fn set_z(&mut self, n_density: f64) {
+        self.z = self
+            .pressure
+            .iter()
+            .zip(&self.t_tr_interval)
+            .map(|(p, t)| p / (n_density * t))
+            .collect();
+        let (mut p_sum, mut t_sum) = (0.0, 0.0);
+        for k in 1..self.t.len() {
+            let dt = self.t[k] - self.t[k - 1];
+            p_sum += self.pressure[k - 1] * dt;
+            t_sum += n_density * self.t_tr_interval[k - 1] * dt;
+        }
+        self.z_mean = if t_sum > 0.0 { p_sum / t_sum } else { f64::NAN };
+    }
+}
+
+/// One realization: one seed's initial state in both engines.
 #[derive(Debug, Clone, PartialEq)]
-pub struct CoolingRun {
-    /// The parameters.
-    pub params: CoolingParams,
-    /// The theory's gas (density, material).
-    pub gas: Gas,
-    /// Initial temperatures `(T_tr, T_rot)`, J/m.
-    pub start: (f64, f64),
-    /// Enskog collision frequency at the start, 1/s.
-    pub f0: f64,
+pub struct Realization {
+    /// The seed of the initial state.
+    pub seed: u64,
     /// The event-driven run.
     pub ed: EngineRun,
     /// The DEM run.
@@ -173,6 +224,26 @@ pub struct CoolingRun {
     /// Largest relative overlap the event-driven engine's check found at a
     /// sample (round-off only).
     pub ed_max_overlap_rel: f64,
+}
+
+/// The result of a cooling run: ensemble means and the realizations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoolingRun {
+    /// The parameters.
+    pub params: CoolingParams,
+    /// The theory's gas (density, material).
+    pub gas: Gas,
+    /// Initial temperatures `(T_tr, T_rot)`, J/m (the same in every
+    /// realization: each is rescaled to them exactly).
+    pub start: (f64, f64),
+    /// Enskog collision frequency at the start, 1/s.
+    pub f0: f64,
+    /// The event-driven runs' ensemble mean.
+    pub ed: EngineRun,
+    /// The DEM runs' ensemble mean.
+    pub dem: EngineRun,
+    /// Every realization, in seed order.
+    pub realizations: Vec<Realization>,
 }
 
 /// Collects what the event-driven engine reports.
@@ -275,21 +346,18 @@ pub fn schedule(p: &CoolingParams) -> Vec<f64> {
     t
 }
 
-/// Fills the pressure columns of `r` from the interval virials `w` (J/m,
-/// the virial integrated over each interval) and the box.
+/// Fills the pressure columns of `r` from the interval virials `w` (the
+/// virial integrated over each interval, J/m) and the box.
 fn pressures(r: &mut EngineRun, w: &[f64], n_density: f64, area: f64) {
-    let (mut p_sum, mut t_sum) = (0.0, 0.0);
     for k in 1..r.t.len() {
         let dt = r.t[k] - r.t[k - 1];
         let t_mean = 0.5 * (r.t_tr[k] + r.t_tr[k - 1]);
-        let p = n_density * t_mean + w[k - 1] / (2.0 * area * dt);
         r.t_mid.push(0.5 * (r.t[k] + r.t[k - 1]));
-        r.pressure.push(p);
-        r.z.push(p / (n_density * t_mean));
-        p_sum += p * dt;
-        t_sum += n_density * t_mean * dt;
+        r.t_tr_interval.push(t_mean);
+        r.pressure
+            .push(n_density * t_mean + w[k - 1] / (2.0 * area * dt));
     }
-    r.z_mean = if t_sum > 0.0 { p_sum / t_sum } else { f64::NAN };
+    r.set_z(n_density);
 }
 
 /// The event-driven half of a run: the engine on `scene` sampled at
@@ -347,16 +415,15 @@ pub fn run_ed(
 /// The DEM half of a run: the spring-dashpot engine on `scene` sampled at
 /// `times` (s, from 0; each sample at the step nearest to it). Returns
 /// the samples and the steps taken.
-pub fn run_dem(
+fn run_dem(
     p: &CoolingParams,
     scene: &Scene,
     times: &[f64],
-    progress: &dyn Progress,
+    steps: &Steps<'_>,
 ) -> Result<(EngineRun, u64), CompareError> {
     let started = Instant::now();
     let n = scene.disks.len() as f64;
     let area = scene.domain.size().x * scene.domain.size().y;
-    let t_end = times.last().copied().unwrap_or(0.0);
     let mut engine = dem::Engine::new(
         scene,
         dem::DemParams {
@@ -371,6 +438,7 @@ pub fn run_dem(
     let mut w = Vec::new();
     let mut virial = 0.0;
     for &t in times {
+        let before = engine.stats().steps;
         while engine.time() + 0.5 * dt <= t {
             engine.step(&mut tally)?;
             virial += dt
@@ -393,7 +461,7 @@ pub fn run_dem(
             w.push(virial);
         }
         virial = 0.0;
-        progress.update(t, t_end, engine.stats().steps);
+        steps.add(engine.stats().steps - before);
     }
     r.wall_s = started.elapsed().as_secs_f64();
     pressures(&mut r, &w, n / area, area);
@@ -414,26 +482,74 @@ pub fn gas(p: &CoolingParams) -> Gas {
     }
 }
 
-/// Runs the protocol (module docs).
+/// Runs the protocol (module docs) for the seeds `seed .. seed + runs`, in
+/// parallel, and averages.
 pub fn run(p: &CoolingParams, progress: &dyn Progress) -> Result<CoolingRun, CompareError> {
     p.validate()?;
-    let (scene, _) = initial_scene(p)?;
     let times = schedule(p);
-    let (ed_run, ed_events, max_overlap) = run_ed(p, &scene, &times)?;
-    let (dem_run, dem_steps) = run_dem(p, &scene, &times, progress)?;
     let gas = gas(p);
-    let start = (ed_run.t_tr[0], ed_run.t_rot[0]);
+    let seeds: Vec<u64> = (0..p.runs as u64).map(|k| p.seed.wrapping_add(k)).collect();
+    let t_end = *times.last().expect("at least t = 0");
+    let steps = Steps {
+        done: AtomicU64::new(0),
+        total: (t_end * p.dem_dt_fraction / p.dem_t_c_s).round() as u64 * p.runs as u64,
+        t_end,
+        progress,
+    };
+    let realizations = seeds
+        .par_iter()
+        .map(|&seed| -> Result<Realization, CompareError> {
+            let (scene, _) = initial_scene(&CoolingParams { seed, ..p.clone() })?;
+            let (ed, ed_events, ed_max_overlap_rel) = run_ed(p, &scene, &times)?;
+            let (dem, dem_steps) = run_dem(p, &scene, &times, &steps)?;
+            Ok(Realization {
+                seed,
+                ed,
+                dem,
+                ed_events,
+                dem_steps,
+                ed_max_overlap_rel,
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let ed = EngineRun::mean(
+        &realizations.iter().map(|r| &r.ed).collect::<Vec<_>>(),
+        gas.n,
+    );
+    let dem = EngineRun::mean(
+        &realizations.iter().map(|r| &r.dem).collect::<Vec<_>>(),
+        gas.n,
+    );
+    let start = (ed.t_tr[0], ed.t_rot[0]);
     Ok(CoolingRun {
         params: p.clone(),
         gas,
         start,
         f0: gas.collision_frequency(start.0),
-        ed: ed_run,
-        dem: dem_run,
-        ed_events,
-        dem_steps,
-        ed_max_overlap_rel: max_overlap,
+        ed,
+        dem,
+        realizations,
     })
+}
+
+/// Counts DEM steps across the parallel realizations for the progress
+/// report.
+struct Steps<'a> {
+    done: AtomicU64,
+    total: u64,
+    t_end: f64,
+    progress: &'a dyn Progress,
+}
+
+impl Steps<'_> {
+    fn add(&self, n: u64) {
+        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
+        self.progress.update(
+            self.t_end * done as f64 / self.total.max(1) as f64,
+            self.t_end,
+            done,
+        );
+    }
 }
 
 /// Wraps an engine error; a collapse suggests the TC model.
@@ -625,32 +741,55 @@ impl CoolingRun {
 
         let g = &self.gas;
         let haff_t0 = g.haff_t0(self.start.0);
+        let rs = &self.realizations;
+        let stat =
+            |f: &dyn Fn(&Realization) -> f64| mean_sem(&rs.iter().map(f).collect::<Vec<_>>());
+        let end = |v: &Vec<f64>| *v.last().expect("samples");
+        // Paired over the realizations (both engines start from the same
+        // state).
+        let z_diff = stat(&|r| r.dem.z_mean - r.ed.z_mean);
+        let ttr_ratio = stat(&|r| end(&r.dem.t_tr) / end(&r.ed.t_tr));
+        let tau_ratio = stat(&|r| end(&r.dem.tau) / end(&r.ed.tau));
+        let z_ed = stat(&|r| r.ed.z_mean);
+        let ed_events: u64 = rs.iter().map(|r| r.ed_events).sum();
+        let dem_steps: u64 = rs.iter().map(|r| r.dem_steps).sum();
+        let overlap = rs.iter().map(|r| r.ed_max_overlap_rel).fold(0.0, f64::max);
+        let f = crate::output::num;
         c.fields = vec![
-            ("box_side_mm".into(), crate::output::num(p.side_m() * 1e3)),
-            ("enskog_frequency_hz".into(), crate::output::num(self.f0)),
-            ("haff_t0_ms".into(), crate::output::num(haff_t0 * 1e3)),
-            ("z_enskog".into(), crate::output::num(factor)),
-            ("z_mean_ed".into(), crate::output::num(self.ed.z_mean)),
-            ("z_mean_dem".into(), crate::output::num(self.dem.z_mean)),
-            ("ed_events".into(), self.ed_events.to_string()),
-            ("dem_steps".into(), self.dem_steps.to_string()),
-            (
-                "ed_max_overlap_rel".into(),
-                crate::output::num(self.ed_max_overlap_rel),
-            ),
+            ("runs".into(), rs.len().to_string()),
+            ("box_side_mm".into(), f(p.side_m() * 1e3)),
+            ("enskog_frequency_hz".into(), f(self.f0)),
+            ("haff_t0_ms".into(), f(haff_t0 * 1e3)),
+            ("z_enskog".into(), f(factor)),
+            ("z_mean_ed".into(), f(self.ed.z_mean)),
+            ("z_mean_ed_sem".into(), f(z_ed.1)),
+            ("z_mean_dem".into(), f(self.dem.z_mean)),
+            ("z_mean_dem_minus_ed".into(), f(z_diff.0)),
+            ("z_mean_dem_minus_ed_sem".into(), f(z_diff.1)),
+            ("t_tr_end_dem_over_ed".into(), f(ttr_ratio.0)),
+            ("t_tr_end_dem_over_ed_sem".into(), f(ttr_ratio.1)),
+            ("collisions_end_dem_over_ed".into(), f(tau_ratio.0)),
+            ("collisions_end_dem_over_ed_sem".into(), f(tau_ratio.1)),
+            ("ed_events".into(), ed_events.to_string()),
+            ("dem_steps".into(), dem_steps.to_string()),
+            ("ed_max_overlap_rel".into(), f(overlap)),
         ];
         c.text = vec![
             format!(
-                "cooling: {} disks, phi = {}, box {:.2} mm; eps = {}, mu = {}, beta0 = {}; Enskog collision frequency {:.1} /s at the start, Haff time {:.2} ms",
-                p.n, p.phi, p.side_m() * 1e3, p.eps, p.mu, p.beta0, self.f0, haff_t0 * 1e3
+                "cooling: {} realizations of {} disks, phi = {}, box {:.2} mm; eps = {}, mu = {}, beta0 = {}; Enskog collision frequency {:.1} /s at the start, Haff time {:.2} ms",
+                rs.len(), p.n, p.phi, p.side_m() * 1e3, p.eps, p.mu, p.beta0, self.f0, haff_t0 * 1e3
             ),
             format!(
-                "Z = P / (n T_tr) averaged over the run: ED {:.4}, DEM {:.4}, Enskog {:.4}",
-                self.ed.z_mean, self.dem.z_mean, factor
+                "Z = P / (n T_tr) averaged over the run: ED {:.4} +- {:.4}, DEM {:.4}, Enskog {:.4}",
+                self.ed.z_mean, z_ed.1, self.dem.z_mean, factor
             ),
             format!(
-                "wall time: ED {:.2} s ({} events), DEM {:.2} s ({} steps)",
-                self.ed.wall_s, self.ed_events, self.dem.wall_s, self.dem_steps
+                "paired over the realizations: DEM - ED Z {:.4} +- {:.4}; at t_end DEM / ED T_tr {:.4} +- {:.4}, collisions {:.4} +- {:.4}",
+                z_diff.0, z_diff.1, ttr_ratio.0, ttr_ratio.1, tau_ratio.0, tau_ratio.1
+            ),
+            format!(
+                "wall time: ED {:.2} s ({} events), DEM {:.2} s ({} steps), summed over the realizations",
+                self.ed.wall_s, ed_events, self.dem.wall_s, dem_steps
             ),
         ];
         c.wall_s = self.ed.wall_s + self.dem.wall_s;

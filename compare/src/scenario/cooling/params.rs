@@ -2,12 +2,14 @@
 //! table.
 //!
 //! Lengths in mm, times in ms (as in the pipe-fall scenario), contact
-//! durations in s; field names carry the unit. Defaults: 400 glass disks of
-//! 1 mm at area fraction 0.25, `eps = 0.9` with the Fig. 1 friction
-//! `mu = 0.5, beta0 = 0.5` (physics.md section 5), `sqrt(<v^2>) = 1 m/s`,
-//! no initial spin, 40 ms: the translational temperature falls to about a
-//! tenth while the Enskog collision time (1 ms at the start) stays much
-//! longer than the DEM contact duration (10 us).
+//! durations in s; field names carry the unit. Defaults: 4 realizations of
+//! 400 glass disks of 1 mm at area fraction 0.1, `eps = 0.9` with the
+//! Fig. 1 friction `mu = 0.5, beta0 = 0.5` (physics.md section 5),
+//! `sqrt(<v^2>) = 1 m/s`, no initial spin, 60 ms: about 11 collisions per
+//! particle, the translational temperature falls to a tenth, and the
+//! Enskog collision time (2.7 ms at the start) stays far longer than the
+//! DEM contact duration (10 us). At this density the mean-field theory
+//! holds to a few per cent (docs/validation-fall-cooling.md).
 
 use crate::error::CompareError;
 use crate::params::{Access, Param, Range, Unit};
@@ -23,7 +25,7 @@ pub struct CoolingParams {
     /// Number of disks `N`. Default 400.
     pub n: usize,
     /// Area fraction `nu = N pi a^2 / L^2` of the square periodic box.
-    /// Default 0.25.
+    /// Default 0.1.
     pub phi: f64,
     /// Disk diameter `sigma`, mm (all equal). Default 1.
     pub d_mm: f64,
@@ -40,13 +42,17 @@ pub struct CoolingParams {
     pub v_rms_m_s: f64,
     /// Initial `T_rot / T_tr`. Default 0 (no spin).
     pub rot_ratio: f64,
-    /// Seed of the initial state (positions, velocities, spins). Default 1.
+    /// Seed of the initial state (positions, velocities, spins) of the
+    /// first realization; realization `k` uses `seed + k`. Default 1.
     pub seed: u64,
+    /// Realizations (initial states of consecutive seeds) run and
+    /// averaged. Default 4.
+    pub runs: usize,
     /// Collisions per particle of the elastic, smooth event-driven run that
     /// relaxes the random placement into a hard-disk fluid before `t = 0`.
     /// Default 5.
     pub relax_collisions: f64,
-    /// End of the run, ms. Default 40.
+    /// End of the run, ms. Default 60.
     pub t_end_ms: f64,
     /// Interval between samples, ms; the pressure is the average over each
     /// interval. Default 1.
@@ -65,7 +71,7 @@ impl Default for CoolingParams {
     fn default() -> Self {
         Self {
             n: 400,
-            phi: 0.25,
+            phi: 0.1,
             d_mm: 1.0,
             density_kg_m3: scene::GLASS_DENSITY,
             eps: 0.9,
@@ -74,8 +80,9 @@ impl Default for CoolingParams {
             v_rms_m_s: 1.0,
             rot_ratio: 0.0,
             seed: 1,
+            runs: 4,
             relax_collisions: 5.0,
-            t_end_ms: 40.0,
+            t_end_ms: 60.0,
             sample_ms: 1.0,
             t_c_s: 0.0,
             dem_t_c_s: 1e-5,
@@ -153,8 +160,14 @@ pub fn table() -> Vec<Param<CoolingParams>> {
         p(
             "seed",
             Unit::None,
-            "seed of the initial state",
+            "seed of the first initial state",
             Int(|p| &mut p.seed, 0, u64::MAX),
+        ),
+        p(
+            "runs",
+            Unit::None,
+            "realizations (seeds seed, seed + 1, ...) averaged",
+            Count(|p| &mut p.runs, 1, 10_000),
         ),
         p(
             "relax_collisions",
