@@ -1,14 +1,15 @@
 //! The parameters of the cooling scenario, their defaults and the `--set`
 //! table.
 //!
-//! Lengths in mm, times in ms (as in the pipe-fall scenario), contact
-//! durations in s; field names carry the unit. Defaults: 4 realizations of
-//! 400 glass disks of 1 mm at area fraction 0.1, `eps = 0.9` with the
-//! Fig. 1 friction `mu = 0.5, beta0 = 0.5` (physics.md section 5),
-//! `sqrt(<v^2>) = 1 m/s`, no initial spin, 60 ms: about 11 collisions per
-//! particle, the translational temperature falls to a tenth, and the
-//! Enskog collision time (2.7 ms at the start) stays far longer than the
-//! DEM contact duration (10 us). At this density the mean-field theory
+//! Lengths in mm, times in ms (as in the pipe-fall scenario), contact durations
+//! in s; field names carry the unit; the TOML keys (`params.toml`, scenario
+//! files) are the `--set` keys, so a written `params.toml` runs again as a
+//! scenario file. Defaults: 4 realizations of 400 glass disks of 1 mm at area
+//! fraction 0.1, `eps = 0.9` with the Fig. 1 friction `mu = 0.5, beta0 = 0.5`
+//! (physics.md section 5), `sqrt(<v^2>) = 1 m/s`, no initial spin, 60 ms: about
+//! 11 collisions per particle, the translational temperature falls to a tenth,
+//! and the Enskog collision time (2.7 ms at the start) stays far longer than
+//! the DEM contact duration (10 us). At this density the mean-field theory
 //! holds to a few per cent (docs/validation-fall-cooling.md).
 
 use crate::error::CompareError;
@@ -28,9 +29,11 @@ pub struct CoolingParams {
     /// Default 0.1.
     pub phi: f64,
     /// Disk diameter `sigma`, mm (all equal). Default 1.
+    #[serde(rename = "d")]
     pub d_mm: f64,
     /// Material density, kg/m^3 (masses per unit length of cylinder).
     /// Default 2500 (glass).
+    #[serde(rename = "density")]
     pub density_kg_m3: f64,
     /// Normal restitution `eps`. Default 0.9.
     pub eps: f64,
@@ -39,6 +42,7 @@ pub struct CoolingParams {
     /// Maximum tangential restitution `beta0`. Default 0.5.
     pub beta0: f64,
     /// Initial `sqrt(<v^2>)`, m/s: `T_tr(0) = m <v^2> / 2`. Default 1.
+    #[serde(rename = "v_rms")]
     pub v_rms_m_s: f64,
     /// Initial `T_rot / T_tr`. Default 0 (no spin).
     pub rot_ratio: f64,
@@ -53,15 +57,19 @@ pub struct CoolingParams {
     /// Default 5.
     pub relax_collisions: f64,
     /// End of the run, ms. Default 60.
+    #[serde(rename = "t_end")]
     pub t_end_ms: f64,
     /// Interval between samples, ms; the pressure is the average over each
     /// interval. Default 1.
+    #[serde(rename = "sample")]
     pub sample_ms: f64,
     /// TC-model contact duration of the event-driven engine, s (0: off).
     /// Default 0: in a dilute gas no particle collides twice within any
     /// contact duration worth the name.
+    #[serde(rename = "t_c")]
     pub t_c_s: f64,
     /// Contact duration `t_c` of the DEM reference, s. Default 1e-5.
+    #[serde(rename = "dem_t_c")]
     pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
     pub dem_dt_fraction: f64,
@@ -272,5 +280,34 @@ impl CoolingParams {
     /// Initial translational temperature `m <v^2> / 2`, J/m.
     pub fn t_tr0(&self) -> f64 {
         0.5 * self.mass() * self.v_rms_m_s * self.v_rms_m_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::harness::ScenarioFile;
+    use crate::params::apply_all;
+
+    #[test]
+    fn params_toml_runs_again_as_a_scenario_file() {
+        let p = CoolingParams {
+            n: 123,
+            phi: 0.2,
+            dem_t_c_s: 3e-6,
+            seed: 9,
+            ..CoolingParams::default()
+        };
+        let text = format!("scenario = \"cooling\"\n{}", p.to_toml().unwrap());
+        let f = ScenarioFile::parse(&text, std::path::Path::new("params.toml")).unwrap();
+        assert_eq!(f.scenario, "cooling");
+        let mut q = CoolingParams::default();
+        apply_all(&table(), "cooling", &mut q, &f.settings).unwrap();
+        assert_eq!(q, p);
+        // Every key of the table is a TOML key and the reverse.
+        let keys: Vec<&str> = f.settings.iter().map(|s| s.0.as_str()).collect();
+        let table_keys: Vec<&str> = table().iter().map(|q| q.key).collect();
+        assert_eq!(keys.len(), table_keys.len());
+        assert!(keys.iter().all(|k| table_keys.contains(k)), "{keys:?}");
     }
 }

@@ -1,12 +1,13 @@
-//! The parameters of the short-fall scenario, their defaults and the
-//! `--set` table.
+//! The parameters of the short-fall scenario, their defaults and the `--set`
+//! table.
 //!
-//! Lengths in mm, times in ms, contact durations in s; field names carry
-//! the unit. Defaults: the small pile, `N = 100` disks of the
-//! paper's polydispersity (`d0 = 1 mm`, `w0 = 0.2 mm`) in a pipe 5.2 mm
-//! wide (about 5 disks across and 20 high), the Fig. 1 materials and
-//! initial `sqrt(<v^2>) = 0.03 m/s` (physics.md section 5), released for
-//! 10 ms.
+//! Lengths in mm, times in ms, contact durations in s; field names carry the
+//! unit; the TOML keys (`params.toml`, scenario files) are the `--set` keys, so
+//! a written `params.toml` runs again as a scenario file. Defaults: the issue's
+//! small pile, `N = 100` disks of the paper's polydispersity (`d0 = 1 mm`,
+//! `w0 = 0.2 mm`) in a pipe 5.2 mm wide (about 5 disks across and 20 high),
+//! the Fig. 1 materials and initial `sqrt(<v^2>) = 0.03 m/s` (physics.md
+//! section 5), released for 10 ms.
 
 use crate::error::CompareError;
 use crate::params::{Access, Param, Range, Unit};
@@ -21,13 +22,17 @@ pub struct ShortFallParams {
     /// Number of disks `N`. Default 100.
     pub n: usize,
     /// Mean diameter `d0`, mm. Default 1.
+    #[serde(rename = "d0")]
     pub d0_mm: f64,
     /// Half-width `w0` of the uniform diameter distribution, mm (0:
     /// monodisperse lattice). Default 0.2.
+    #[serde(rename = "w0")]
     pub w0_mm: f64,
     /// Pipe width `L`, mm. Default 5.2.
+    #[serde(rename = "width")]
     pub width_mm: f64,
     /// Initial `sqrt(<v^2>)`, m/s. Default 0.03.
+    #[serde(rename = "v_rms")]
     pub v_rms_m_s: f64,
     /// Seed of the packing (diameters, velocity directions) of the first
     /// realization; realization `k` uses `seed + k`. Default 1.
@@ -49,8 +54,10 @@ pub struct ShortFallParams {
     /// Disk-wall maximum tangential restitution. Default 0.5.
     pub beta0_w: f64,
     /// End of the run after the bottom is removed, ms. Default 10.
+    #[serde(rename = "t_end")]
     pub t_end_ms: f64,
     /// Interval between samples, ms. Default 0.25.
+    #[serde(rename = "sample")]
     pub sample_ms: f64,
     /// TC-model contact duration of the event-driven engine, s (0: off).
     /// Default 1e-8, as in the pipe-fall scenario: inside the hard-disk
@@ -59,15 +66,19 @@ pub struct ShortFallParams {
     /// with `t_c = dem_t_c` the TC model makes the frequent collisions of
     /// the dense pile elastic and the pile dissipates about half as much
     /// (docs/validation-fall-cooling.md).
+    #[serde(rename = "t_c")]
     pub t_c_s: f64,
     /// Contact duration `t_c` of the DEM reference, s. Default 1e-5.
+    #[serde(rename = "dem_t_c")]
     pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
     pub dem_dt_fraction: f64,
     /// Height of the slices of the packing-fraction profile, mm. Default 1.
+    #[serde(rename = "slice")]
     pub slice_mm: f64,
     /// A disk belongs to the wall layer (slip velocity) when its gap to a
     /// side wall is below this, mm. Default 0.05 (`d0 / 20`).
+    #[serde(rename = "wall_gap")]
     pub wall_gap_mm: f64,
 }
 
@@ -305,5 +316,47 @@ impl ShortFallParams {
     /// The side-wall material switched on at `t = 0`.
     pub fn wall_material(&self) -> Material {
         Material::new(self.eps_w, self.mu_w, self.beta0_w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::harness::ScenarioFile;
+    use crate::params::apply_all;
+
+    #[test]
+    fn params_toml_runs_again_as_a_scenario_file() {
+        let p = ShortFallParams {
+            runs: 3,
+            t_c_s: 0.0,
+            dem_t_c_s: 2e-6,
+            width_mm: 7.0,
+            ..ShortFallParams::default()
+        };
+        let text = format!("scenario = \"short-fall\"\n{}", p.to_toml().unwrap());
+        let f = ScenarioFile::parse(&text, std::path::Path::new("params.toml")).unwrap();
+        let mut q = ShortFallParams::default();
+        apply_all(&table(), "short-fall", &mut q, &f.settings).unwrap();
+        assert_eq!(q, p);
+        let keys: Vec<&str> = f.settings.iter().map(|s| s.0.as_str()).collect();
+        let table_keys: Vec<&str> = table().iter().map(|q| q.key).collect();
+        assert_eq!(keys.len(), table_keys.len());
+        assert!(keys.iter().all(|k| table_keys.contains(k)), "{keys:?}");
+    }
+
+    #[test]
+    fn inconsistent_combinations_are_refused() {
+        let bad = |f: fn(&mut ShortFallParams)| {
+            let mut p = ShortFallParams::default();
+            f(&mut p);
+            let e = p.validate().unwrap_err();
+            assert_eq!(e.exit_code(), 2);
+            e.to_string()
+        };
+        assert!(bad(|p| p.w0_mm = 0.5).contains("w0 = 0.5 mm must be below d0 / 2"));
+        assert!(bad(|p| p.width_mm = 1.0).contains("width = 1 mm must be at least"));
+        assert!(bad(|p| p.sample_ms = 20.0).contains("must not exceed t_end = 10 ms"));
+        assert!(bad(|p| p.dem_t_c_s = 1e-12).contains("DEM steps, expected at most 1e9"));
     }
 }
