@@ -21,8 +21,12 @@
 //! [`converge`] runs a scenario at shrinking DEM contact durations and fits
 //! the order of the ED/DEM discrepancy (`d ~ t_c^p`: the slope of
 //! `ln d` against `ln t_c`, least squares); hard-disk behaviour is the limit
-//! `t_c -> 0` of the soft model (physics.md section 6). [`file`] reads
-//! scenario TOML files (`scenario = "name"` plus parameters).
+//! `t_c -> 0` of the soft model (physics.md section 6). [`file`](mod@file) reads
+//! scenario TOML files (`scenario = "name"` plus parameters). [`impact`]
+//! runs one binary impact in every engine and in Walton's closed form;
+//! [`sample`] samples time series of a scene from either engine;
+//! [`ScenarioParams`] is the parameter plumbing a comparison scenario
+//! shares (defaults, `--set` table, TOML, listing).
 
 pub mod comparison;
 pub mod converge;
