@@ -77,3 +77,35 @@ fn gas_n1e6_peak_rss_per_particle() {
         "{run:.0} bytes per particle at N = 10^6 (run)"
     );
 }
+
+/// Resident growth per particle at one N (for the plot in
+/// docs/performance.md): the peak over building the engine and running N
+/// collisions, minus the resident set before the scene was made, over N.
+/// One N per process (the allocator keeps freed memory, so a second run in
+/// the same process would reuse it): `MEM_SIDE` from the environment,
+/// default 1000 (N = 10^6).
+#[test]
+#[ignore]
+fn resident_growth_per_particle() {
+    let side: usize = std::env::var("MEM_SIDE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1000);
+    let n = side * side;
+    let Some(base) = status_bytes("VmRSS:") else {
+        eprintln!("no /proc/self/status: nothing measured");
+        return;
+    };
+    let mut e = Engine::new(&common::gas(side, side, 0.5, 42), EdParams::default()).unwrap();
+    while e.stats().pair_collisions < n as u64 {
+        e.step(&mut ()).unwrap();
+    }
+    let peak = status_bytes("VmHWM:").unwrap();
+    let per = peak.saturating_sub(base) as f64 / n as f64;
+    eprintln!("N = {n}: peak resident growth {per:.0} B/particle");
+    // The 300 bytes, once N is large enough (>= 10^4) for the
+    // 4 KiB pages and the allocator's arenas not to dominate.
+    if n >= 10_000 {
+        assert!(per <= 300.0, "{per:.0} B/particle at N = {n}");
+    }
+}
