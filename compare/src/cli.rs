@@ -197,8 +197,10 @@ fn io(e: std::io::Error) -> CompareError {
 pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
     match cli.command {
         Command::List => {
-            for s in scenario::all() {
-                writeln!(out, "{:<12} {}", s.name(), s.about()).map_err(io)?;
+            let all = scenario::all();
+            let w = all.iter().map(|s| s.name().len()).max().unwrap_or(0);
+            for s in all {
+                writeln!(out, "{:<w$}  {}", s.name(), s.about()).map_err(io)?;
             }
         }
         Command::Params { scenario } => {
