@@ -146,3 +146,32 @@ fn the_normal_turn_shrinks_with_t_c() {
     let (coarse, fine) = (at(1e-5), at(1e-6));
     assert!(coarse / fine > 7.0, "{coarse} -> {fine}");
 }
+
+#[test]
+fn stick_bound_holds_over_onset_phases() {
+    // Where in a time step the contact begins moves the DEM's stick beta
+    // by up to 0.0104 (gap_steps 3.0 to 4.1, measured); the 0.015 bound of
+    // dem_beta_sticks_near_beta0_and_slides_near_walton must hold at any
+    // phase.
+    for k in 0..=16 {
+        let p = BinaryCollisionParams {
+            gap_steps: 3.0 + k as f64 / 16.0,
+            native: false,
+            ..BinaryCollisionParams::default()
+        };
+        let c = compute(&p).unwrap();
+        let (dem, ed) = (
+            curve(&c, "beta", Source::Dem),
+            curve(&c, "beta", Source::Ed),
+        );
+        for ((&psi, &b_dem), &b_ed) in dem.x.iter().zip(&dem.y).zip(&ed.y) {
+            if psi > 0.0 && psi < 58.0 {
+                assert!(
+                    (b_dem - b_ed).abs() < 0.015,
+                    "gap_steps {}: psi {psi}: {b_dem} vs {b_ed}",
+                    p.gap_steps
+                );
+            }
+        }
+    }
+}

@@ -64,3 +64,29 @@ fn hard_disks_stay_put_and_create_no_energy() {
         assert!(e <= e_max * (1.0 + 1e-9), "{e} > {e_max}");
     }
 }
+
+#[test]
+fn the_static_overlap_vanishes_as_t_c_squared() {
+    // Hard disks are the limit t_c -> 0 (physics.md section 6): the
+    // static overlaps scale as m g / k ~ g t_c^2, so the ED/DEM offset of
+    // the lowest disk falls by (1e-5 / 1e-6)^2 = 100 (measured 0.4949 to
+    // 0.00513 nm, order 1.98). Bound: more than 50, an order above 1.7.
+    let bottom = |t_c: f64| {
+        let c = compute(&StackParams {
+            t_c,
+            native: false,
+            ..StackParams::default()
+        })
+        .unwrap();
+        c.metric(
+            "column",
+            "bottom",
+            Source::Dem,
+            Source::Ed,
+            MetricKind::FinalAbsErr,
+        )
+        .unwrap()
+    };
+    let (coarse, fine) = (bottom(1e-5), bottom(1e-6));
+    assert!(coarse / fine > 50.0, "{coarse} -> {fine} nm");
+}

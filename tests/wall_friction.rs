@@ -138,3 +138,33 @@ fn rapier_native_rolls_down_the_incline() {
         .unwrap();
     assert!(((v - exact) / exact).abs() < 1e-4, "{v} vs {exact}");
 }
+
+#[test]
+#[ignore = "a 200 ms incline: 1e6 DEM steps per series, about a second in release"]
+fn dem_keeps_rolling_and_sliding_for_200_ms() {
+    // Ten times the default duration: the DEM's contact must not drift
+    // from the closed form as the disk speeds up (same bound and reason
+    // as dem_rolls_and_slides_down_the_incline_as_the_closed_form).
+    let c = compute(&WallFrictionParams {
+        t_end: 200.0,
+        samples: 20,
+        n_psi: 2,
+        native: false,
+        ..WallFrictionParams::default()
+    })
+    .unwrap();
+    for series in ["incline_roll", "incline_slide"] {
+        for obs in ["v", "spin", "slip"] {
+            let m = c
+                .metric(
+                    series,
+                    obs,
+                    Source::Dem,
+                    Source::Analytic,
+                    MetricKind::FinalRelErr,
+                )
+                .unwrap();
+            assert!(m < 1e-4, "{series}/{obs}: {m:e}");
+        }
+    }
+}
