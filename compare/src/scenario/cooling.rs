@@ -15,6 +15,10 @@
 //!    run the event-driven engine (TC model with `t_c`, physics.md section
 //!    4) and the DEM reference (spring-dashpot, contact duration `dem_t_c`,
 //!    physics.md section 6) to `t_end`, sampling every `sample`.
+//! 4. Repeat for `runs` initial states of consecutive seeds (in parallel)
+//!    and average the samples; final ED/DEM differences are also given
+//!    paired over the realizations (mean and standard error of the per-seed
+//!    difference).
 //!
 //! Observables (`T_tr = E_tr / N = m <v^2> / 2`, `T_rot = 2 E_rot / N =
 //! I <w^2>`, both divided by `T_tr(0)` in the outputs):

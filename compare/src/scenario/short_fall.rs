@@ -13,6 +13,11 @@
 //!    physics.md section 4) and the DEM reference (spring-dashpot with
 //!    contact duration `dem_t_c`, physics.md section 6) from the same
 //!    scene to `t_end`, sampling both at the same times.
+//! 4. Repeat for `runs` packings of consecutive seeds (in parallel) and
+//!    average the samples: one small pile's fall is chaotic, the ensemble
+//!    mean is not. ED/DEM differences of the final values are also given
+//!    paired, as the mean and standard error over the realizations of the
+//!    per-seed difference, which scatters far less than either engine.
 //!
 //! Observables at each sample (engine-independent, on the snapshots):
 //!
