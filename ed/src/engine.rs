@@ -1065,6 +1065,16 @@ impl Engine {
                         prefetch(p);
                     }
                 }
+                // The heads of the next particle's 3 x 3 stencil, one line
+                // per row (wrapped rows; at an open edge a wrong row is a
+                // wasted hint, nothing more).
+                let [nx, ny] = self.grid.n;
+                let [cx, cy] = sc.coords.map(|x| x as usize);
+                for dy in [ny - 1, 0, 1] {
+                    if let Some(h) = self.head.get(((cy + dy) % ny) * nx + cx) {
+                        prefetch(h);
+                    }
+                }
             }
         }
     }
