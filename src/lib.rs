@@ -3,6 +3,6 @@
 //! benchmarks) build; the code lives in the member crates `scene`, `ed`,
 //! `dem` and `compare`, re-exported here.
 
+pub use dem;
 pub use ed;
 pub use scene;
-pub use dem;
