@@ -13,7 +13,7 @@ use crate::sweep::{parse_axis, run_sweep};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::Instant;
 
@@ -162,13 +162,15 @@ fn settings(args: &[String]) -> Result<Vec<(String, String)>, CompareError> {
 }
 
 /// A scenario and the settings to run it with.
-type Resolved = (Box<dyn scenario::Scenario>, Vec<(String, String)>);
+pub type Resolved = (Box<dyn scenario::Scenario>, Vec<(String, String)>);
 
 /// The scenario and settings of a `run` or `converge` argument: a scenario
 /// name with its `--set` values, or a scenario file whose settings come
 /// first and are overridden by `--set`. Errors in a file's settings name
-/// the file.
-fn resolve(arg: &str, set: &[String]) -> Result<Resolved, CompareError> {
+/// the file. This is the entry point of `compare run` and `compare
+/// converge`: every scenario file and `--set` value goes through it, and the
+/// scenario-file tests use it to check the messages users see.
+pub fn resolve(arg: &str, set: &[String]) -> Result<Resolved, CompareError> {
     let set = settings(set)?;
     if !file::is_scenario_file(arg) {
         let s = scenario::find(arg)?;
@@ -176,15 +178,28 @@ fn resolve(arg: &str, set: &[String]) -> Result<Resolved, CompareError> {
         return Ok((s, set));
     }
     let path = PathBuf::from(arg);
-    let f = ScenarioFile::read(&path)?;
+    let text = std::fs::read_to_string(&path).map_err(|e| CompareError::io(&path, e))?;
+    resolve_text(&text, &path, &set)
+}
+
+/// The scenario and settings of a scenario file's text (`path` names it in
+/// messages), with `--set` settings (already split into `(key, value)`)
+/// applied after the file's: what [`resolve`] does once it has read the
+/// file.
+pub fn resolve_text(
+    text: &str,
+    path: &Path,
+    set: &[(String, String)],
+) -> Result<Resolved, CompareError> {
+    let f = ScenarioFile::parse(text, path)?;
     let in_file = |e: CompareError| CompareError::InFile {
-        path: path.clone(),
+        path: path.to_path_buf(),
         source: Box::new(e),
     };
     let s = scenario::find(&f.scenario).map_err(in_file)?;
     s.check(&f.settings).map_err(in_file)?;
     let mut all = f.settings;
-    all.extend(set);
+    all.extend(set.iter().cloned());
     s.check(&all)?;
     Ok((s, all))
 }

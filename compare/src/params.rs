@@ -4,7 +4,7 @@
 //!
 //! Values are plain numbers in the key's unit (listed by `compare params
 //! SCENARIO`), or numbers with an explicit unit suffix of the same
-//! dimension: lengths in `m`, `mm` or `um`, times in `s`, `ms` or `us`
+//! dimension: lengths in `m`, `mm` or `um`, times in `s`, `ms`, `us` or `ns`
 //! (`t_end=0.045s` and `t_end=45ms` and `t_end=45` are the same when the
 //! key's unit is ms). Out-of-range or unparsable values are refused with a
 //! message naming the key, the value and the allowed range.
@@ -73,6 +73,7 @@ impl Unit {
             "s" => (1.0, 'T'),
             "ms" => (1e-3, 'T'),
             "us" => (1e-6, 'T'),
+            "ns" => (1e-9, 'T'),
             _ => return None,
         };
         let (unit_si, unit_dim) = match self {
@@ -330,6 +331,8 @@ mod tests {
         assert!((p.t - 45.0).abs() < 1e-12);
         assert_eq!((p.n, p.s, p.w.as_str()), (7, 123, "b"));
         assert!((set(&["t=250us"]).unwrap().t - 0.25).abs() < 1e-12);
+        // 1e-14 ms on 5e-3 ms: a few roundings of the two conversion factors.
+        assert!((set(&["t=5000ns"]).unwrap().t - 5e-3).abs() < 1e-14);
         assert_eq!(set(&["t=1e-3ms"]).unwrap().t, 1e-3);
         assert_eq!(set(&["t=2e1"]).unwrap().t, 20.0);
     }
