@@ -1,8 +1,9 @@
 //! No allocation per event in steady state (issue 6).
 //!
 //! A counting global allocator wraps the system one; a thread-local switch
-//! arms it only around the measured events of the current test thread, so
-//! the test harness's own threads and the set-up do not count. After a
+//! arms it only around the measured events of the current test thread, and
+//! the count is thread-local too, so the test harness's own threads, the
+//! other tests running in parallel and the set-up do not count. After a
 //! warm-up (the queue's and any scratch buffer's capacity settle), 10^5
 //! events must run without a single allocation or reallocation.
 
@@ -10,23 +11,26 @@ mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use ed::{EdParams, Engine, QueueKind};
 
 struct Counting;
 
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
 thread_local! {
     static ARMED: Cell<bool> = const { Cell::new(false) };
+    /// Allocations on this thread while armed.
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
 }
 
 fn note() {
-    // `try_with`: the thread-local may be gone during thread teardown.
+    // `try_with`: the thread-locals may be gone during thread teardown.
     if ARMED.try_with(Cell::get).unwrap_or(false) {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
     }
+}
+
+fn allocs() -> u64 {
+    ALLOCS.with(Cell::get)
 }
 
 // SAFETY: forwards every call to `System` unchanged; only counts.
@@ -59,7 +63,7 @@ fn allocations_in_steady_state(e: &mut Engine, warm: u64) -> u64 {
     for _ in 0..warm {
         e.step(&mut ()).unwrap().expect("the run goes on");
     }
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocs();
     ARMED.with(|a| a.set(true));
     let mut done = 0;
     for _ in 0..EVENTS {
@@ -69,7 +73,7 @@ fn allocations_in_steady_state(e: &mut Engine, warm: u64) -> u64 {
     }
     ARMED.with(|a| a.set(false));
     assert_eq!(done, EVENTS, "every step found an event");
-    ALLOCS.load(Ordering::Relaxed) - before
+    allocs() - before
 }
 
 fn gas(queue: QueueKind) -> Engine {
@@ -86,12 +90,12 @@ fn gas(queue: QueueKind) -> Engine {
 #[test]
 fn the_counter_sees_allocations() {
     // The instrument itself: an allocation while armed is counted.
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocs();
     ARMED.with(|a| a.set(true));
     let v: Vec<u64> = std::hint::black_box(Vec::with_capacity(16));
     ARMED.with(|a| a.set(false));
     drop(v);
-    assert_eq!(ALLOCS.load(Ordering::Relaxed) - before, 1);
+    assert_eq!(allocs() - before, 1);
 }
 
 #[test]
