@@ -6,9 +6,11 @@
 //! run).
 
 use crate::error::CompareError;
-use crate::harness::{file, Convergence, MetricKind, ScenarioFile};
+use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Exporter};
+use crate::harness::{file, Comparison, Convergence, MetricKind, ScenarioFile};
 use crate::params::split_assignment;
-use crate::scenario::{self, Progress};
+use crate::scenario::pipe_fall::{self, PipeFall};
+use crate::scenario::{self, Progress, Scenario as _};
 use crate::sweep::{parse_axis, run_sweep};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -53,6 +55,14 @@ pub enum Command {
         /// instead of each curve's last value.
         #[arg(long, value_name = "X")]
         at: Option<f64>,
+        /// Also write every sample as VTK for ParaView: OUT/vtk/disks.pvd
+        /// and one .vtp per frame (pipe-fall only).
+        #[arg(long)]
+        vtk: bool,
+        /// Also write every sample as extended XYZ for OVITO:
+        /// OUT/xyz/disks_NNNNNN.xyz (pipe-fall only).
+        #[arg(long)]
+        dump: bool,
     },
     /// Run a comparison scenario at shrinking DEM contact durations and fit
     /// the order of the ED/DEM discrepancy.
@@ -204,6 +214,50 @@ pub fn resolve_text(
     Ok((s, all))
 }
 
+/// A `run` with frame exporters (`--vtk`, `--dump`): only the pipe-fall
+/// scenario samples frames of disks; its comparison is the plain run's
+/// summary, as without the flags.
+fn run_with_frames(
+    s: &dyn scenario::Scenario,
+    set: &[(String, String)],
+    dir: &Path,
+    bar: &Bar,
+    vtk: bool,
+    dump: bool,
+) -> Result<Comparison, CompareError> {
+    if s.name() != PipeFall.name() {
+        return Err(CompareError::BadValue {
+            key: if vtk { "--vtk" } else { "--dump" }.into(),
+            value: s.name().into(),
+            expected: "the pipe-fall scenario (the only one that writes frames)".into(),
+        });
+    }
+    let p = PipeFall::params_from(set)?;
+    let mut vtk_out = if vtk {
+        Some(VtkSeries::create(&dir.join("vtk"), "disks")?)
+    } else {
+        None
+    };
+    let mut xyz_out = if dump {
+        Some(XyzSeries::create(&dir.join("xyz"), "disks")?)
+    } else {
+        None
+    };
+    let mut exporters: Vec<&mut dyn Exporter> = Vec::new();
+    if let Some(v) = vtk_out.as_mut() {
+        exporters.push(v);
+    }
+    if let Some(x) = xyz_out.as_mut() {
+        exporters.push(x);
+    }
+    let r = pipe_fall::run_exporting(&p, dir, bar, &mut exporters)?;
+    Ok(Comparison::from_summary(
+        s.name(),
+        p.to_toml()?,
+        r.summary(),
+    ))
+}
+
 fn io(e: std::io::Error) -> CompareError {
     CompareError::io(std::path::Path::new("standard output"), e)
 }
@@ -242,11 +296,17 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
             quiet,
             json,
             at,
+            vtk,
+            dump,
         } => {
             let (s, set) = resolve(&scenario, &set)?;
             let dir = dir.unwrap_or_else(|| PathBuf::from("out").join(s.name()));
             let bar = Bar::new(quiet || json);
-            let r = s.run_comparison(&set, &dir, &bar);
+            let r = if vtk || dump {
+                run_with_frames(s.as_ref(), &set, &dir, &bar, vtk, dump)
+            } else {
+                s.run_comparison(&set, &dir, &bar)
+            };
             bar.bar.finish_and_clear();
             let c = r?;
             if json {

@@ -4,6 +4,7 @@
 //!   [`scene::Snapshot`]s and [`scene::CollisionRecord`]s (activity, packing
 //!   profiles, velocities, cracks, spin order, energies);
 //! - [`render`]: PNG figures (the seed paper's Fig. 1, space-time pictures);
+//! - [`export`]: frames for ParaView (VTK) and OVITO (extended XYZ);
 //! - [`output`]: CSV files that carry every parameter of their run;
 //! - [`params`]: `key=value` parameter tables with units and ranges;
 //! - [`scenario`]: the experiments (`pipe-fall`: physics.md section 5);
@@ -15,6 +16,7 @@
 
 pub mod cli;
 pub mod error;
+pub mod export;
 pub mod harness;
 pub mod observables;
 pub mod output;

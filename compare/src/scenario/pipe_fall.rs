@@ -16,6 +16,9 @@
 //!    energies, packing-fraction profile, velocity profile and layers,
 //!    centre of mass, cracks and spin order (the observables of
 //!    [`crate::observables`]), written to CSV as they are sampled.
+//!    Optionally, every sample also goes to frame exporters
+//!    ([`run_exporting`]: VTK for ParaView, extended XYZ for OVITO,
+//!    [`crate::export`]).
 //! 4. Draw Fig. 1 (`fig1.png`) and the space-time packing fraction
 //!    (`packing.png`), write the crack tracks and the summary.
 //!
@@ -32,6 +35,7 @@ pub use params::PipeFallParams;
 
 use super::{ParamInfo, Progress, Scenario, Summary};
 use crate::error::CompareError;
+use crate::export::{Exporter, Frame};
 use crate::observables::activity::ActivityCounter;
 use crate::observables::cracks::{find_cracks, CrackParams, CrackTracker};
 use crate::observables::energy::Energies;
@@ -133,6 +137,8 @@ struct Recorder {
     pairs: PairCounter,
     dissipated: f64,
     exits: usize,
+    /// Collisions of each disk since t = 0 (for the frame exporters).
+    counts: Vec<u64>,
 }
 
 impl ed::Observer for Recorder {
@@ -140,6 +146,14 @@ impl ed::Observer for Recorder {
         self.activity.record(rec);
         self.pairs.record(rec);
         self.dissipated += rec.energy_lost;
+        if let Some(c) = self.counts.get_mut(rec.i) {
+            *c += 1;
+        }
+        if let scene::Partner::Disk(j) = rec.partner {
+            if let Some(c) = self.counts.get_mut(j) {
+                *c += 1;
+            }
+        }
     }
 
     fn on_exit(&mut self, _id: usize, _time: f64) {
@@ -489,6 +503,18 @@ pub fn run(
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<PipeFallResult, CompareError> {
+    run_exporting(p, out, progress, &mut [])
+}
+
+/// Runs like [`run`] and also hands every sample (every `sample` ms and the
+/// panel times) to each of `exporters` as a [`Frame`] (the snapshot with
+/// each disk's activity and collision count), then finishes them.
+pub fn run_exporting(
+    p: &PipeFallParams,
+    out: &Path,
+    progress: &dyn Progress,
+    exporters: &mut [&mut dyn Exporter],
+) -> Result<PipeFallResult, CompareError> {
     p.validate()?;
     create_dir(out)?;
     let toml = p.to_toml()?;
@@ -534,6 +560,7 @@ pub fn run(
         pairs: PairCounter::new(),
         dissipated: 0.0,
         exits: 0,
+        counts: vec![0; scene.disks.len()],
     };
     let mut outs = Outputs::create(out, &toml)?;
 
@@ -592,6 +619,13 @@ pub fn run(
         }
         let act = rec.activity.activity(t);
         let window_events = rec.activity.events_in_window(t);
+        for x in exporters.iter_mut() {
+            x.frame(&Frame {
+                snap: &snap,
+                activity: &act,
+                collisions: &rec.counts,
+            })?;
+        }
 
         // Energies.
         let e = Energies::of(&snap, g);
@@ -725,6 +759,9 @@ pub fn run(
         progress.update(t, t_end, engine.stats().events);
     }
     outs.finish()?;
+    for x in exporters.iter_mut() {
+        x.finish()?;
+    }
     let wall_s = started.elapsed().as_secs_f64();
 
     // Crack tracks.
