@@ -90,8 +90,19 @@ fn toml_quote(v: &str) -> String {
     format!("{v:?}")
 }
 
+/// `cases` cases from a fixed seed (the same inputs on every run, so CI is
+/// reproducible), without regression files.
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0xC0F16),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(config(256))]
 
     #[test]
     fn arbitrary_text_never_panics(text in any::<String>()) {

@@ -126,8 +126,19 @@ fn scene() -> impl Strategy<Value = Scene> {
         )
 }
 
+/// `cases` cases from a fixed seed (the same inputs on every run, so CI is
+/// reproducible), without regression files.
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5CE4E),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 192, ..ProptestConfig::default() })]
+    #![proptest_config(config(192))]
 
     #[test]
     fn no_scene_panics_validation_or_the_engines(
@@ -211,7 +222,7 @@ fn boxed_scene() -> impl Strategy<Value = Scene> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+    #![proptest_config(config(128))]
 
     #[test]
     fn no_boxed_scene_panics_the_engines_when_stepped(
@@ -223,7 +234,10 @@ proptest! {
             d.mass.is_finite() && d.mass > 0.0 && d.vel.is_finite() && d.spin.is_finite()
         }) && s.gravity.is_finite();
         let materials_ok = [s.material, s.walls[0].material].iter().all(|m| {
-            (0.0..=1.0).contains(&m.eps) && m.mu >= 0.0 && (-1.0..=1.0).contains(&m.beta0)
+            (0.0..=1.0).contains(&m.eps)
+                && m.mu.is_finite()
+                && m.mu >= 0.0
+                && (-1.0..=1.0).contains(&m.beta0)
         });
         // The grid rules out overlaps and wall crossings: what is left to
         // refuse is exactly a non-finite or non-positive number or a
