@@ -26,7 +26,9 @@
 //! runs one binary impact in every engine and in Walton's closed form;
 //! [`sample`] samples time series of a scene from either engine;
 //! [`ScenarioParams`] is the parameter plumbing a comparison scenario
-//! shares (defaults, `--set` table, TOML, listing).
+//! shares (defaults, `--set` table, checks, TOML, listing, with the
+//! defaults of choice parameters read from the TOML) and [`param`] builds
+//! one entry of a `--set` table.
 
 pub mod comparison;
 pub mod converge;
@@ -44,8 +46,19 @@ pub use file::ScenarioFile;
 pub use metrics::{Metric, MetricKind};
 pub use series::{Curve, Observable, Series, Source};
 
-use crate::params::{Access, Param};
+use crate::params::{Access, Param, Unit};
 use crate::scenario::ParamInfo;
+
+/// One entry of a `--set` table: the key, the unit of plain numbers, the
+/// one-line meaning and where the value is stored with what is allowed.
+pub fn param<P>(key: &'static str, unit: Unit, help: &'static str, access: Access<P>) -> Param<P> {
+    Param {
+        key,
+        unit,
+        help,
+        access,
+    }
+}
 
 /// The `compare params` listing of a `--set` table, with the defaults read
 /// from `defaults`; `choice` gives the default of a [`Access::Choice`]
@@ -88,10 +101,18 @@ pub trait ScenarioParams: Default + Clone + serde::Serialize {
         Ok(())
     }
 
-    /// The default of a [`Access::Choice`] parameter, as text.
+    /// The default of a [`Access::Choice`] parameter, as text. Default:
+    /// the value written under `key` in the TOML of `self` (the field
+    /// names are the `--set` keys), empty if there is none.
     fn choice_default(&self, key: &str) -> String {
-        let _ = key;
-        String::new()
+        match toml::Table::try_from(self)
+            .ok()
+            .and_then(|t| t.get(key).cloned())
+        {
+            Some(toml::Value::String(s)) => s,
+            Some(v) => v.to_string(),
+            None => String::new(),
+        }
     }
 
     /// Defaults overridden by `settings`, validated.

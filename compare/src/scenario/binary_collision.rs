@@ -22,14 +22,13 @@
 //! `v_t t_c / (a_1 + a_2)`, which moves `eps` at large `psi` (shrinking with
 //! `t_c`); rapier-native sticks with `beta = 0`.
 
-use super::{ParamInfo, Progress, Scenario, Summary};
+use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner, Rebound};
-use crate::harness::{Comparison, Observable, ScenarioParams, Series, Source};
+use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
 use crate::params::{Access, Param, Range, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 use std::time::Instant;
 
 /// Every parameter of a binary-collision sweep. Field names are the
@@ -114,12 +113,7 @@ pub(crate) const BETA0: Range = Range::closed(-1.0, 1.0);
 impl ScenarioParams for BinaryCollisionParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
-        let p = |key, unit, help, access| Param {
-            key,
-            unit,
-            help,
-            access,
-        };
+        let p = param::<Self>;
         vec![
             p(
                 "eps",
@@ -212,13 +206,6 @@ impl ScenarioParams for BinaryCollisionParams {
                 Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
             ),
         ]
-    }
-
-    fn choice_default(&self, key: &str) -> String {
-        match key {
-            "native" => self.native.to_string(),
-            _ => String::new(),
-        }
     }
 }
 
@@ -392,49 +379,17 @@ pub fn compute(p: &BinaryCollisionParams) -> Result<Comparison, CompareError> {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BinaryCollision;
 
-impl Scenario for BinaryCollision {
-    fn name(&self) -> &'static str {
-        "binary-collision"
-    }
+impl ComparisonScenario for BinaryCollision {
+    type Params = BinaryCollisionParams;
+    const NAME: &'static str = "binary-collision";
+    const ABOUT: &'static str =
+        "two disks over impact angles 0-85 deg: eps, beta, spins, rebound angle; ED, DEM, rapier-native, Walton";
+    const DEM_T_C_KEY: &'static str = "t_c";
 
-    fn about(&self) -> &'static str {
-        "two disks over impact angles 0-85 deg: eps, beta, spins, rebound angle; ED, DEM, rapier-native, Walton"
-    }
-
-    fn params(&self) -> Vec<ParamInfo> {
-        BinaryCollisionParams::infos()
-    }
-
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        BinaryCollisionParams::from_settings(self.name(), settings).map(|_| ())
-    }
-
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        BinaryCollisionParams::from_settings(self.name(), settings)?.to_toml()
-    }
-
-    fn run(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        Ok(self.run_comparison(settings, out, progress)?.summary())
-    }
-
-    fn run_comparison(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
+    fn compute(
+        p: &BinaryCollisionParams,
         _progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
-        let p = BinaryCollisionParams::from_settings(self.name(), settings)?;
-        let c = compute(&p)?;
-        c.write_outputs(out)?;
-        Ok(c)
-    }
-
-    fn dem_t_c_key(&self) -> Option<&'static str> {
-        Some("t_c")
+        compute(p)
     }
 }

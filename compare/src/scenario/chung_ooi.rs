@@ -32,14 +32,13 @@
 //! (1 + beta0) = 0.3776` (20.7 deg).
 
 use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, EPS, MU};
-use super::{ParamInfo, Progress, Scenario, Summary};
+use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner};
-use crate::harness::{Comparison, Observable, ScenarioParams, Series, Source};
+use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
 use crate::params::{Access, Param, Range, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 use std::time::Instant;
 
 /// Every parameter of the Chung & Ooi benchmarks. Field names are the
@@ -102,12 +101,7 @@ const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
 impl ScenarioParams for ChungOoiParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
-        let p = |key, unit, help, access| Param {
-            key,
-            unit,
-            help,
-            access,
-        };
+        let p = param::<Self>;
         vec![
             p(
                 "eps",
@@ -183,13 +177,6 @@ impl ScenarioParams for ChungOoiParams {
                 Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
             ),
         ]
-    }
-
-    fn choice_default(&self, key: &str) -> String {
-        match key {
-            "native" => self.native.to_string(),
-            _ => String::new(),
-        }
     }
 }
 
@@ -460,49 +447,14 @@ pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ChungOoi;
 
-impl Scenario for ChungOoi {
-    fn name(&self) -> &'static str {
-        "chung-ooi"
-    }
+impl ComparisonScenario for ChungOoi {
+    type Params = ChungOoiParams;
+    const NAME: &'static str = "chung-ooi";
+    const ABOUT: &'static str =
+        "Chung & Ooi's eight particle-impact benchmarks with glass disks: ED, DEM, rapier-native, Walton";
+    const DEM_T_C_KEY: &'static str = "t_c";
 
-    fn about(&self) -> &'static str {
-        "Chung & Ooi's eight particle-impact benchmarks with glass disks: ED, DEM, rapier-native, Walton"
-    }
-
-    fn params(&self) -> Vec<ParamInfo> {
-        ChungOoiParams::infos()
-    }
-
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        ChungOoiParams::from_settings(self.name(), settings).map(|_| ())
-    }
-
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        ChungOoiParams::from_settings(self.name(), settings)?.to_toml()
-    }
-
-    fn run(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        Ok(self.run_comparison(settings, out, progress)?.summary())
-    }
-
-    fn run_comparison(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        _progress: &dyn Progress,
-    ) -> Result<Comparison, CompareError> {
-        let p = ChungOoiParams::from_settings(self.name(), settings)?;
-        let c = compute(&p)?;
-        c.write_outputs(out)?;
-        Ok(c)
-    }
-
-    fn dem_t_c_key(&self) -> Option<&'static str> {
-        Some("t_c")
+    fn compute(p: &ChungOoiParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
+        compute(p)
     }
 }

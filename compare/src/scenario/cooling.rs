@@ -54,18 +54,16 @@ pub mod theory;
 
 pub use params::CoolingParams;
 
-use super::{ParamInfo, Progress, Scenario, Summary};
+use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::{param_infos, Comparison, Curve, Observable, Series, Source};
+use crate::harness::{Comparison, Curve, Observable, ScenarioParams, Series, Source};
 use crate::observables::energy::Energies;
-use crate::params::apply_all;
 use crate::scenario::short_fall::mean_sem;
 use init::Pcg32;
 use rayon::prelude::*;
 use scene::{
     CollisionRecord, Disk, Material, Partner, Periodic, Rect, Scene, Snapshot, Vec2, Q_DISK,
 };
-use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 use theory::Gas;
@@ -74,62 +72,15 @@ use theory::Gas;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Cooling;
 
-impl Cooling {
-    /// Parameters from `key=value` settings over the defaults, validated.
-    pub fn params_from(settings: &[(String, String)]) -> Result<CoolingParams, CompareError> {
-        let mut p = CoolingParams::default();
-        apply_all(&params::table(), "cooling", &mut p, settings)?;
-        p.validate()?;
-        Ok(p)
-    }
-}
+impl ComparisonScenario for Cooling {
+    type Params = CoolingParams;
+    const NAME: &'static str = "cooling";
+    const ABOUT: &'static str =
+        "a granular gas of rough disks cooling in a periodic box: temperatures and pressure, ED vs DEM vs mean-field theory";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
-impl Scenario for Cooling {
-    fn name(&self) -> &'static str {
-        "cooling"
-    }
-
-    fn about(&self) -> &'static str {
-        "a granular gas of rough disks cooling in a periodic box: temperatures and pressure, ED vs DEM vs mean-field theory"
-    }
-
-    fn params(&self) -> Vec<ParamInfo> {
-        param_infos(params::table(), CoolingParams::default(), |_, _| {
-            String::new()
-        })
-    }
-
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        Self::params_from(settings).map(|_| ())
-    }
-
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        Self::params_from(settings)?.to_toml()
-    }
-
-    fn run(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        Ok(self.run_comparison(settings, out, progress)?.summary())
-    }
-
-    fn run_comparison(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Comparison, CompareError> {
-        let p = Self::params_from(settings)?;
-        let c = run(&p, progress)?.comparison()?;
-        c.write_outputs(out)?;
-        Ok(c)
-    }
-
-    fn dem_t_c_key(&self) -> Option<&'static str> {
-        Some("dem_t_c")
+    fn compute(p: &CoolingParams, progress: &dyn Progress) -> Result<Comparison, CompareError> {
+        run(p, progress)?.comparison()
     }
 }
 

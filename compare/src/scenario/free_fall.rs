@@ -17,14 +17,13 @@
 //! (mm), the vertical velocity and the spin.
 
 use super::binary_collision::set_bool;
-use super::{ParamInfo, Progress, Scenario, Summary};
+use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::sample::{sample_dem, sample_ed, times};
-use crate::harness::{Comparison, Observable, ScenarioParams, Series, Source};
+use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
 use crate::params::{Access, Param, Range, Unit};
 use scene::{Disk, Rect, Scene, Snapshot, Vec2};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 use std::time::Instant;
 
 /// Every parameter of a free-fall run. Field names are the `--set` keys.
@@ -72,12 +71,7 @@ const SPEED: Range = Range::closed(-100.0, 100.0);
 impl ScenarioParams for FreeFallParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
-        let p = |key, unit, help, access| Param {
-            key,
-            unit,
-            help,
-            access,
-        };
+        let p = param::<Self>;
         vec![
             p(
                 "d",
@@ -134,13 +128,6 @@ impl ScenarioParams for FreeFallParams {
                 Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
             ),
         ]
-    }
-
-    fn choice_default(&self, key: &str) -> String {
-        match key {
-            "native" => self.native.to_string(),
-            _ => String::new(),
-        }
     }
 }
 
@@ -272,49 +259,14 @@ pub fn compute(p: &FreeFallParams) -> Result<Comparison, CompareError> {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FreeFall;
 
-impl Scenario for FreeFall {
-    fn name(&self) -> &'static str {
-        "free-fall"
-    }
+impl ComparisonScenario for FreeFall {
+    type Params = FreeFallParams;
+    const NAME: &'static str = "free-fall";
+    const ABOUT: &'static str =
+        "sanity: a disk thrown under gravity against r0 + v0 t + g t^2/2 in every engine";
+    const DEM_T_C_KEY: &'static str = "t_c";
 
-    fn about(&self) -> &'static str {
-        "sanity: a disk thrown under gravity against r0 + v0 t + g t^2/2 in every engine"
-    }
-
-    fn params(&self) -> Vec<ParamInfo> {
-        FreeFallParams::infos()
-    }
-
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        FreeFallParams::from_settings(self.name(), settings).map(|_| ())
-    }
-
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        FreeFallParams::from_settings(self.name(), settings)?.to_toml()
-    }
-
-    fn run(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        Ok(self.run_comparison(settings, out, progress)?.summary())
-    }
-
-    fn run_comparison(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        _progress: &dyn Progress,
-    ) -> Result<Comparison, CompareError> {
-        let p = FreeFallParams::from_settings(self.name(), settings)?;
-        let c = compute(&p)?;
-        c.write_outputs(out)?;
-        Ok(c)
-    }
-
-    fn dem_t_c_key(&self) -> Option<&'static str> {
-        Some("t_c")
+    fn compute(p: &FreeFallParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
+        compute(p)
     }
 }

@@ -3,6 +3,13 @@
 //! `--set` parameter table and a run that writes its outputs into a folder
 //! and returns a [`Summary`]. [`all`] lists them; adding one is adding a
 //! type and a line there.
+//!
+//! The ED/DEM comparison scenarios implement [`ComparisonScenario`]
+//! instead: a parameter type with the shared [`ScenarioParams`] plumbing
+//! (defaults, `--set` table, checks, TOML), a name, a description, the
+//! `--set` key of the DEM contact duration and a computation that returns
+//! a [`Comparison`]; one blanket implementation makes each of them a
+//! [`Scenario`] that writes the comparison's outputs.
 
 pub mod binary_collision;
 pub mod chung_ooi;
@@ -14,7 +21,7 @@ pub mod stack;
 pub mod wall_friction;
 
 use crate::error::CompareError;
-use crate::harness::Comparison;
+use crate::harness::{Comparison, ScenarioParams};
 use std::path::Path;
 
 /// Receives progress reports of a running scenario. `()` ignores them.
@@ -97,6 +104,82 @@ pub trait Scenario: Sync {
     /// no DEM run.
     fn dem_t_c_key(&self) -> Option<&'static str> {
         None
+    }
+}
+
+/// A scenario that compares engines and returns a [`Comparison`]; the
+/// blanket implementation below makes it a [`Scenario`] (parameters from
+/// [`ScenarioParams`], outputs from [`Comparison::write_outputs`]).
+pub trait ComparisonScenario: Sync {
+    /// The parameters; their field names are the `--set` keys.
+    type Params: ScenarioParams;
+    /// Name on the command line, e.g. "free-fall".
+    const NAME: &'static str;
+    /// One line saying what it does.
+    const ABOUT: &'static str;
+    /// The `--set` key of the DEM contact duration `t_c` (in s) that
+    /// `compare converge` varies.
+    const DEM_T_C_KEY: &'static str;
+
+    /// The run, without writing anything.
+    fn compute(p: &Self::Params, progress: &dyn Progress) -> Result<Comparison, CompareError>;
+
+    /// The run, with its outputs written into `out` (created if needed).
+    /// Default: [`ComparisonScenario::compute`], then
+    /// [`Comparison::write_outputs`].
+    fn compute_into(
+        p: &Self::Params,
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<Comparison, CompareError> {
+        let c = Self::compute(p, progress)?;
+        c.write_outputs(out)?;
+        Ok(c)
+    }
+}
+
+impl<T: ComparisonScenario> Scenario for T {
+    fn name(&self) -> &'static str {
+        T::NAME
+    }
+
+    fn about(&self) -> &'static str {
+        T::ABOUT
+    }
+
+    fn params(&self) -> Vec<ParamInfo> {
+        T::Params::infos()
+    }
+
+    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
+        T::Params::from_settings(T::NAME, settings).map(|_| ())
+    }
+
+    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
+        T::Params::from_settings(T::NAME, settings)?.to_toml()
+    }
+
+    fn run(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<Summary, CompareError> {
+        Ok(self.run_comparison(settings, out, progress)?.summary())
+    }
+
+    fn run_comparison(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<Comparison, CompareError> {
+        let p = T::Params::from_settings(T::NAME, settings)?;
+        T::compute_into(&p, out, progress)
+    }
+
+    fn dem_t_c_key(&self) -> Option<&'static str> {
+        Some(T::DEM_T_C_KEY)
     }
 }
 

@@ -47,15 +47,14 @@ pub mod params;
 
 pub use params::ShortFallParams;
 
-use super::{ParamInfo, Progress, Scenario, Summary};
+use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::{param_infos, Comparison, Curve, Observable, Series, Source};
+use crate::harness::{Comparison, Curve, Observable, ScenarioParams, Series, Source};
 use crate::observables::energy::Energies;
 use crate::observables::profile::{core_fraction, packing_profile, Slices};
 use crate::observables::velocity::{centre_of_mass, free_fall, layer_velocities};
 use crate::observables::Pipe;
 use crate::output::{num, CsvOut};
-use crate::params::apply_all;
 use rayon::prelude::*;
 use scene::{CollisionRecord, Scene, Snapshot, WallRole};
 use std::path::Path;
@@ -66,64 +65,28 @@ use std::time::Instant;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ShortFall;
 
-impl ShortFall {
-    /// Parameters from `key=value` settings over the defaults, validated.
-    pub fn params_from(settings: &[(String, String)]) -> Result<ShortFallParams, CompareError> {
-        let mut p = ShortFallParams::default();
-        apply_all(&params::table(), "short-fall", &mut p, settings)?;
-        p.validate()?;
-        Ok(p)
-    }
-}
+impl ComparisonScenario for ShortFall {
+    type Params = ShortFallParams;
+    const NAME: &'static str = "short-fall";
+    const ABOUT: &'static str =
+        "a small polydisperse pile released in a narrow pipe for 10 ms: centre of mass, energies, wall slip, packing, ED vs DEM";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
-impl Scenario for ShortFall {
-    fn name(&self) -> &'static str {
-        "short-fall"
+    fn compute(p: &ShortFallParams, progress: &dyn Progress) -> Result<Comparison, CompareError> {
+        run(p, progress)?.comparison()
     }
 
-    fn about(&self) -> &'static str {
-        "a small polydisperse pile released in a narrow pipe for 10 ms: centre of mass, energies, wall slip, packing, ED vs DEM"
-    }
-
-    fn params(&self) -> Vec<ParamInfo> {
-        param_infos(params::table(), ShortFallParams::default(), |_, _| {
-            String::new()
-        })
-    }
-
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        Self::params_from(settings).map(|_| ())
-    }
-
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        Self::params_from(settings)?.to_toml()
-    }
-
-    fn run(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        Ok(self.run_comparison(settings, out, progress)?.summary())
-    }
-
-    fn run_comparison(
-        &self,
-        settings: &[(String, String)],
+    /// Also writes the packing-fraction profiles ([`ShortFallRun::write_profiles`]).
+    fn compute_into(
+        p: &ShortFallParams,
         out: &Path,
         progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
-        let p = Self::params_from(settings)?;
-        let r = run(&p, progress)?;
+        let r = run(p, progress)?;
         let c = r.comparison()?;
         c.write_outputs(out)?;
         r.write_profiles(out, &c.scenario_file())?;
         Ok(c)
-    }
-
-    fn dem_t_c_key(&self) -> Option<&'static str> {
-        Some("dem_t_c")
     }
 }
 

@@ -27,14 +27,13 @@
 //! the kinetic energy (J/m, analytic: 0 at rest).
 
 use super::binary_collision::{set_bool, BETA0, EPS, MU};
-use super::{ParamInfo, Progress, Scenario, Summary};
+use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::sample::{sample_dem, sample_ed, times};
-use crate::harness::{Comparison, Observable, ScenarioParams, Series, Source};
+use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
 use crate::params::{Access, Param, Range, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 use std::time::Instant;
 
 /// Every parameter of a stack run. Field names are the `--set` keys.
@@ -99,12 +98,7 @@ impl Default for StackParams {
 impl ScenarioParams for StackParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
-        let p = |key, unit, help, access| Param {
-            key,
-            unit,
-            help,
-            access,
-        };
+        let p = param::<Self>;
         vec![
             p(
                 "n",
@@ -197,13 +191,6 @@ impl ScenarioParams for StackParams {
                 Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
             ),
         ]
-    }
-
-    fn choice_default(&self, key: &str) -> String {
-        match key {
-            "native" => self.native.to_string(),
-            _ => String::new(),
-        }
     }
 }
 
@@ -368,49 +355,14 @@ pub fn compute(p: &StackParams) -> Result<Comparison, CompareError> {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Stack;
 
-impl Scenario for Stack {
-    fn name(&self) -> &'static str {
-        "stack"
-    }
+impl ComparisonScenario for Stack {
+    type Params = StackParams;
+    const NAME: &'static str = "stack";
+    const ABOUT: &'static str =
+        "sanity: a column of disks at rest on a floor (ED with TC stays put, DEM sinks to m g / k_n sums)";
+    const DEM_T_C_KEY: &'static str = "t_c";
 
-    fn about(&self) -> &'static str {
-        "sanity: a column of disks at rest on a floor (ED with TC stays put, DEM sinks to m g / k_n sums)"
-    }
-
-    fn params(&self) -> Vec<ParamInfo> {
-        StackParams::infos()
-    }
-
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        StackParams::from_settings(self.name(), settings).map(|_| ())
-    }
-
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        StackParams::from_settings(self.name(), settings)?.to_toml()
-    }
-
-    fn run(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        Ok(self.run_comparison(settings, out, progress)?.summary())
-    }
-
-    fn run_comparison(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        _progress: &dyn Progress,
-    ) -> Result<Comparison, CompareError> {
-        let p = StackParams::from_settings(self.name(), settings)?;
-        let c = compute(&p)?;
-        c.write_outputs(out)?;
-        Ok(c)
-    }
-
-    fn dem_t_c_key(&self) -> Option<&'static str> {
-        Some("t_c")
+    fn compute(p: &StackParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
+        compute(p)
     }
 }

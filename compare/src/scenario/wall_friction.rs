@@ -42,15 +42,14 @@
 //! (docs/validation.md, and `tests/expected_discrepancies.rs`).
 
 use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, EPS, MU};
-use super::{ParamInfo, Progress, Scenario, Summary};
+use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner};
 use crate::harness::sample::{sample_dem, sample_ed, times};
-use crate::harness::{Comparison, Observable, ScenarioParams, Series, Source};
+use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
 use crate::params::{Access, Param, Range, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall, WallRole, Q_DISK};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 use std::time::Instant;
 
 /// Every parameter of a wall-friction run. Field names are the `--set`
@@ -131,12 +130,7 @@ const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
 impl ScenarioParams for WallFrictionParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
-        let p = |key, unit, help, access| Param {
-            key,
-            unit,
-            help,
-            access,
-        };
+        let p = param::<Self>;
         vec![
             p(
                 "eps_w",
@@ -242,13 +236,6 @@ impl ScenarioParams for WallFrictionParams {
                 Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
             ),
         ]
-    }
-
-    fn choice_default(&self, key: &str) -> String {
-        match key {
-            "native" => self.native.to_string(),
-            _ => String::new(),
-        }
     }
 }
 
@@ -488,49 +475,17 @@ pub fn compute(p: &WallFrictionParams) -> Result<Comparison, CompareError> {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WallFriction;
 
-impl Scenario for WallFriction {
-    fn name(&self) -> &'static str {
-        "wall-friction"
-    }
+impl ComparisonScenario for WallFriction {
+    type Params = WallFrictionParams;
+    const NAME: &'static str = "wall-friction";
+    const ABOUT: &'static str =
+        "a disk against a wall (mu_w, beta0_w) over impact angles, and rolling or sliding down an inclined wall";
+    const DEM_T_C_KEY: &'static str = "t_c";
 
-    fn about(&self) -> &'static str {
-        "a disk against a wall (mu_w, beta0_w) over impact angles, and rolling or sliding down an inclined wall"
-    }
-
-    fn params(&self) -> Vec<ParamInfo> {
-        WallFrictionParams::infos()
-    }
-
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        WallFrictionParams::from_settings(self.name(), settings).map(|_| ())
-    }
-
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        WallFrictionParams::from_settings(self.name(), settings)?.to_toml()
-    }
-
-    fn run(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        Ok(self.run_comparison(settings, out, progress)?.summary())
-    }
-
-    fn run_comparison(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
+    fn compute(
+        p: &WallFrictionParams,
         _progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
-        let p = WallFrictionParams::from_settings(self.name(), settings)?;
-        let c = compute(&p)?;
-        c.write_outputs(out)?;
-        Ok(c)
-    }
-
-    fn dem_t_c_key(&self) -> Option<&'static str> {
-        Some("t_c")
+        compute(p)
     }
 }

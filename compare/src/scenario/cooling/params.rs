@@ -13,6 +13,7 @@
 //! holds to a few per cent (docs/validation-fall-cooling.md).
 
 use crate::error::CompareError;
+use crate::harness::{param, ScenarioParams};
 use crate::params::{Access, Param, Range, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
@@ -101,129 +102,119 @@ impl Default for CoolingParams {
 
 const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
 
-/// The `--set` table of the cooling scenario.
-pub fn table() -> Vec<Param<CoolingParams>> {
-    use Access::*;
-    let p = |key, unit, help, access| Param {
-        key,
-        unit,
-        help,
-        access,
-    };
-    vec![
-        p(
-            "n",
-            Unit::None,
-            "number of disks N",
-            Count(|p| &mut p.n, 2, 100_000),
-        ),
-        p(
-            "phi",
-            Unit::None,
-            "area fraction of the periodic box",
-            F64(|p| &mut p.phi, Range::left_open(0.0, MAX_FRACTION)),
-        ),
-        p(
-            "d",
-            Unit::Mm,
-            "disk diameter",
-            F64(|p| &mut p.d_mm, Range::closed(1e-3, 1e3)),
-        ),
-        p(
-            "density",
-            Unit::None,
-            "material density, kg/m^3",
-            F64(|p| &mut p.density_kg_m3, POSITIVE),
-        ),
-        p(
-            "eps",
-            Unit::None,
-            "normal restitution",
-            F64(|p| &mut p.eps, Range::left_open(0.0, 1.0)),
-        ),
-        p(
-            "mu",
-            Unit::None,
-            "Coulomb friction",
-            F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
-        ),
-        p(
-            "beta0",
-            Unit::None,
-            "maximum tangential restitution",
-            F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
-        ),
-        p(
-            "v_rms",
-            Unit::MPerS,
-            "initial sqrt(<v^2>)",
-            F64(|p| &mut p.v_rms_m_s, Range::left_open(0.0, 1e3)),
-        ),
-        p(
-            "rot_ratio",
-            Unit::None,
-            "initial T_rot / T_tr",
-            F64(|p| &mut p.rot_ratio, Range::closed(0.0, 1e3)),
-        ),
-        p(
-            "seed",
-            Unit::None,
-            "seed of the first initial state",
-            Int(|p| &mut p.seed, 0, u64::MAX),
-        ),
-        p(
-            "runs",
-            Unit::None,
-            "realizations (seeds seed, seed + 1, ...) averaged",
-            Count(|p| &mut p.runs, 1, 10_000),
-        ),
-        p(
-            "relax_collisions",
-            Unit::None,
-            "collisions per particle of the elastic relaxation before t = 0",
-            F64(|p| &mut p.relax_collisions, Range::closed(0.0, 1e4)),
-        ),
-        p(
-            "t_end",
-            Unit::Ms,
-            "end of the run",
-            F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e6)),
-        ),
-        p(
-            "sample",
-            Unit::Ms,
-            "interval between samples (pressure: average over it)",
-            F64(|p| &mut p.sample_ms, POSITIVE),
-        ),
-        p(
-            "t_c",
-            Unit::S,
-            "TC-model contact duration of the ED engine (0: off)",
-            F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
-        ),
-        p(
-            "dem_t_c",
-            Unit::S,
-            "contact duration of the DEM reference",
-            F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
-        ),
-        p(
-            "dem_dt_fraction",
-            Unit::None,
-            "DEM steps per contact duration",
-            F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
-        ),
-    ]
-}
-
-impl CoolingParams {
-    /// The parameters as a TOML document.
-    pub fn to_toml(&self) -> Result<String, CompareError> {
-        toml::to_string(self).map_err(|e| CompareError::Toml(e.to_string()))
+impl ScenarioParams for CoolingParams {
+    /// The `--set` table of the cooling scenario.
+    fn table() -> Vec<Param<Self>> {
+        use Access::*;
+        let p = param::<Self>;
+        vec![
+            p(
+                "n",
+                Unit::None,
+                "number of disks N",
+                Count(|p| &mut p.n, 2, 100_000),
+            ),
+            p(
+                "phi",
+                Unit::None,
+                "area fraction of the periodic box",
+                F64(|p| &mut p.phi, Range::left_open(0.0, MAX_FRACTION)),
+            ),
+            p(
+                "d",
+                Unit::Mm,
+                "disk diameter",
+                F64(|p| &mut p.d_mm, Range::closed(1e-3, 1e3)),
+            ),
+            p(
+                "density",
+                Unit::None,
+                "material density, kg/m^3",
+                F64(|p| &mut p.density_kg_m3, POSITIVE),
+            ),
+            p(
+                "eps",
+                Unit::None,
+                "normal restitution",
+                F64(|p| &mut p.eps, Range::left_open(0.0, 1.0)),
+            ),
+            p(
+                "mu",
+                Unit::None,
+                "Coulomb friction",
+                F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
+            ),
+            p(
+                "beta0",
+                Unit::None,
+                "maximum tangential restitution",
+                F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
+            ),
+            p(
+                "v_rms",
+                Unit::MPerS,
+                "initial sqrt(<v^2>)",
+                F64(|p| &mut p.v_rms_m_s, Range::left_open(0.0, 1e3)),
+            ),
+            p(
+                "rot_ratio",
+                Unit::None,
+                "initial T_rot / T_tr",
+                F64(|p| &mut p.rot_ratio, Range::closed(0.0, 1e3)),
+            ),
+            p(
+                "seed",
+                Unit::None,
+                "seed of the first initial state",
+                Int(|p| &mut p.seed, 0, u64::MAX),
+            ),
+            p(
+                "runs",
+                Unit::None,
+                "realizations (seeds seed, seed + 1, ...) averaged",
+                Count(|p| &mut p.runs, 1, 10_000),
+            ),
+            p(
+                "relax_collisions",
+                Unit::None,
+                "collisions per particle of the elastic relaxation before t = 0",
+                F64(|p| &mut p.relax_collisions, Range::closed(0.0, 1e4)),
+            ),
+            p(
+                "t_end",
+                Unit::Ms,
+                "end of the run",
+                F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e6)),
+            ),
+            p(
+                "sample",
+                Unit::Ms,
+                "interval between samples (pressure: average over it)",
+                F64(|p| &mut p.sample_ms, POSITIVE),
+            ),
+            p(
+                "t_c",
+                Unit::S,
+                "TC-model contact duration of the ED engine (0: off)",
+                F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
+            ),
+            p(
+                "dem_t_c",
+                Unit::S,
+                "contact duration of the DEM reference",
+                F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
+            ),
+            p(
+                "dem_dt_fraction",
+                Unit::None,
+                "DEM steps per contact duration",
+                F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
+            ),
+        ]
     }
 
     /// Checks what the `--set` ranges cannot: combinations.
-    pub fn validate(&self) -> Result<(), CompareError> {
+    fn validate(&self) -> Result<(), CompareError> {
         let bad = |msg: String| Err(CompareError::Inconsistent(msg));
         if self.sample_ms > self.t_end_ms {
             return bad(format!(
@@ -256,7 +247,9 @@ impl CoolingParams {
         }
         Ok(())
     }
+}
 
+impl CoolingParams {
     /// Disk radius, m.
     pub fn radius_m(&self) -> f64 {
         0.5 * self.d_mm * 1e-3
@@ -302,11 +295,11 @@ mod tests {
         let f = ScenarioFile::parse(&text, std::path::Path::new("params.toml")).unwrap();
         assert_eq!(f.scenario, "cooling");
         let mut q = CoolingParams::default();
-        apply_all(&table(), "cooling", &mut q, &f.settings).unwrap();
+        apply_all(&CoolingParams::table(), "cooling", &mut q, &f.settings).unwrap();
         assert_eq!(q, p);
         // Every key of the table is a TOML key and the reverse.
         let keys: Vec<&str> = f.settings.iter().map(|s| s.0.as_str()).collect();
-        let table_keys: Vec<&str> = table().iter().map(|q| q.key).collect();
+        let table_keys: Vec<&str> = CoolingParams::table().iter().map(|q| q.key).collect();
         assert_eq!(keys.len(), table_keys.len());
         assert!(keys.iter().all(|k| table_keys.contains(k)), "{keys:?}");
     }

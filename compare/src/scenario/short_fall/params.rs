@@ -10,6 +10,7 @@
 //! section 5), released for 10 ms.
 
 use crate::error::CompareError;
+use crate::harness::{param, ScenarioParams};
 use crate::params::{Access, Param, Range, Unit};
 use scene::packing::PipePacking;
 use scene::Material;
@@ -111,147 +112,137 @@ impl Default for ShortFallParams {
 
 const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
 
-/// The `--set` table of the short-fall scenario.
-pub fn table() -> Vec<Param<ShortFallParams>> {
-    use Access::*;
-    let p = |key, unit, help, access| Param {
-        key,
-        unit,
-        help,
-        access,
-    };
-    vec![
-        p(
-            "n",
-            Unit::None,
-            "number of disks N",
-            Count(|p| &mut p.n, 1, 20_000),
-        ),
-        p(
-            "d0",
-            Unit::Mm,
-            "mean diameter d0",
-            F64(|p| &mut p.d0_mm, Range::closed(1e-3, 1e3)),
-        ),
-        p(
-            "w0",
-            Unit::Mm,
-            "diameters uniform in [d0 - w0, d0 + w0] (0: monodisperse)",
-            F64(|p| &mut p.w0_mm, Range::closed(0.0, 1e3)),
-        ),
-        p(
-            "width",
-            Unit::Mm,
-            "pipe width L",
-            F64(|p| &mut p.width_mm, Range::left_open(0.0, 1e6)),
-        ),
-        p(
-            "v_rms",
-            Unit::MPerS,
-            "initial sqrt(<v^2>)",
-            F64(|p| &mut p.v_rms_m_s, Range::closed(0.0, 100.0)),
-        ),
-        p(
-            "seed",
-            Unit::None,
-            "seed of the first packing",
-            Int(|p| &mut p.seed, 0, u64::MAX),
-        ),
-        p(
-            "runs",
-            Unit::None,
-            "realizations (seeds seed, seed + 1, ...) averaged",
-            Count(|p| &mut p.runs, 1, 10_000),
-        ),
-        p(
-            "eps",
-            Unit::None,
-            "disk-disk normal restitution",
-            F64(|p| &mut p.eps, Range::left_open(0.0, 1.0)),
-        ),
-        p(
-            "eps_w",
-            Unit::None,
-            "disk-wall normal restitution",
-            F64(|p| &mut p.eps_w, Range::left_open(0.0, 1.0)),
-        ),
-        p(
-            "mu",
-            Unit::None,
-            "disk-disk Coulomb friction",
-            F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
-        ),
-        p(
-            "mu_w",
-            Unit::None,
-            "disk-wall Coulomb friction",
-            F64(|p| &mut p.mu_w, Range::closed(0.0, 1e6)),
-        ),
-        p(
-            "beta0",
-            Unit::None,
-            "disk-disk maximum tangential restitution",
-            F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
-        ),
-        p(
-            "beta0_w",
-            Unit::None,
-            "disk-wall maximum tangential restitution",
-            F64(|p| &mut p.beta0_w, Range::closed(-1.0, 1.0)),
-        ),
-        p(
-            "t_end",
-            Unit::Ms,
-            "end of the run",
-            F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
-        ),
-        p(
-            "sample",
-            Unit::Ms,
-            "interval between samples",
-            F64(|p| &mut p.sample_ms, POSITIVE),
-        ),
-        p(
-            "t_c",
-            Unit::S,
-            "TC-model contact duration of the ED engine (0: off)",
-            F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
-        ),
-        p(
-            "dem_t_c",
-            Unit::S,
-            "contact duration of the DEM reference",
-            F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
-        ),
-        p(
-            "dem_dt_fraction",
-            Unit::None,
-            "DEM steps per contact duration",
-            F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
-        ),
-        p(
-            "slice",
-            Unit::Mm,
-            "slice height of the packing-fraction profile",
-            F64(|p| &mut p.slice_mm, POSITIVE),
-        ),
-        p(
-            "wall_gap",
-            Unit::Mm,
-            "largest gap to a side wall of a disk in the wall layer",
-            F64(|p| &mut p.wall_gap_mm, POSITIVE),
-        ),
-    ]
-}
-
-impl ShortFallParams {
-    /// The parameters as a TOML document.
-    pub fn to_toml(&self) -> Result<String, CompareError> {
-        toml::to_string(self).map_err(|e| CompareError::Toml(e.to_string()))
+impl ScenarioParams for ShortFallParams {
+    /// The `--set` table of the short-fall scenario.
+    fn table() -> Vec<Param<Self>> {
+        use Access::*;
+        let p = param::<Self>;
+        vec![
+            p(
+                "n",
+                Unit::None,
+                "number of disks N",
+                Count(|p| &mut p.n, 1, 20_000),
+            ),
+            p(
+                "d0",
+                Unit::Mm,
+                "mean diameter d0",
+                F64(|p| &mut p.d0_mm, Range::closed(1e-3, 1e3)),
+            ),
+            p(
+                "w0",
+                Unit::Mm,
+                "diameters uniform in [d0 - w0, d0 + w0] (0: monodisperse)",
+                F64(|p| &mut p.w0_mm, Range::closed(0.0, 1e3)),
+            ),
+            p(
+                "width",
+                Unit::Mm,
+                "pipe width L",
+                F64(|p| &mut p.width_mm, Range::left_open(0.0, 1e6)),
+            ),
+            p(
+                "v_rms",
+                Unit::MPerS,
+                "initial sqrt(<v^2>)",
+                F64(|p| &mut p.v_rms_m_s, Range::closed(0.0, 100.0)),
+            ),
+            p(
+                "seed",
+                Unit::None,
+                "seed of the first packing",
+                Int(|p| &mut p.seed, 0, u64::MAX),
+            ),
+            p(
+                "runs",
+                Unit::None,
+                "realizations (seeds seed, seed + 1, ...) averaged",
+                Count(|p| &mut p.runs, 1, 10_000),
+            ),
+            p(
+                "eps",
+                Unit::None,
+                "disk-disk normal restitution",
+                F64(|p| &mut p.eps, Range::left_open(0.0, 1.0)),
+            ),
+            p(
+                "eps_w",
+                Unit::None,
+                "disk-wall normal restitution",
+                F64(|p| &mut p.eps_w, Range::left_open(0.0, 1.0)),
+            ),
+            p(
+                "mu",
+                Unit::None,
+                "disk-disk Coulomb friction",
+                F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
+            ),
+            p(
+                "mu_w",
+                Unit::None,
+                "disk-wall Coulomb friction",
+                F64(|p| &mut p.mu_w, Range::closed(0.0, 1e6)),
+            ),
+            p(
+                "beta0",
+                Unit::None,
+                "disk-disk maximum tangential restitution",
+                F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
+            ),
+            p(
+                "beta0_w",
+                Unit::None,
+                "disk-wall maximum tangential restitution",
+                F64(|p| &mut p.beta0_w, Range::closed(-1.0, 1.0)),
+            ),
+            p(
+                "t_end",
+                Unit::Ms,
+                "end of the run",
+                F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
+            ),
+            p(
+                "sample",
+                Unit::Ms,
+                "interval between samples",
+                F64(|p| &mut p.sample_ms, POSITIVE),
+            ),
+            p(
+                "t_c",
+                Unit::S,
+                "TC-model contact duration of the ED engine (0: off)",
+                F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
+            ),
+            p(
+                "dem_t_c",
+                Unit::S,
+                "contact duration of the DEM reference",
+                F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
+            ),
+            p(
+                "dem_dt_fraction",
+                Unit::None,
+                "DEM steps per contact duration",
+                F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
+            ),
+            p(
+                "slice",
+                Unit::Mm,
+                "slice height of the packing-fraction profile",
+                F64(|p| &mut p.slice_mm, POSITIVE),
+            ),
+            p(
+                "wall_gap",
+                Unit::Mm,
+                "largest gap to a side wall of a disk in the wall layer",
+                F64(|p| &mut p.wall_gap_mm, POSITIVE),
+            ),
+        ]
     }
 
     /// Checks what the `--set` ranges cannot: combinations.
-    pub fn validate(&self) -> Result<(), CompareError> {
+    fn validate(&self) -> Result<(), CompareError> {
         let bad = |msg: String| Err(CompareError::Inconsistent(msg));
         if self.w0_mm >= 0.5 * self.d0_mm {
             return bad(format!(
@@ -290,7 +281,9 @@ impl ShortFallParams {
         }
         Ok(())
     }
+}
 
+impl ShortFallParams {
     /// The packing: prepared without dissipation or friction (physics.md
     /// section 5); the run switches the real materials on at `t = 0`.
     pub fn packing(&self) -> PipePacking {
@@ -337,10 +330,10 @@ mod tests {
         let text = format!("scenario = \"short-fall\"\n{}", p.to_toml().unwrap());
         let f = ScenarioFile::parse(&text, std::path::Path::new("params.toml")).unwrap();
         let mut q = ShortFallParams::default();
-        apply_all(&table(), "short-fall", &mut q, &f.settings).unwrap();
+        apply_all(&ShortFallParams::table(), "short-fall", &mut q, &f.settings).unwrap();
         assert_eq!(q, p);
         let keys: Vec<&str> = f.settings.iter().map(|s| s.0.as_str()).collect();
-        let table_keys: Vec<&str> = table().iter().map(|q| q.key).collect();
+        let table_keys: Vec<&str> = ShortFallParams::table().iter().map(|q| q.key).collect();
         assert_eq!(keys.len(), table_keys.len());
         assert!(keys.iter().all(|k| table_keys.contains(k)), "{keys:?}");
     }
