@@ -54,7 +54,7 @@ pub mod theory;
 
 pub use params::CoolingParams;
 
-use super::{ComparisonScenario, Progress};
+use super::{ComparisonScenario, Progress, Steps};
 use crate::error::CompareError;
 use crate::harness::{Comparison, Curve, Observable, ScenarioParams, Series, Source};
 use crate::observables::energy::Energies;
@@ -64,7 +64,7 @@ use rayon::prelude::*;
 use scene::{
     CollisionRecord, Disk, Material, Partner, Periodic, Rect, Scene, Snapshot, Vec2, Q_DISK,
 };
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::AtomicU64;
 use std::time::Instant;
 use theory::Gas;
 
@@ -485,26 +485,6 @@ pub fn run(p: &CoolingParams, progress: &dyn Progress) -> Result<CoolingRun, Com
         dem,
         realizations,
     })
-}
-
-/// Counts DEM steps across the parallel realizations for the progress
-/// report.
-struct Steps<'a> {
-    done: AtomicU64,
-    total: u64,
-    t_end: f64,
-    progress: &'a dyn Progress,
-}
-
-impl Steps<'_> {
-    fn add(&self, n: u64) {
-        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
-        self.progress.update(
-            self.t_end * done as f64 / self.total.max(1) as f64,
-            self.t_end,
-            done,
-        );
-    }
 }
 
 /// Wraps an engine error; a collapse suggests the TC model.

@@ -23,6 +23,7 @@ pub mod wall_friction;
 use crate::error::CompareError;
 use crate::harness::{Comparison, ScenarioParams};
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Receives progress reports of a running scenario. `()` ignores them.
 pub trait Progress: Sync {
@@ -33,6 +34,31 @@ pub trait Progress: Sync {
 }
 
 impl Progress for () {}
+
+/// Counts engine steps of runs that go on in parallel (the realizations of
+/// a scenario) and reports the fraction of the total as simulated time.
+pub(crate) struct Steps<'a> {
+    /// Steps done so far.
+    pub(crate) done: AtomicU64,
+    /// Steps of all the runs together.
+    pub(crate) total: u64,
+    /// Simulated time of one run, s.
+    pub(crate) t_end: f64,
+    /// Where the reports go.
+    pub(crate) progress: &'a dyn Progress,
+}
+
+impl Steps<'_> {
+    /// Adds `n` steps and reports.
+    pub(crate) fn add(&self, n: u64) {
+        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
+        self.progress.update(
+            self.t_end * done as f64 / self.total.max(1) as f64,
+            self.t_end,
+            done,
+        );
+    }
+}
 
 /// One line of a scenario's parameter listing.
 #[derive(Debug, Clone, PartialEq)]

@@ -47,7 +47,7 @@ pub mod params;
 
 pub use params::ShortFallParams;
 
-use super::{ComparisonScenario, Progress};
+use super::{ComparisonScenario, Progress, Steps};
 use crate::error::CompareError;
 use crate::harness::{Comparison, Curve, Observable, ScenarioParams, Series, Source};
 use crate::observables::energy::Energies;
@@ -58,7 +58,7 @@ use crate::output::{num, CsvOut};
 use rayon::prelude::*;
 use scene::{CollisionRecord, Scene, Snapshot, WallRole};
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::AtomicU64;
 use std::time::Instant;
 
 /// The short-fall scenario.
@@ -342,26 +342,6 @@ fn wall_materials(scene: &Scene, p: &ShortFallParams) -> Vec<scene::Material> {
             }
         })
         .collect()
-}
-
-/// Counts DEM steps across the parallel realizations for the progress
-/// report.
-struct Steps<'a> {
-    done: AtomicU64,
-    total: u64,
-    t_end: f64,
-    progress: &'a dyn Progress,
-}
-
-impl Steps<'_> {
-    fn add(&self, n: u64) {
-        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
-        self.progress.update(
-            self.t_end * done as f64 / self.total.max(1) as f64,
-            self.t_end,
-            done,
-        );
-    }
 }
 
 /// Runs both engines on one packing (protocol steps 2 and 3).
