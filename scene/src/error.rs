@@ -103,6 +103,38 @@ pub enum SceneError {
         /// "x" or "y".
         axis: &'static str,
     },
+    /// A wall disk names a wall that does not exist.
+    #[error("wall disk {wall_disk} lines wall {wall}, but the scene has {walls} walls, expected an index below {walls}")]
+    WallDiskWall {
+        /// Wall disk index.
+        wall_disk: usize,
+        /// The wall index it names.
+        wall: usize,
+        /// Number of walls in the scene.
+        walls: usize,
+    },
+    /// A wall disk's radius is zero or negative.
+    #[error("wall disk {wall_disk} has radius {value} m, expected a positive radius")]
+    WallDiskRadius {
+        /// Wall disk index.
+        wall_disk: usize,
+        /// The offending radius, m.
+        value: f64,
+    },
+    /// A disk overlaps a wall disk.
+    #[error("disk {disk} overlaps wall disk {wall_disk} by {overlap:.3e} m (centres {distance:.6e} m apart, radii sum {contact:.6e} m), expected no overlap")]
+    OverlapWallDisk {
+        /// Disk index.
+        disk: usize,
+        /// Wall disk index.
+        wall_disk: usize,
+        /// Overlap depth, m.
+        overlap: f64,
+        /// Centre distance, m.
+        distance: f64,
+        /// Sum of radii, m.
+        contact: f64,
+    },
     /// A wall with a zero normal.
     #[error("wall '{wall}' has a zero normal, expected a unit normal")]
     WallNormal {
@@ -235,7 +267,99 @@ pub(crate) fn validate(scene: &Scene) -> Result<(), SceneError> {
             });
         }
     }
-    check_overlaps(scene, a_max)
+    check_overlaps(scene, a_max)?;
+    check_wall_disks(scene, a_max)
+}
+
+/// Checks the wall disks (finite, positive radius, an existing wall) and
+/// that no disk overlaps one, with a hash grid of the wall disks whose cell
+/// is the largest contact distance: O(N + N_w).
+fn check_wall_disks(scene: &Scene, a_max: f64) -> Result<(), SceneError> {
+    for (k, w) in scene.wall_disks.iter().enumerate() {
+        finite_vec(&|| format!("wall disk {k} position"), w.pos)?;
+        finite(|| format!("wall disk {k} radius"), w.radius())?;
+        if w.radius() <= 0.0 {
+            return Err(SceneError::WallDiskRadius {
+                wall_disk: k,
+                value: w.radius(),
+            });
+        }
+        if w.wall >= scene.walls.len() {
+            return Err(SceneError::WallDiskWall {
+                wall_disk: k,
+                wall: w.wall,
+                walls: scene.walls.len(),
+            });
+        }
+    }
+    if scene.wall_disks.is_empty() || scene.disks.is_empty() {
+        return Ok(());
+    }
+    let aw_max = scene
+        .wall_disks
+        .iter()
+        .map(|w| w.radius())
+        .fold(0.0, f64::max);
+    let cell = a_max + aw_max;
+    let size = scene.domain.size();
+    let nper = |len: f64| ((len / cell).floor() as i64).max(1);
+    let (nx, ny) = (nper(size.x), nper(size.y));
+    let key = |p: Vec2| -> (i64, i64) {
+        let rel = p - scene.domain.min;
+        let mut cx = (rel.x / cell).floor() as i64;
+        let mut cy = (rel.y / cell).floor() as i64;
+        if scene.periodic.x {
+            cx = cx.rem_euclid(nx);
+        }
+        if scene.periodic.y {
+            cy = cy.rem_euclid(ny);
+        }
+        (cx, cy)
+    };
+    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for (k, w) in scene.wall_disks.iter().enumerate() {
+        grid.entry(key(w.pos)).or_default().push(k);
+    }
+    for (i, d) in scene.disks.iter().enumerate() {
+        let (cx, cy) = key(d.pos);
+        let mut worst: Option<(usize, f64, f64, f64)> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let (mut ox, mut oy) = (cx + dx, cy + dy);
+                if scene.periodic.x {
+                    ox = ox.rem_euclid(nx);
+                }
+                if scene.periodic.y {
+                    oy = oy.rem_euclid(ny);
+                }
+                let Some(members) = grid.get(&(ox, oy)) else {
+                    continue;
+                };
+                for &k in members {
+                    let w = &scene.wall_disks[k];
+                    let contact = d.radius() + w.radius();
+                    let distance = scene.separation(d.pos, w.pos).length();
+                    let overlap = contact - distance;
+                    if overlap > CONTACT_TOLERANCE * contact && worst.is_none_or(|(k0, ..)| k < k0)
+                    {
+                        worst = Some((k, overlap, distance, contact));
+                    }
+                }
+            }
+        }
+        // Disks in index order, the lowest wall disk for the first offender,
+        // so the message does not depend on hash order.
+        if let Some((wall_disk, overlap, distance, contact)) = worst {
+            return Err(SceneError::OverlapWallDisk {
+                disk: i,
+                wall_disk,
+                overlap,
+                distance,
+                contact,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Finds the first overlapping pair with a hash grid of cell size `2 a_max`:

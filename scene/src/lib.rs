@@ -22,12 +22,14 @@ mod material;
 pub mod packing;
 mod snapshot;
 mod wall;
+mod wall_disk;
 
 pub use disk::{Disk, Q_DISK};
 pub use error::SceneError;
 pub use material::Material;
 pub use snapshot::{CollisionRecord, Partner, Snapshot};
 pub use wall::{Wall, WallRole};
+pub use wall_disk::WallDisk;
 
 pub use parry2d_f64::math::{Pose, Real, Vector as Vec2};
 pub use parry2d_f64::shape::{Ball, HalfSpace};
@@ -78,6 +80,9 @@ pub struct Scene {
     pub disks: Vec<Disk>,
     /// The walls, indexed by their position in this vector.
     pub walls: Vec<Wall>,
+    /// The immobile disks of rough walls, indexed by their position in this
+    /// vector. Default: none (flat walls).
+    pub wall_disks: Vec<WallDisk>,
     /// The region the disks live in, m. In periodic directions it is the
     /// periodic cell; otherwise it sizes the engines' spatial grids, and disks
     /// may leave it (upwards, say) without error.
@@ -100,6 +105,7 @@ impl Scene {
         Self {
             disks: Vec::new(),
             walls: Vec::new(),
+            wall_disks: Vec::new(),
             domain,
             periodic: Periodic::default(),
             gravity: Vec2::new(0.0, -G_STANDARD),
@@ -118,6 +124,12 @@ impl Scene {
     pub fn add_wall(&mut self, wall: Wall) -> usize {
         self.walls.push(wall);
         self.walls.len() - 1
+    }
+
+    /// Adds an immobile wall disk and returns its index.
+    pub fn add_wall_disk(&mut self, wall_disk: WallDisk) -> usize {
+        self.wall_disks.push(wall_disk);
+        self.wall_disks.len() - 1
     }
 
     /// Index of the first wall with this role, if any.

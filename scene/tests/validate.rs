@@ -1,7 +1,7 @@
 //! Each way a scene can be ill-posed gives an error that names the particle
 //! or wall and the value (issue: "Validating a scene").
 
-use scene::{Disk, Material, Periodic, Rect, Scene, SceneError, Vec2, Wall};
+use scene::{Disk, Material, Periodic, Rect, Scene, SceneError, Vec2, Wall, WallDisk};
 
 const A: f64 = 0.5e-3; // disk radius, m
 const M: f64 = 1e-3; // disk mass, kg
@@ -213,5 +213,81 @@ fn overlap_check_scales_to_many_disks() {
     assert!(
         matches!(e, SceneError::Overlap { i, j, .. } if i == k && j == k + n),
         "{e:?}"
+    );
+}
+
+/// The good scene with a rough left wall: wall disks of radius `A` centred
+/// on the wall line, one diameter apart.
+fn rough() -> Scene {
+    let mut s = good();
+    for k in 0..10 {
+        let y = (2 * k + 1) as f64 * A;
+        s.add_wall_disk(WallDisk::new(Vec2::new(0.0, y), A, 0));
+    }
+    s
+}
+
+#[test]
+fn a_rough_wall_validates_and_its_disks_may_touch_each_other() {
+    let s = rough();
+    s.validate().unwrap();
+    // Neighbouring wall disks touch (centres 2A apart): not an error.
+    let d = s.wall_disks[1].pos - s.wall_disks[0].pos;
+    assert_eq!(d.length(), 2.0 * A);
+}
+
+#[test]
+fn disk_overlapping_a_wall_disk() {
+    let mut s = rough();
+    // Disk 0 put 1.5 A from wall disk 1's centre: 0.5 A of overlap.
+    s.disks[0].pos = s.wall_disks[1].pos + Vec2::new(1.5 * A, 0.0);
+    let (e, msg) = err(&s);
+    assert!(
+        matches!(
+            e,
+            SceneError::OverlapWallDisk {
+                disk: 0,
+                wall_disk: 1,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(
+        msg,
+        "disk 0 overlaps wall disk 1 by 2.500e-4 m (centres 7.500000e-4 m apart, radii sum 1.000000e-3 m), expected no overlap"
+    );
+}
+
+#[test]
+fn wall_disk_naming_a_missing_wall() {
+    let mut s = rough();
+    s.wall_disks[3].wall = 7;
+    let (e, msg) = err(&s);
+    assert!(
+        matches!(e, SceneError::WallDiskWall { wall_disk: 3, .. }),
+        "{e:?}"
+    );
+    assert_eq!(
+        msg,
+        "wall disk 3 lines wall 7, but the scene has 3 walls, expected an index below 3"
+    );
+}
+
+#[test]
+fn wall_disk_with_a_bad_radius_or_position() {
+    let mut s = rough();
+    s.wall_disks[2].ball.radius = 0.0;
+    let (_, msg) = err(&s);
+    assert_eq!(
+        msg,
+        "wall disk 2 has radius 0 m, expected a positive radius"
+    );
+    let mut s = rough();
+    s.wall_disks[4].pos.y = f64::NAN;
+    let (_, msg) = err(&s);
+    assert_eq!(
+        msg,
+        "wall disk 4 position y is NaN, expected a finite number"
     );
 }
