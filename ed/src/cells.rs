@@ -189,6 +189,23 @@ impl Grid {
         }
     }
 
+    /// The image shift bringing `p` (at most one period outside) back into
+    /// the periodic cell: `+-period` along periodic axes where `p` is out,
+    /// else 0. Subtract it from the position.
+    pub fn image_shift(&self, p: Vec2) -> Vec2 {
+        let mut s = Vec2::ZERO;
+        for a in 0..2 {
+            if self.periodic[a] {
+                if p[a] >= self.edges[a][self.n[a]] {
+                    s[a] = self.period[a];
+                } else if p[a] < self.edges[a][0] {
+                    s[a] = -self.period[a];
+                }
+            }
+        }
+        s
+    }
+
     /// The period vector (domain size) along periodic axes.
     pub fn period(&self, a: usize) -> f64 {
         self.period[a]

@@ -27,7 +27,7 @@ use crate::cells::{Grid, Lists, NONE};
 use crate::predict;
 use crate::queue::{EventQueue, Queue};
 use crate::rules::{self, Body};
-use crate::{Axis, EdError, EdParams, Event, EventKind, Observer};
+use crate::{Axis, EdError, EdParams, Event, EventKind, Neighbours, Observer};
 
 /// The hot part of a particle's state (one cache line).
 #[derive(Debug, Clone, Copy)]
@@ -152,6 +152,199 @@ struct Props {
     collisions: u64,
 }
 
+/// Bits of a neighbour entry holding the index; the image code sits above.
+const NB_BITS: u32 = 28;
+/// Mask of the index part of a neighbour entry.
+const NB_MASK: u32 = (1 << NB_BITS) - 1;
+
+/// The image code of a shift (each component `-period`, `0` or `+period`):
+/// `(sx + 1) + 3 (sy + 1)` with `sx, sy` the signs; `8 - code` is the
+/// opposite shift's.
+#[inline]
+fn shift_code(s: Vec2) -> u32 {
+    let sign = |x: f64| -> u32 {
+        if x > 0.0 {
+            2
+        } else if x < 0.0 {
+            0
+        } else {
+            1
+        }
+    };
+    sign(s.x) + 3 * sign(s.y)
+}
+
+/// The neighbour search [`Neighbours::Auto`] stands for in `scene`: lists
+/// when the packing fraction of the disks' bounding box (the period along
+/// periodic axes) reaches [`Neighbours::AUTO_PHI`].
+fn resolve_neighbours(scene: &Scene, n: Neighbours) -> Neighbours {
+    if n != Neighbours::Auto {
+        return n;
+    }
+    let (mut lo, mut hi) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
+    let mut area = 0.0;
+    for d in &scene.disks {
+        let a = d.radius();
+        lo = lo.min(d.pos - Vec2::splat(a));
+        hi = hi.max(d.pos + Vec2::splat(a));
+        area += std::f64::consts::PI * a * a;
+    }
+    let mut size = hi - lo;
+    if scene.periodic.x {
+        size.x = scene.domain.max.x - scene.domain.min.x;
+    }
+    if scene.periodic.y {
+        size.y = scene.domain.max.y - scene.domain.min.y;
+    }
+    let box_area = size.x * size.y;
+    if box_area > 0.0 && area / box_area >= Neighbours::AUTO_PHI {
+        Neighbours::List {
+            shell: Neighbours::DEFAULT_SHELL,
+        }
+    } else {
+        Neighbours::CellList
+    }
+}
+
+/// Old entries a rebuild remembers to tell the new ones apart (larger
+/// lists are scanned whole).
+const OLD_MAX: usize = 32;
+
+/// A rebuild's old entries and the new ones found.
+struct Fresh {
+    old: [u32; OLD_MAX],
+    n_old: usize,
+    new: [u32; OLD_MAX],
+    n_new: usize,
+    overflow: bool,
+}
+
+impl Fresh {
+    #[inline]
+    fn note(&mut self, e: u32) {
+        if !self.old[..self.n_old].contains(&e) {
+            if self.n_new < OLD_MAX {
+                self.new[self.n_new] = e;
+                self.n_new += 1;
+            } else {
+                self.overflow = true;
+            }
+        }
+    }
+}
+
+/// One cache line of neighbour entries.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Line([u32; 16]);
+
+/// A disk's shell: its centre (the position at its last rebuild, in the
+/// particle's own frame) and its link in the shell-centre grid.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+struct Shell {
+    c: Vec2,
+    radius: f64,
+    next: u32,
+    cell: u32,
+}
+
+/// Neighbour lists with a shell (Smallenburg 2022), [`Neighbours::List`].
+///
+/// Disk `i`'s list holds every disk `j` (with its periodic image) that can
+/// touch `i` while both stay in their square shells of half-width `delta`
+/// around their centres `c`: the distance from `c_i - c_j` to the square
+/// `[-2 delta, 2 delta]^2` is below `a_i + a_j`. The lists are symmetric;
+/// a rebuild removes `i` from its old neighbours' lists and adds it to the
+/// new ones'. Each list is `lines` cache lines: the length, then entries
+/// `j | code << NB_BITS` (see [`shift_code`]).
+#[derive(Debug, Clone, Default)]
+struct NbLists {
+    /// Shell half-width, m.
+    delta: f64,
+    /// Twice the shell half-width with a round-off margin, m: the criterion.
+    reach: f64,
+    /// Lines per list.
+    lines: usize,
+    /// Entries per list.
+    cap: usize,
+    data: Vec<Line>,
+    shell: Vec<Shell>,
+    /// Image shift per code.
+    shifts: [Vec2; 9],
+}
+
+impl NbLists {
+    #[inline(always)]
+    fn flat(&self) -> &[u32] {
+        // SAFETY: `Line` is `repr(C)` over `[u32; 16]` with size 64 and
+        // alignment 64, so `len` lines are exactly `16 len` contiguous,
+        // initialised `u32`s.
+        unsafe {
+            std::slice::from_raw_parts(self.data.as_ptr().cast::<u32>(), self.data.len() * 16)
+        }
+    }
+
+    #[inline(always)]
+    fn flat_mut(&mut self) -> &mut [u32] {
+        // SAFETY: as in `flat`, with the unique borrow of `data`.
+        unsafe {
+            std::slice::from_raw_parts_mut(
+                self.data.as_mut_ptr().cast::<u32>(),
+                self.data.len() * 16,
+            )
+        }
+    }
+
+    /// Disk `i`'s entries.
+    #[inline(always)]
+    fn list(&self, i: usize) -> &[u32] {
+        let base = i * self.lines * 16;
+        let f = self.flat();
+        let n = f[base] as usize;
+        &f[base + 1..base + 1 + n]
+    }
+
+    /// Appends an entry to `i`'s list; `false` if it is full.
+    #[inline]
+    fn push(&mut self, i: usize, e: u32) -> bool {
+        let (base, cap) = (i * self.lines * 16, self.cap);
+        let f = self.flat_mut();
+        let n = f[base] as usize;
+        if n >= cap {
+            return false;
+        }
+        f[base + 1 + n] = e;
+        f[base] = n as u32 + 1;
+        true
+    }
+
+    /// Removes every entry naming `j` from `i`'s list (swap with the last).
+    #[inline]
+    fn remove_all(&mut self, i: usize, j: u32) {
+        let base = i * self.lines * 16;
+        let f = self.flat_mut();
+        let mut n = f[base] as usize;
+        let mut k = 0;
+        while k < n {
+            if f[base + 1 + k] & NB_MASK == j {
+                n -= 1;
+                f[base + 1 + k] = f[base + 1 + n];
+            } else {
+                k += 1;
+            }
+        }
+        f[base] = n as u32;
+    }
+
+    /// Empties `i`'s list.
+    #[inline]
+    fn clear(&mut self, i: usize) {
+        let base = i * self.lines * 16;
+        self.flat_mut()[base] = 0;
+    }
+}
+
 #[derive(Debug, Clone)]
 struct WallState {
     normal: Vec2,
@@ -172,8 +365,8 @@ struct GuardState {
 /// Counters of what the engine has done.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
-    /// Events processed: collisions, cell crossings and exits (stale events
-    /// not included).
+    /// Events processed: collisions, cell crossings, shell exits and exits
+    /// (stale events not included).
     pub events: u64,
     /// Disk-disk collisions.
     pub pair_collisions: u64,
@@ -181,6 +374,8 @@ pub struct Stats {
     pub wall_collisions: u64,
     /// Cell crossings.
     pub cell_crossings: u64,
+    /// Shell exits (neighbour-list rebuilds, [`crate::Neighbours::List`]).
+    pub shell_exits: u64,
     /// Events found stale (a partner's trajectory had changed) and dropped.
     pub stale_events: u64,
     /// Disks that left through the outflow level.
@@ -236,6 +431,13 @@ pub struct Engine {
     /// kernel's comparisons are false and it returns "no contact".
     ghost: u32,
     kin: Vec<Kin>,
+    /// Neighbour lists ([`Neighbours::List`]); then `grid`, `head` and the
+    /// shells' links form the shell-centre grid, and `Sched::coords` and
+    /// `Sched::prev` refer to it.
+    lists: bool,
+    nb: NbLists,
+    /// Largest radius, m.
+    a_max: f64,
     props: Vec<Props>,
     active: Vec<bool>,
     sched: Vec<Sched>,
@@ -273,13 +475,73 @@ impl Engine {
         }
         let n = scene.disks.len();
         let periodic = [scene.periodic.x, scene.periodic.y];
+        let a_max = scene.max_radius();
+        let (lists, delta) = match resolve_neighbours(scene, params.neighbours) {
+            Neighbours::List { shell } => (true, shell * 2.0 * a_max),
+            _ => (false, 0.0),
+        };
+        if lists && n >= NB_MASK as usize {
+            return Err(EdError::TooManyDisks {
+                n,
+                max: NB_MASK as usize,
+            });
+        }
+        // The criterion's `2 delta`, with a margin for a disk found a
+        // round-off beyond its shell at its exit event.
+        let reach = 2.0 * delta * (1.0 + 1e-6);
         let grid = Grid::new(
             scene.domain.min,
             scene.domain.max,
             periodic,
-            2.0 * scene.max_radius(),
+            // Cell lists: one diameter; shell centres: the criterion's range.
+            (2.0 * a_max + reach) * if lists { 1.0 + 1e-9 } else { 1.0 },
             4 * n + 4096,
         );
+        let nb = if lists {
+            // Capacity: a neighbour k of j has |c_k - c_j| < 2 a_max +
+            // sqrt(2) reach and its centre within sqrt(2) delta of c_k, so
+            // it lies within R = 2 a_max + 3 sqrt(2) delta' of c_j; the
+            // concentric disks of radius a_min of those non-overlapping
+            // disks are disjoint and inside radius R + a_min: at most
+            // ((R + a_min) / a_min)^2 of them (one more for round-off).
+            let a_min = scene
+                .disks
+                .iter()
+                .map(|d| d.radius())
+                .fold(f64::INFINITY, f64::min)
+                .min(a_max);
+            let big_r = 2.0 * a_max + 1.5 * std::f64::consts::SQRT_2 * reach + a_min;
+            let cap = if n == 0 {
+                1
+            } else {
+                ((big_r / a_min).powi(2).floor() as usize + 1).min(n.saturating_mul(9))
+            };
+            let lines = (cap + 1).div_ceil(16);
+            let mut shifts = [Vec2::ZERO; 9];
+            for (code, s) in shifts.iter_mut().enumerate() {
+                let (sx, sy) = ((code % 3) as f64 - 1.0, (code / 3) as f64 - 1.0);
+                *s = Vec2::new(sx * grid.period(0), sy * grid.period(1));
+            }
+            NbLists {
+                delta,
+                reach,
+                lines,
+                cap: lines * 16 - 1,
+                data: vec![Line([0; 16]); n * lines],
+                shell: vec![
+                    Shell {
+                        c: Vec2::ZERO,
+                        radius: 0.0,
+                        next: NONE,
+                        cell: NONE,
+                    };
+                    n
+                ],
+                shifts,
+            }
+        } else {
+            NbLists::default()
+        };
         let walls = scene
             .walls
             .iter()
@@ -299,10 +561,13 @@ impl Engine {
             disk_material: scene.material,
             outflow_y: scene.outflow_y,
             queue: Queue::new(params.queue, n),
-            head: vec![n as u32; grid.len()],
+            head: vec![if lists { NONE } else { n as u32 }; grid.len()],
             ghost: n as u32,
             grid,
             kin: Vec::with_capacity(n + 1),
+            lists,
+            nb,
+            a_max,
             props: scene
                 .disks
                 .iter()
@@ -347,7 +612,13 @@ impl Engine {
                 next: n as u32,
                 cell: cell as u32,
             });
-            e.cell_insert(cell, i);
+            if lists {
+                e.nb.shell[i].c = pos;
+                e.nb.shell[i].radius = d.radius();
+                e.shell_insert(cell, i);
+            } else {
+                e.cell_insert(cell, i);
+            }
         }
         e.kin.push(Kin {
             pos: Vec2::NAN,
@@ -358,6 +629,12 @@ impl Engine {
             next: n as u32,
             cell: u32::MAX,
         });
+        if lists {
+            for i in 0..n {
+                let c = e.nb.shell[i].c;
+                e.link(i, c, e.coords(i), i + 1, None)?;
+            }
+        }
         for i in 0..n {
             e.predict(i)?;
         }
@@ -402,6 +679,17 @@ impl Engine {
     /// Current simulated time, s.
     pub fn time(&self) -> f64 {
         self.now
+    }
+
+    /// The neighbour search in use ([`Neighbours::Auto`] resolved).
+    pub fn neighbours(&self) -> Neighbours {
+        if self.lists {
+            Neighbours::List {
+                shell: self.nb.delta / (2.0 * self.a_max),
+            }
+        } else {
+            Neighbours::CellList
+        }
     }
 
     /// The parameters the engine runs with.
@@ -592,6 +880,10 @@ impl Engine {
             self.stats.stale_events += 1;
             self.predict(i)?;
             Ok(None)
+        } else if self.lists {
+            self.stats.shell_exits += 1;
+            self.rebuild(i)?;
+            Ok(Some(self.event(i, EventKind::ShellExit)))
         } else {
             let c = self.sched[i].cross;
             self.cross(i, c)?;
@@ -842,7 +1134,12 @@ impl Engine {
     }
 
     fn exit(&mut self, i: usize, obs: &mut impl Observer) {
-        self.cell_remove(i);
+        if self.lists {
+            self.unlink(i);
+            self.shell_remove(i);
+        } else {
+            self.cell_remove(i);
+        }
         self.active[i] = false;
         self.kin[i].version = self.kin[i].version.wrapping_add(1);
         self.n_active -= 1;
@@ -899,21 +1196,185 @@ impl Engine {
         self.schedule(i, r, v, &best)
     }
 
+    // ---------------------------------------------------- neighbour lists
+
+    /// A shell exit: `i` leaves its old neighbours' lists, takes its
+    /// position now (brought into the periodic cell) as its new shell
+    /// centre, moves in the shell-centre grid, builds its new list and is
+    /// fully re-predicted over it.
+    ///
+    /// Like a cell crossing, a rebuild keeps the best trajectory event and
+    /// evaluates only the disks new to the list: every pair that stays
+    /// listed was scanned by whichever of the two was predicted last. (When
+    /// the centre wraps across a periodic boundary the image codes change
+    /// and the whole list is scanned.)
+    fn rebuild(&mut self, i: usize) -> Result<(), EdError> {
+        let mut old = [0u32; OLD_MAX];
+        let n_old = self.nb.list(i).len();
+        let keep = n_old <= OLD_MAX;
+        if keep {
+            old[..n_old].copy_from_slice(self.nb.list(i));
+        }
+        self.unlink(i);
+        let shift = self.grid.image_shift(self.state_at(i).0);
+        let keep = keep && shift == Vec2::ZERO;
+        self.kin[i].pos -= shift;
+        let (r, v) = self.state_at(i);
+        let c = self.grid.coords_of(r);
+        let cell = self.grid.index(c);
+        if cell != self.nb.shell[i].cell as usize {
+            self.shell_remove(i);
+            self.shell_insert(cell, i);
+        }
+        self.nb.shell[i].c = r;
+        self.sched[i].coords = c.map(|x| x as u32);
+        if !keep {
+            self.link(i, r, c, 0, None)?;
+            return self.predict(i);
+        }
+        let mut fresh = Fresh {
+            old,
+            n_old,
+            new: [0; OLD_MAX],
+            n_new: 0,
+            overflow: false,
+        };
+        self.link(i, r, c, 0, Some(&mut fresh))?;
+        if fresh.overflow {
+            return self.predict(i);
+        }
+        let mut best = Best {
+            pend: self.sched[i].pend,
+            nan: false,
+        };
+        let entries = &fresh.new[..fresh.n_new];
+        if self.has_gravity {
+            self.scan_entries::<true>(i, r, v, entries, &mut best);
+        } else {
+            self.scan_entries::<false>(i, r, v, entries, &mut best);
+        }
+        self.schedule(i, r, v, &best)
+    }
+
+    /// Adds to `i`'s list (and `i` to theirs) every disk `j >= min_j`,
+    /// `j != i`, of the shell-centre grid around cell `c` that meets the
+    /// list criterion with `i`'s centre `r`.
+    /// With `fresh`, the entries not among `fresh.old` are also collected in
+    /// `fresh.new`.
+    fn link(
+        &mut self,
+        i: usize,
+        r: Vec2,
+        c: [usize; 2],
+        min_j: usize,
+        mut fresh: Option<&mut Fresh>,
+    ) -> Result<(), EdError> {
+        let ai = self.kin[i].radius;
+        let reach = Vec2::splat(self.nb.reach);
+        let (stencil, m) = self.stencil(c);
+        for &(cell, s) in &stencil[..m] {
+            let code = shift_code(s);
+            let mut j = self.head[cell];
+            while j != NONE {
+                let ju = j as usize;
+                let sh = self.nb.shell[ju];
+                if ju != i && ju >= min_j {
+                    let d = r - (sh.c + s);
+                    let out = (d.abs() - reach).max(Vec2::ZERO);
+                    let contact = ai + sh.radius;
+                    if out.length_squared() < contact * contact {
+                        let e = j | code << NB_BITS;
+                        if let Some(f) = fresh.as_deref_mut() {
+                            f.note(e);
+                        }
+                        let full = !self.nb.push(i, e)
+                            || !self.nb.push(ju, i as u32 | (8 - code) << NB_BITS);
+                        if full {
+                            return Err(EdError::NeighbourListFull {
+                                particle: i,
+                                capacity: self.nb.cap,
+                                time: self.now,
+                            });
+                        }
+                    }
+                }
+                j = sh.next;
+            }
+        }
+        Ok(())
+    }
+
+    /// Takes `i` out of its neighbours' lists and empties its own.
+    fn unlink(&mut self, i: usize) {
+        let (base, n) = (i * self.nb.lines * 16, self.nb.list(i).len());
+        for k in 0..n {
+            let j = self.nb.flat()[base + 1 + k] & NB_MASK;
+            self.nb.remove_all(j as usize, i as u32);
+        }
+        self.nb.clear(i);
+    }
+
+    /// The 3 x 3 cells around `c` with their image shifts (fewer at open
+    /// edges): the array and how many of it are used.
+    fn stencil(&self, c: [usize; 2]) -> ([(usize, Vec2); 9], usize) {
+        let mut out = [(0, Vec2::ZERO); 9];
+        let mut m = 0;
+        let cols = [-1, 0, 1].map(|d| self.grid.offset(0, c[0], d));
+        for dy in [-1, 0, 1] {
+            let Some((cy, sy)) = self.grid.offset(1, c[1], dy) else {
+                continue;
+            };
+            for &(cx, sx) in cols.iter().flatten() {
+                out[m] = (self.grid.index([cx, cy]), Vec2::new(sx, sy));
+                m += 1;
+            }
+        }
+        (out, m)
+    }
+
+    /// Puts `i` at the front of shell-grid cell `c`'s list.
+    fn shell_insert(&mut self, c: usize, i: usize) {
+        let h = self.head[c];
+        self.nb.shell[i].next = h;
+        self.nb.shell[i].cell = c as u32;
+        self.sched[i].prev = NONE;
+        if h != NONE {
+            self.sched[h as usize].prev = i as u32;
+        }
+        self.head[c] = i as u32;
+    }
+
+    /// Takes `i` out of its shell-grid cell's list.
+    fn shell_remove(&mut self, i: usize) {
+        let (p, n) = (self.sched[i].prev, self.nb.shell[i].next);
+        if p == NONE {
+            self.head[self.nb.shell[i].cell as usize] = n;
+        } else {
+            self.nb.shell[p as usize].next = n;
+        }
+        if n != NONE {
+            self.sched[n as usize].prev = p;
+        }
+        self.nb.shell[i].next = NONE;
+        self.nb.shell[i].cell = NONE;
+        self.sched[i].prev = NONE;
+    }
+
     // -------------------------------------------------------- prediction
 
     /// Full prediction of `i`'s next events from its state now.
     fn predict(&mut self, i: usize) -> Result<(), EdError> {
-        if self.has_gravity {
-            self.predict_with::<true>(i)
-        } else {
-            self.predict_with::<false>(i)
+        match (self.lists, self.has_gravity) {
+            (true, true) => self.predict_list::<true>(i),
+            (true, false) => self.predict_list::<false>(i),
+            (false, true) => self.predict_with::<true>(i),
+            (false, false) => self.predict_with::<false>(i),
         }
     }
 
+    /// The earliest wall hit and outflow of `i` (at `r`, `v` now).
     #[inline(always)]
-    fn predict_with<const G: bool>(&mut self, i: usize) -> Result<(), EdError> {
-        let (r, v) = self.extrapolate::<G>(&self.kin[i]);
-        let a = self.kin[i].radius;
+    fn best_trajectory(&self, r: Vec2, v: Vec2, a: f64) -> Best {
         let mut best = Best {
             pend: Pending::NONE,
             nan: false,
@@ -933,6 +1394,55 @@ impl Engine {
                 best.consider(self.now + dt, Pend::Outflow);
             }
         }
+        best
+    }
+
+    /// Full prediction over the neighbour list ([`Neighbours::List`]).
+    #[inline(always)]
+    fn predict_list<const G: bool>(&mut self, i: usize) -> Result<(), EdError> {
+        let (r, v) = self.extrapolate::<G>(&self.kin[i]);
+        let a = self.kin[i].radius;
+        let mut best = self.best_trajectory(r, v, a);
+        self.scan_entries::<G>(i, r, v, self.nb.list(i), &mut best);
+        self.schedule(i, r, v, &best)
+    }
+
+    /// Pair candidates of `i` (at `r`, `v` now) among neighbour `entries`.
+    #[inline(always)]
+    fn scan_entries<const G: bool>(
+        &self,
+        i: usize,
+        r: Vec2,
+        v: Vec2,
+        entries: &[u32],
+        best: &mut Best,
+    ) {
+        let a = self.kin[i].radius;
+        for &e in entries {
+            let j = e & NB_MASK;
+            let s = self.nb.shifts[(e >> NB_BITS) as usize];
+            let k = &self.kin[j as usize];
+            let (rj, vj) = self.extrapolate::<G>(k);
+            let t = self.now + predict::pair_time_or_inf(r - (rj + s), v - vj, a + k.radius);
+            if t < best.pend.time {
+                best.pend = Pending {
+                    time: t,
+                    kind: PendKind::Pair,
+                    a: j,
+                    b: k.version,
+                };
+            } else if t.is_nan() {
+                best.nan = true;
+            }
+        }
+    }
+
+    /// Full prediction over the 3 x 3 cells ([`Neighbours::CellList`]).
+    #[inline(always)]
+    fn predict_with<const G: bool>(&mut self, i: usize) -> Result<(), EdError> {
+        let (r, v) = self.extrapolate::<G>(&self.kin[i]);
+        let a = self.kin[i].radius;
+        let mut best = self.best_trajectory(r, v, a);
         let c = self.coords(i);
         if let Some(cells) = self.grid.interior_stencil(c) {
             for cell in cells {
@@ -1001,7 +1511,12 @@ impl Engine {
     fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: &Best) -> Result<(), EdError> {
         let c = self.coords(i);
         let exit = |a: usize| -> (f64, bool) {
-            let (lo, hi) = self.grid.bounds(a, c[a]);
+            let (lo, hi) = if self.lists {
+                let (x, d) = (self.nb.shell[i].c[a], self.nb.delta);
+                (x - d, x + d)
+            } else {
+                self.grid.bounds(a, c[a])
+            };
             if self.g[a] == 0.0 {
                 predict::linear_exit_or_inf(r[a], v[a], lo, hi)
             } else {
@@ -1048,6 +1563,11 @@ impl Engine {
                 prefetch(sc);
                 prefetch(k);
                 prefetch(p);
+                if self.lists {
+                    if let Some(l) = self.nb.data.get(s * self.nb.lines) {
+                        prefetch(l);
+                    }
+                }
             }
         }
     }
@@ -1064,6 +1584,9 @@ impl Engine {
                         prefetch(k);
                         prefetch(p);
                     }
+                }
+                if self.lists {
+                    return;
                 }
                 // The heads of the next particle's 3 x 3 stencil, one line
                 // per row (wrapped rows; at an open edge a wrong row is a

@@ -64,6 +64,29 @@ pub enum EdError {
         time: f64,
     },
 
+    /// A neighbour list outgrew the capacity computed from the radii (only
+    /// possible with overlapping disks, i.e. a corrupted state).
+    #[error("the neighbour list of particle {particle} at t = {time:e} s needs more than {capacity} entries, expected at most that many non-overlapping disks within its shell (are disks overlapping?)")]
+    NeighbourListFull {
+        /// The particle whose list is full.
+        particle: usize,
+        /// The capacity, entries.
+        capacity: usize,
+        /// Simulated time, s.
+        time: f64,
+    },
+
+    /// The scene has more disks than neighbour-list entries can index.
+    #[error(
+        "{n} disks, expected fewer than {max} with neighbour lists (use Neighbours::CellList)"
+    )]
+    TooManyDisks {
+        /// Disks in the scene.
+        n: usize,
+        /// The limit.
+        max: usize,
+    },
+
     /// `run_until` was asked to go back in time, or to a non-finite time.
     #[error("cannot run until t = {target} s from t = {now} s, expected a finite time not before the current one")]
     TargetTime {

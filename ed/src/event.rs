@@ -40,6 +40,9 @@ pub enum EventKind {
         /// `true` towards larger coordinates.
         forward: bool,
     },
+    /// Disk `particle` left its neighbour-list shell and rebuilt its list
+    /// ([`crate::Neighbours::List`]).
+    ShellExit,
     /// Disk `particle` fell below the outflow level and left the simulation.
     Outflow,
 }

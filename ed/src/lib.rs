@@ -27,4 +27,4 @@ pub use engine::{Engine, Overlap, Stats};
 pub use error::EdError;
 pub use event::{Axis, Event, EventKind};
 pub use observer::{Observer, Recorder};
-pub use params::{CollapseGuard, EdParams, QueueKind};
+pub use params::{CollapseGuard, EdParams, Neighbours, QueueKind};

@@ -25,6 +25,49 @@ pub enum QueueKind {
     Calendar,
 }
 
+/// How the engine finds the disks a disk may hit (see `docs/ed.md`).
+///
+/// All give the same physics; the event sequences differ only in the
+/// bookkeeping events (cell crossings against shell exits) and, through the
+/// order of candidates, in which of two exactly simultaneous contacts is
+/// taken first.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Neighbours {
+    /// A cell list: cells at least one largest diameter wide, a full
+    /// prediction scans the 3 x 3 cells around the disk, a disk changes
+    /// cell at a cell-crossing event.
+    CellList,
+    /// Neighbour lists with a shell (Smallenburg 2022): each disk keeps the
+    /// list of the disks it can reach while both stay within a square
+    /// shell of half-width `shell` times the largest diameter around their
+    /// last rebuild positions; a disk leaving its shell rebuilds its list
+    /// (a shell-exit event). A full prediction scans only the list.
+    List {
+        /// Shell half-width in largest diameters, in `(0, 1]`.
+        shell: f64,
+    },
+    /// The faster of the two for the scene, chosen when the engine is
+    /// built from the packing fraction of the disks' bounding box (the
+    /// period along periodic axes): neighbour lists with a shell of
+    /// [`Neighbours::DEFAULT_SHELL`] from [`Neighbours::AUTO_PHI`] on (dense
+    /// packings, where a disk moves far less than a diameter between
+    /// collisions), the cell list below (docs/performance.md has the
+    /// measurements). The default.
+    #[default]
+    Auto,
+}
+
+impl Neighbours {
+    /// The shell of [`Neighbours::Auto`]'s lists (largest diameters): the
+    /// fastest of the measured values for the dense gas (docs/performance.md).
+    pub const DEFAULT_SHELL: f64 = 0.2;
+    /// The packing fraction from which [`Neighbours::Auto`] takes lists:
+    /// between the gas at 0.5 (cell list 14 % fewer instructions per
+    /// collision than the best list) and at 0.7 (lists 8 % fewer).
+    pub const AUTO_PHI: f64 = 0.6;
+}
+
 /// The collapse guard: stops a run whose event rate runs away (inelastic
 /// collapse, physics.md section 4) instead of letting it hang.
 ///
@@ -73,6 +116,8 @@ pub struct EdParams {
     pub queue: QueueKind,
     /// The collapse guard. Default: on, see [`CollapseGuard::default`].
     pub collapse_guard: CollapseGuard,
+    /// The neighbour search. Default [`Neighbours::Auto`].
+    pub neighbours: Neighbours,
 }
 
 impl Default for EdParams {
@@ -81,6 +126,7 @@ impl Default for EdParams {
             t_c: 0.0,
             queue: QueueKind::default(),
             collapse_guard: CollapseGuard::default(),
+            neighbours: Neighbours::default(),
         }
     }
 }
@@ -95,6 +141,15 @@ impl EdParams {
         };
         if !(self.t_c >= 0.0 && self.t_c.is_finite()) {
             return Err(bad("t_c", self.t_c, "a finite t_c >= 0 s"));
+        }
+        if let Neighbours::List { shell } = self.neighbours {
+            if !(shell > 0.0 && shell <= 1.0) {
+                return Err(bad(
+                    "neighbours.list.shell",
+                    shell,
+                    "a shell half-width in (0, 1] largest diameters",
+                ));
+            }
         }
         let g = &self.collapse_guard;
         if !(g.window_events_per_particle > 0.0 && g.window_events_per_particle.is_finite()) {

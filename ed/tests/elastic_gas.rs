@@ -4,12 +4,13 @@
 
 mod common;
 
-use ed::{EdParams, Engine, QueueKind};
+use ed::{EdParams, Engine, Neighbours, QueueKind};
 
-fn run_gas(queue: QueueKind) {
+fn run_gas(queue: QueueKind, neighbours: Neighbours) {
     let scene = common::gas(40, 25, 0.5, 7);
     let params = EdParams {
         queue,
+        neighbours,
         ..EdParams::default()
     };
     let mut e = Engine::new(&scene, params).unwrap();
@@ -45,18 +46,41 @@ fn run_gas(queue: QueueKind) {
     let st = e.stats();
     assert_eq!(st.wall_collisions, 0);
     assert_eq!(st.exits, 0);
-    // A gas at phi = 0.5 crosses cells about as often as it collides; both
-    // counts must be substantial (this guards the stats themselves).
-    assert!(st.cell_crossings > 100_000, "{st:?}");
-    eprintln!("{queue:?}: {st:?}, t = {}", e.time());
+    // A gas at phi = 0.5 crosses cells about half as often as it collides
+    // (0.45 per collision) and leaves shells of 0.1 diameter about as
+    // often; the bookkeeping events must be substantial (this guards the
+    // stats themselves), and of the one kind the search uses.
+    match neighbours {
+        Neighbours::CellList | Neighbours::Auto => {
+            assert!(st.cell_crossings > 100_000 && st.shell_exits == 0, "{st:?}")
+        }
+        Neighbours::List { .. } => {
+            assert!(st.shell_exits > 100_000 && st.cell_crossings == 0, "{st:?}")
+        }
+    }
+    // Auto stands for the cell list at phi = 0.5 (below Neighbours::AUTO_PHI).
+    if neighbours == Neighbours::Auto {
+        assert_eq!(e.neighbours(), Neighbours::CellList);
+    }
+    eprintln!("{queue:?}, {neighbours:?}: {st:?}, t = {}", e.time());
 }
 
 #[test]
 fn elastic_gas_conserves_energy_momentum_no_overlap() {
-    run_gas(QueueKind::Tournament);
+    run_gas(QueueKind::Tournament, Neighbours::default());
+}
+
+#[test]
+fn elastic_gas_with_neighbour_lists() {
+    run_gas(QueueKind::Tournament, Neighbours::List { shell: 0.2 });
+}
+
+#[test]
+fn elastic_gas_with_the_cell_list() {
+    run_gas(QueueKind::Tournament, Neighbours::CellList);
 }
 
 #[test]
 fn elastic_gas_on_the_reference_heap() {
-    run_gas(QueueKind::BinaryHeap);
+    run_gas(QueueKind::BinaryHeap, Neighbours::List { shell: 0.1 });
 }

@@ -7,6 +7,15 @@ use scene::{Disk, Material, Periodic, Rect, Scene, Vec2, Wall};
 
 const G: f64 = 9.81;
 
+/// Neighbour lists with shells of 0.1 diameter (the two flights below are
+/// repeated with the cell list in `flights_are_exact_with_the_cell_list`).
+fn lists() -> EdParams {
+    EdParams {
+        neighbours: ed::Neighbours::List { shell: 0.1 },
+        ..EdParams::default()
+    }
+}
+
 fn lone(pos: Vec2, vel: Vec2, radius: f64) -> Scene {
     let mut s = Scene::new(Rect::new(Vec2::ZERO, Vec2::new(1.0, 1.0)));
     s.add_disk(Disk::new(pos, radius, 0.1).with_vel(vel));
@@ -17,14 +26,14 @@ fn lone(pos: Vec2, vel: Vec2, radius: f64) -> Scene {
 fn parabola_after_one_second_is_exact() {
     let (r0, v0) = (Vec2::new(0.3, 0.5), Vec2::new(0.7, 2.0));
     let s = lone(r0, v0, 0.05);
-    let mut e = Engine::new(&s, EdParams::default()).unwrap();
+    let mut e = Engine::new(&s, lists()).unwrap();
     e.run_until(1.0, &mut ()).unwrap();
     let snap = e.snapshot();
     let expect_r = r0 + v0 + 0.5 * s.gravity;
     let expect_v = v0 + s.gravity;
-    // The disk flew through several cells (up past 0.7 m, down below 0),
-    // which must not disturb its state.
-    assert!(e.stats().cell_crossings >= 10, "{:?}", e.stats());
+    // The disk flew through many shells of 0.1 diameter = 0.01 m (up past
+    // 0.7 m, down below 0), which must not disturb its state.
+    assert!(e.stats().shell_exits >= 100, "{:?}", e.stats());
     assert_eq!(e.stats().collisions(), 0);
     // Round-off: a few ulps of numbers of size ~5 (2e-15 per operation).
     assert!(
@@ -42,7 +51,7 @@ fn periodic_flight_wraps_exactly() {
     let mut s = lone(r0, v0, 0.05);
     s.periodic = Periodic { x: true, y: true };
     s.gravity = Vec2::ZERO;
-    let mut e = Engine::new(&s, EdParams::default()).unwrap();
+    let mut e = Engine::new(&s, lists()).unwrap();
     e.run_until(1.0, &mut ()).unwrap();
     let p = e.snapshot().pos[0];
     let expect = Vec2::new(
@@ -52,7 +61,41 @@ fn periodic_flight_wraps_exactly() {
     // Each of the ~10 wraps subtracts the period exactly; round-off stays
     // at a few ulps of the unwrapped coordinate (~8).
     assert!((p - expect).length() < 1e-14, "{p:?} vs {expect:?}");
-    // 7.3 periods in x, 3.1 in y, ten cells per period: about 100 crossings.
+    // Square shells of half-width 0.01 m (0.1 diameter): the x coordinate,
+    // the faster, leaves first every 0.01 / 7.3 s: 730 exits in 1 s.
+    assert!(e.stats().shell_exits >= 700, "{:?}", e.stats());
+}
+
+/// The same two flights with the cell list: exact through its crossings.
+#[test]
+fn flights_are_exact_with_the_cell_list() {
+    let params = EdParams {
+        neighbours: ed::Neighbours::CellList,
+        ..EdParams::default()
+    };
+    let (r0, v0) = (Vec2::new(0.3, 0.5), Vec2::new(0.7, 2.0));
+    let s = lone(r0, v0, 0.05);
+    let mut e = Engine::new(&s, params).unwrap();
+    e.run_until(1.0, &mut ()).unwrap();
+    let expect_r = r0 + v0 + 0.5 * s.gravity;
+    // Cells of one diameter (0.1 m): ten or more crossings on the way.
+    assert!(e.stats().cell_crossings >= 10, "{:?}", e.stats());
+    // Round-off: a few ulps of numbers of size ~5, as above.
+    assert!((e.snapshot().pos[0] - expect_r).length() < 1e-14);
+
+    let (r0, v0) = (Vec2::new(0.3, 0.5), Vec2::new(7.3, -3.1));
+    let mut s = lone(r0, v0, 0.05);
+    s.periodic = Periodic { x: true, y: true };
+    s.gravity = Vec2::ZERO;
+    let mut e = Engine::new(&s, params).unwrap();
+    e.run_until(1.0, &mut ()).unwrap();
+    let expect = Vec2::new(
+        (0.3f64 + 7.3).rem_euclid(1.0),
+        (0.5f64 - 3.1).rem_euclid(1.0),
+    );
+    // As above: a few ulps of the unwrapped coordinate.
+    assert!((e.snapshot().pos[0] - expect).length() < 1e-14);
+    // Ten cells per period: about 100 crossings.
     assert!(e.stats().cell_crossings >= 100);
 }
 

@@ -5,7 +5,7 @@
 
 mod common;
 
-use ed::{EdParams, Engine, Event, QueueKind, Recorder};
+use ed::{EdParams, Engine, Event, Neighbours, QueueKind, Recorder};
 use scene::Scene;
 
 fn sequence(
@@ -46,8 +46,12 @@ fn assert_same(scene: &Scene, params: EdParams, n: usize) {
         assert_eq!(a.snapshot(), b.snapshot());
     }
     let st = a.stats();
+    let bookkeeping = match a.neighbours() {
+        Neighbours::List { .. } => st.shell_exits,
+        _ => st.cell_crossings,
+    };
     assert!(
-        st.pair_collisions > 0 && st.cell_crossings > 0 && st.stale_events > 0,
+        st.pair_collisions > 0 && bookkeeping > 0 && st.stale_events > 0,
         "{st:?}"
     );
 }
@@ -55,6 +59,15 @@ fn assert_same(scene: &Scene, params: EdParams, n: usize) {
 #[test]
 fn identical_sequences_on_a_seeded_gas() {
     assert_same(&common::gas(40, 25, 0.5, 11), EdParams::default(), 200_000);
+}
+
+#[test]
+fn identical_sequences_on_a_seeded_gas_with_neighbour_lists() {
+    let params = EdParams {
+        neighbours: Neighbours::List { shell: 0.2 },
+        ..EdParams::default()
+    };
+    assert_same(&common::gas(40, 25, 0.5, 11), params, 200_000);
 }
 
 #[test]
@@ -67,6 +80,16 @@ fn identical_sequences_on_a_pipe_with_gravity() {
         ..EdParams::default()
     };
     assert_same(&scene, params, 100_000);
+    for neighbours in [Neighbours::CellList, Neighbours::List { shell: 0.1 }] {
+        assert_same(
+            &scene,
+            EdParams {
+                neighbours,
+                ..params
+            },
+            100_000,
+        );
+    }
     let (_, _, e) = sequence(&scene, params, QueueKind::Tournament, 100_000);
     assert!(
         e.stats().wall_collisions > 0,
