@@ -24,6 +24,7 @@
 use scene::{CollisionRecord, Material, Partner, Scene, Snapshot, Vec2};
 
 use crate::cells::{Grid, Lists, NONE};
+use crate::mem::{huge_vec, huge_with_capacity};
 use crate::predict;
 use crate::queue::{EventQueue, Queue};
 use crate::rules::{self, Body};
@@ -527,16 +528,16 @@ impl Engine {
                 reach,
                 lines,
                 cap: lines * 16 - 1,
-                data: vec![Line([0; 16]); n * lines],
-                shell: vec![
+                data: huge_vec(n * lines, Line([0; 16])),
+                shell: huge_vec(
+                    n,
                     Shell {
                         c: Vec2::ZERO,
                         radius: 0.0,
                         next: NONE,
                         cell: NONE,
-                    };
-                    n
-                ],
+                    },
+                ),
                 shifts,
             }
         } else {
@@ -561,33 +562,33 @@ impl Engine {
             disk_material: scene.material,
             outflow_y: scene.outflow_y,
             queue: Queue::new(params.queue, n),
-            head: vec![if lists { NONE } else { n as u32 }; grid.len()],
+            head: huge_vec(grid.len(), if lists { NONE } else { n as u32 }),
             ghost: n as u32,
             grid,
-            kin: Vec::with_capacity(n + 1),
+            kin: huge_with_capacity(n + 1),
             lists,
             nb,
             a_max,
-            props: scene
-                .disks
-                .iter()
-                .map(|d| Props {
+            props: {
+                let mut p = huge_with_capacity(n);
+                p.extend(scene.disks.iter().map(|d| Props {
                     mass: d.mass,
                     spin: d.spin,
                     last: f64::NEG_INFINITY,
                     collisions: 0,
-                })
-                .collect(),
+                }));
+                p
+            },
             active: vec![true; n],
-            sched: vec![
+            sched: huge_vec(
+                n,
                 Sched {
                     pend: Pending::NONE,
                     cross: Crossing::NONE,
                     coords: [0, 0],
                     prev: NONE,
-                };
-                n
-            ],
+                },
+            ),
             now: 0.0,
             stats: Stats::default(),
             n_active: n,

@@ -17,6 +17,7 @@ mod cells;
 mod engine;
 mod error;
 mod event;
+mod mem;
 mod observer;
 mod params;
 pub mod predict;

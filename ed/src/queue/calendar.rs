@@ -67,16 +67,16 @@ impl CalendarQueue {
     pub fn new(n: usize) -> Self {
         let buckets = n.max(16);
         Self {
-            slot: vec![
+            slot: crate::mem::huge_vec(
+                n,
                 Slot {
                     key: u64::MAX,
                     next: NIL,
                     prev: NIL,
                     loc: NOWHERE,
-                };
-                n
-            ],
-            head: vec![NIL; buckets + 1],
+                },
+            ),
+            head: crate::mem::huge_vec(buckets + 1, NIL),
             near: Vec::with_capacity(64),
             min: None,
             buckets,

@@ -38,7 +38,7 @@ impl TournamentQueue {
     /// `n` empty slots.
     pub fn new(n: usize) -> Self {
         let leaves = n.max(1).next_power_of_two();
-        let mut node = vec![Node { key: EMPTY, win: 0 }; 2 * leaves];
+        let mut node = crate::mem::huge_vec(2 * leaves, Node { key: EMPTY, win: 0 });
         for s in 0..leaves {
             node[leaves + s].win = s as u32;
         }
