@@ -198,6 +198,51 @@ impl Grid {
     pub fn is_periodic(&self, a: usize) -> bool {
         self.periodic[a]
     }
+
+    /// Every field, verbatim (engine checkpoints).
+    pub fn to_parts(&self) -> GridParts {
+        GridParts {
+            origin: self.origin.to_array(),
+            width: self.width.to_array(),
+            edges: self.edges.clone(),
+            n: self.n.map(|k| k as u64),
+            periodic: self.periodic,
+            period: self.period.to_array(),
+        }
+    }
+
+    /// The grid [`Grid::to_parts`] took apart; `None` if the parts do not
+    /// describe a grid (counts of zero, edge lists of the wrong length, or
+    /// more cells than addressable).
+    pub fn from_parts(p: &GridParts) -> Option<Self> {
+        let n = p.n.map(|k| usize::try_from(k).ok());
+        let n = [n[0]?, n[1]?];
+        if n[0] == 0 || n[1] == 0 || n[0].checked_mul(n[1])? > u32::MAX as usize / 2 {
+            return None;
+        }
+        if p.edges[0].len() != n[0] + 1 || p.edges[1].len() != n[1] + 1 {
+            return None;
+        }
+        Some(Self {
+            origin: Vec2::from_array(p.origin),
+            width: Vec2::from_array(p.width),
+            edges: p.edges.clone(),
+            n,
+            periodic: p.periodic,
+            period: Vec2::from_array(p.period),
+        })
+    }
+}
+
+/// A [`Grid`]'s fields as plain numbers (engine checkpoints).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct GridParts {
+    pub origin: [f64; 2],
+    pub width: [f64; 2],
+    pub edges: [Vec<f64>; 2],
+    pub n: [u64; 2],
+    pub periodic: [bool; 2],
+    pub period: [f64; 2],
 }
 
 /// Singly linked membership lists, one per cell (the engine keeps its own,

@@ -23,6 +23,9 @@
 
 use scene::{CollisionRecord, Material, Partner, Scene, Snapshot, Vec2};
 
+mod checkpoint;
+pub use checkpoint::Checkpoint;
+
 use crate::cells::{Grid, Lists, NONE};
 use crate::predict;
 use crate::queue::{EventQueue, Queue};

@@ -103,6 +103,11 @@ pub enum EdError {
         /// The allowed range.
         expected: &'static str,
     },
+
+    /// A checkpoint that cannot be read or resumed: not a checkpoint,
+    /// another format version, truncated, corrupted or inconsistent.
+    #[error("invalid engine checkpoint: {0}")]
+    Checkpoint(String),
 }
 
 /// Checks a material's ranges (the same rules as scene validation).

@@ -23,7 +23,7 @@ pub mod predict;
 pub mod queue;
 pub mod rules;
 
-pub use engine::{Engine, Overlap, Stats};
+pub use engine::{Checkpoint, Engine, Overlap, Stats};
 pub use error::EdError;
 pub use event::{Axis, Event, EventKind};
 pub use observer::{Observer, Recorder};
