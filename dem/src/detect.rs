@@ -27,7 +27,7 @@ use rapier2d_f64::prelude::{
     CollisionPipeline, Group, InteractionGroups, InteractionTestMode, IslandManager, NarrowPhase,
     RigidBodySet, SharedShape,
 };
-use scene::{Partner, Pose, Scene, Vec2};
+use scene::{Partner, Pose, Vec2};
 
 const KIND_DISK: u128 = 0;
 const KIND_GHOST: u128 = 1;
@@ -44,6 +44,24 @@ fn untag(data: u128) -> (u128, usize) {
 const G_DISK: Group = Group::GROUP_1;
 const G_GHOST: Group = Group::GROUP_2;
 const G_WALL: Group = Group::GROUP_3;
+
+/// What the detector is built from: the disks and the walls in the
+/// engine's own terms, so that an engine resumed from a checkpoint builds it
+/// exactly as a new one does.
+pub(crate) struct Layout<'a> {
+    /// Disk centres, m.
+    pub(crate) pos: &'a [Vec2],
+    /// Disk radii, m.
+    pub(crate) radius: &'a [f64],
+    /// Walls as (point on the line, unit normal into the domain).
+    pub(crate) walls: &'a [(Vec2, Vec2)],
+    /// The domain's lower-left corner and size, m.
+    pub(crate) min: Vec2,
+    /// The domain's size, m.
+    pub(crate) size: Vec2,
+    /// Periodic directions (x, y).
+    pub(crate) periodic: [bool; 2],
+}
 
 /// The rapier collision world mirroring the disks and walls.
 pub(crate) struct Detector {
@@ -74,24 +92,25 @@ pub(crate) struct Detector {
 }
 
 impl Detector {
-    /// Colliders for every disk and wall of `scene`; `skin` is the prediction
-    /// distance, m.
-    pub(crate) fn new(scene: &Scene, skin: f64) -> Self {
-        let a_max = scene.max_radius();
+    /// Colliders for every disk and wall of `layout`; `skin` is the
+    /// prediction distance, m.
+    pub(crate) fn new(layout: &Layout, skin: f64) -> Self {
+        let a_max = layout.radius.iter().copied().fold(0.0, f64::max);
         let scale = if a_max > 0.0 { 0.5 / a_max } else { 1.0 };
-        let mut colliders = ColliderSet::with_capacity(scene.disks.len() + scene.walls.len());
+        let mut colliders = ColliderSet::with_capacity(layout.pos.len() + layout.walls.len());
         let disk_groups =
             InteractionGroups::new(G_DISK, G_DISK | G_GHOST | G_WALL, InteractionTestMode::And);
         let wall_groups = InteractionGroups::new(G_WALL, G_DISK, InteractionTestMode::And);
-        let disks = scene
-            .disks
+        let disks = layout
+            .pos
             .iter()
+            .zip(layout.radius)
             .enumerate()
-            .map(|(k, d)| {
+            .map(|(k, (&p, &r))| {
                 Some(
                     colliders.insert(
-                        ColliderBuilder::ball(d.radius() * scale)
-                            .translation(d.pos * scale)
+                        ColliderBuilder::ball(r * scale)
+                            .translation(p * scale)
                             .active_collision_types(ActiveCollisionTypes::all())
                             .collision_groups(disk_groups)
                             .user_data(tag(KIND_DISK, k))
@@ -105,17 +124,16 @@ impl Detector {
         // detection only needs the wall's inside near the disks, so it gets a
         // slab: a box whose face is the wall line, `reach` long either side of
         // the domain's centre and `reach` thick. The forces use the exact line.
-        let size = scene.domain.size();
+        let size = layout.size;
         let reach = 100.0 * (size.x + size.y);
-        let centre = (scene.domain.min + scene.domain.max) * 0.5;
-        let walls = scene
+        let centre = layout.min + size * 0.5;
+        let walls = layout
             .walls
             .iter()
             .enumerate()
-            .map(|(k, w)| {
-                let n = w.normal();
+            .map(|(k, &(point, n))| {
                 // The foot of the domain's centre on the wall line.
-                let foot = centre - n * w.distance(centre);
+                let foot = centre - n * n.dot(centre - point);
                 let angle = (-n.x).atan2(n.y);
                 let pose = Pose::new((foot - n * (0.5 * reach)) * scale, angle);
                 Some(
@@ -133,7 +151,7 @@ impl Detector {
                 )
             })
             .collect();
-        let n = scene.disks.len();
+        let n = layout.pos.len();
         Self {
             pipeline: CollisionPipeline::new(),
             islands: IslandManager::new(),
@@ -142,14 +160,14 @@ impl Detector {
             bodies: RigidBodySet::new(),
             colliders,
             disks,
-            radii: scene.disks.iter().map(|d| d.radius() * scale).collect(),
+            radii: layout.radius.iter().map(|r| r * scale).collect(),
             walls,
             ghosts: vec![[None; 9]; n],
             ghost_enabled: vec![0; n],
             skin,
-            periodic: [scene.periodic.x, scene.periodic.y],
-            min: scene.domain.min,
-            size: scene.domain.size(),
+            periodic: layout.periodic,
+            min: layout.min,
+            size: layout.size,
             cutoff: 2.0 * a_max + skin,
             scale,
             runs: 0,

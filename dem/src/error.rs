@@ -56,6 +56,20 @@ pub enum DemError {
         /// What the scene asked for.
         feature: &'static str,
     },
+    /// Bytes that are not a checkpoint this build can read.
+    #[error("unreadable DEM checkpoint: {problem}, expected {expected}")]
+    Checkpoint {
+        /// What was found.
+        problem: String,
+        /// What a valid checkpoint has there.
+        expected: &'static str,
+    },
+    /// A mode whose state cannot be saved was asked for a checkpoint.
+    #[error("the {mode} mode cannot be checkpointed (rapier's solver state is not saved), expected the spring-dashpot mode")]
+    NoCheckpoint {
+        /// The mode's name.
+        mode: &'static str,
+    },
     /// The state became NaN or infinite.
     #[error("disk {disk} has a non-finite state at t = {time} s, expected finite positions and velocities (is dt small enough for the contact stiffness?)")]
     NonFinite {

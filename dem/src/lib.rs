@@ -24,6 +24,7 @@
 //! the same bits.
 #![warn(missing_docs)]
 
+mod checkpoint;
 mod detect;
 mod error;
 pub mod impact;
@@ -33,10 +34,12 @@ mod observer;
 mod params;
 mod soft;
 
+pub use checkpoint::Checkpoint;
 pub use error::DemError;
 pub use observer::{ContactForce, ContactSummary, Observer, Stats};
 pub use params::{DemMode, DemParams, TangentialRescale};
 
+use checkpoint::{Reader, Writer};
 use scene::{Material, Scene, Snapshot};
 
 enum Inner {
@@ -79,6 +82,50 @@ impl Engine {
             }
         };
         Ok(Engine { inner, params })
+    }
+
+    /// The engine's complete state, from which [`Engine::from_checkpoint`]
+    /// resumes a run bit-identical to the uninterrupted one (docs/dem.md,
+    /// "Checkpoints"). Take it between steps. The rapier-native mode cannot
+    /// be saved (rapier's solver keeps warm-start impulses and island state
+    /// that it does not expose): [`DemError::NoCheckpoint`].
+    pub fn checkpoint(&self) -> Result<Checkpoint, DemError> {
+        match &self.inner {
+            Inner::Soft(s) => {
+                let mut w = Writer::new();
+                put_params(&mut w, &self.params);
+                s.save(&mut w);
+                Ok(Checkpoint::from_encoded(w.finish(), s.time()))
+            }
+            Inner::Native(_) => Err(DemError::NoCheckpoint {
+                mode: DemMode::RapierNative.name(),
+            }),
+        }
+    }
+
+    /// Resumes the run saved in `cp`: the same state, parameters, contact
+    /// histories, counters and pending reports, and a fresh rapier
+    /// detection world (which holds no state the forces depend on).
+    pub fn from_checkpoint(cp: &Checkpoint) -> Result<Engine, DemError> {
+        Engine::decode(cp.bytes())
+    }
+
+    /// Decodes checkpoint bytes into an engine.
+    pub(crate) fn decode(bytes: &[u8]) -> Result<Engine, DemError> {
+        let mut r = Reader::new(bytes)?;
+        let params = get_params(&mut r)?;
+        params.validate()?;
+        if params.mode != DemMode::SpringDashpot {
+            return Err(DemError::NoCheckpoint {
+                mode: params.mode.name(),
+            });
+        }
+        let soft = soft::Soft::load(&mut r, &params)?;
+        r.end()?;
+        Ok(Engine {
+            inner: Inner::Soft(Box::new(soft)),
+            params,
+        })
     }
 
     /// The parameters the engine was built with.
@@ -183,6 +230,63 @@ impl Engine {
             Inner::Native(_) => None,
         }
     }
+}
+
+fn put_params(w: &mut Writer, p: &DemParams) {
+    w.f64(p.t_c);
+    w.f64(p.dt_fraction);
+    w.u8(match p.mode {
+        DemMode::SpringDashpot => 0,
+        DemMode::RapierNative => 1,
+    });
+    w.f64(p.skin_fraction);
+    w.bool(p.clip_attractive);
+    w.bool(p.edge_correction);
+    w.u8(match p.tangential_rescale {
+        TangentialRescale::SpringDashpot => 0,
+        TangentialRescale::Spring => 1,
+    });
+    w.f64(p.native_frequency_dt);
+    w.f64(p.native_damping_ratio);
+}
+
+fn get_params(r: &mut Reader) -> Result<DemParams, DemError> {
+    let t_c = r.f64("t_c")?;
+    let dt_fraction = r.f64("dt_fraction")?;
+    let mode = match r.u8("the mode")? {
+        0 => DemMode::SpringDashpot,
+        1 => DemMode::RapierNative,
+        b => {
+            return Err(DemError::Checkpoint {
+                problem: format!("the mode is {b}"),
+                expected: "0 (spring-dashpot) or 1 (rapier-native)",
+            })
+        }
+    };
+    let skin_fraction = r.f64("skin_fraction")?;
+    let clip_attractive = r.bool("clip_attractive")?;
+    let edge_correction = r.bool("edge_correction")?;
+    let tangential_rescale = match r.u8("tangential_rescale")? {
+        0 => TangentialRescale::SpringDashpot,
+        1 => TangentialRescale::Spring,
+        b => {
+            return Err(DemError::Checkpoint {
+                problem: format!("tangential_rescale is {b}"),
+                expected: "0 (spring-dashpot) or 1 (spring)",
+            })
+        }
+    };
+    Ok(DemParams {
+        t_c,
+        dt_fraction,
+        mode,
+        skin_fraction,
+        clip_attractive,
+        edge_correction,
+        tangential_rescale,
+        native_frequency_dt: r.f64("native_frequency_dt")?,
+        native_damping_ratio: r.f64("native_damping_ratio")?,
+    })
 }
 
 #[cfg(test)]

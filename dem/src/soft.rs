@@ -28,7 +28,8 @@
 //! exact to `O(dt^2)`, which restores second order for impacts
 //! (docs/dem.md, "Integrator").
 
-use crate::detect::{key, Detector};
+use crate::checkpoint::{invalid, Reader, Writer};
+use crate::detect::{key, Detector, Layout};
 use crate::law::ContactLaw;
 use crate::observer::{ContactForce, ContactSummary, Observer, Stats};
 use crate::{DemError, DemParams, TangentialRescale};
@@ -109,6 +110,9 @@ pub(crate) struct Soft {
     pending: Vec<ContactSummary>,
     disk_law: ContactLaw,
     wall_laws: Vec<ContactLaw>,
+    /// The materials the laws were built from (saved in checkpoints).
+    disk_material: Material,
+    wall_materials: Vec<Material>,
     walls: Vec<WallGeom>,
     wall_names: Vec<String>,
     gravity: Vec2,
@@ -167,12 +171,32 @@ impl Soft {
         } else {
             params.skin_fraction * min_radius
         };
-        let detector = Detector::new(scene, skin);
+        let pos: Vec<Vec2> = scene.disks.iter().map(|d| d.pos).collect();
+        let radius: Vec<f64> = scene.disks.iter().map(|d| d.radius()).collect();
+        let walls: Vec<WallGeom> = scene
+            .walls
+            .iter()
+            .map(|w| WallGeom {
+                point: w.point(),
+                normal: w.normal(),
+                present: true,
+            })
+            .collect();
+        let periodic = [scene.periodic.x, scene.periodic.y];
+        let detector = detector(
+            &pos,
+            &radius,
+            &walls,
+            scene.domain.min,
+            scene.domain.size(),
+            periodic,
+            skin,
+        );
         let mut s = Self {
-            pos: scene.disks.iter().map(|d| d.pos).collect(),
+            pos,
             vel: scene.disks.iter().map(|d| d.vel).collect(),
             spin: scene.disks.iter().map(|d| d.spin).collect(),
-            radius: scene.disks.iter().map(|d| d.radius()).collect(),
+            radius,
             mass: scene.disks.iter().map(|d| d.mass).collect(),
             inv_mass: scene.disks.iter().map(|d| 1.0 / d.mass).collect(),
             inv_inertia: scene.disks.iter().map(|d| 1.0 / d.inertia()).collect(),
@@ -198,18 +222,12 @@ impl Soft {
             pending: Vec::new(),
             disk_law,
             wall_laws,
-            walls: scene
-                .walls
-                .iter()
-                .map(|w| WallGeom {
-                    point: w.point(),
-                    normal: w.normal(),
-                    present: true,
-                })
-                .collect(),
+            disk_material: scene.material,
+            wall_materials: wall_mats,
+            walls,
             wall_names,
             gravity: scene.gravity,
-            periodic: [scene.periodic.x, scene.periodic.y],
+            periodic,
             min: scene.domain.min,
             size: scene.domain.size(),
             outflow: scene.outflow_y,
@@ -739,6 +757,8 @@ impl Soft {
         )?;
         self.disk_law = d;
         self.wall_laws = w;
+        self.disk_material = disk;
+        self.wall_materials = walls.to_vec();
         Ok(())
     }
 
@@ -787,5 +807,455 @@ fn summary(i: usize, partner: Partner, c: &Contact, t_end: f64) -> ContactSummar
         energy_lost: -c.work,
         max_overlap: c.max_overlap,
         steps: c.steps,
+    }
+}
+
+/// The rapier detection world for disks at `pos` and the walls still
+/// present (removed walls get a collider that is taken out at once, so the
+/// indices stay those of the scene).
+fn detector(
+    pos: &[Vec2],
+    radius: &[f64],
+    walls: &[WallGeom],
+    min: Vec2,
+    size: Vec2,
+    periodic: [bool; 2],
+    skin: f64,
+) -> Detector {
+    let lines: Vec<(Vec2, Vec2)> = walls.iter().map(|w| (w.point, w.normal)).collect();
+    let mut d = Detector::new(
+        &Layout {
+            pos,
+            radius,
+            walls: &lines,
+            min,
+            size,
+            periodic,
+        },
+        skin,
+    );
+    for (k, w) in walls.iter().enumerate() {
+        if !w.present {
+            d.remove_wall(k);
+        }
+    }
+    d
+}
+
+fn put_partner(w: &mut Writer, p: Partner) {
+    match p {
+        Partner::Disk(j) => {
+            w.u8(0);
+            w.usize(j);
+        }
+        Partner::Wall(k) => {
+            w.u8(1);
+            w.usize(k);
+        }
+    }
+}
+
+fn get_partner(r: &mut Reader, i: usize, disks: usize, walls: usize) -> Result<Partner, DemError> {
+    match r.u8("a partner's kind")? {
+        0 => {
+            let j = r.index(disks, "a partner disk")?;
+            if j == i {
+                return Err(invalid(
+                    format!("disk {i} is paired with itself"),
+                    "a pair of two different disks",
+                ));
+            }
+            Ok(Partner::Disk(j))
+        }
+        1 => Ok(Partner::Wall(r.index(walls, "a partner wall")?)),
+        b => Err(invalid(
+            format!("a partner's kind is {b}"),
+            "0 (a disk) or 1 (a wall)",
+        )),
+    }
+}
+
+fn put_material(w: &mut Writer, m: &Material) {
+    w.f64(m.eps);
+    w.f64(m.mu);
+    w.f64(m.beta0);
+}
+
+fn get_material(r: &mut Reader) -> Result<Material, DemError> {
+    Ok(Material {
+        eps: r.f64("a material's eps")?,
+        mu: r.f64("a material's mu")?,
+        beta0: r.f64("a material's beta0")?,
+    })
+}
+
+fn put_summary(w: &mut Writer, s: &ContactSummary) {
+    w.usize(s.i);
+    put_partner(w, s.partner);
+    w.f64(s.t_start);
+    w.f64(s.t_end);
+    w.vec2(s.normal_start);
+    w.vec2(s.impulse);
+    w.f64(s.energy_lost);
+    w.f64(s.max_overlap);
+    w.u64(s.steps);
+}
+
+fn get_summary(r: &mut Reader, disks: usize, walls: usize) -> Result<ContactSummary, DemError> {
+    let i = r.index(disks, "a reported contact's disk")?;
+    Ok(ContactSummary {
+        i,
+        partner: get_partner(r, i, disks, walls)?,
+        t_start: r.f64("a contact's start")?,
+        t_end: r.f64("a contact's end")?,
+        normal_start: r.vec2("a contact's normal")?,
+        impulse: r.vec2("a contact's impulse")?,
+        energy_lost: r.f64("a contact's energy")?,
+        max_overlap: r.f64("a contact's overlap")?,
+        steps: r.u64("a contact's steps")?,
+    })
+}
+
+fn put_contact(w: &mut Writer, c: &Contact) {
+    w.f64(c.t_start);
+    w.vec2(c.normal_start);
+    w.vec2(c.normal);
+    w.f64(c.overlap);
+    w.f64(c.max_overlap);
+    w.f64(c.xi);
+    w.f64(c.vt_prev);
+    w.vec2(c.f_prev);
+    w.f64(c.edge_prev.0);
+    w.f64(c.edge_prev.1);
+    w.vec2(c.close_prev.0);
+    w.f64(c.close_prev.1);
+    w.f64(c.fnt_prev.0);
+    w.f64(c.fnt_prev.1);
+    w.f64(c.margin_prev);
+    w.vec2(c.impulse);
+    w.f64(c.work);
+    w.u64(c.steps);
+}
+
+fn get_contact(r: &mut Reader) -> Result<Contact, DemError> {
+    let what = "a contact's history";
+    Ok(Contact {
+        t_start: r.f64(what)?,
+        normal_start: r.vec2(what)?,
+        normal: r.vec2(what)?,
+        overlap: r.f64(what)?,
+        max_overlap: r.f64(what)?,
+        xi: r.f64(what)?,
+        vt_prev: r.f64(what)?,
+        f_prev: r.vec2(what)?,
+        edge_prev: (r.f64(what)?, r.f64(what)?),
+        close_prev: (r.vec2(what)?, r.f64(what)?),
+        fnt_prev: (r.f64(what)?, r.f64(what)?),
+        margin_prev: r.f64(what)?,
+        impulse: r.vec2(what)?,
+        work: r.f64(what)?,
+        steps: r.u64(what)?,
+    })
+}
+
+fn positive(v: &[f64], what: &str) -> Result<(), DemError> {
+    match v.iter().position(|x| !(x.is_finite() && *x > 0.0)) {
+        Some(k) => Err(invalid(
+            format!("{what} of disk {k} is {}", v[k]),
+            "finite and positive",
+        )),
+        None => Ok(()),
+    }
+}
+
+impl Soft {
+    /// Writes the whole state (see [`crate::checkpoint`]). Called between
+    /// steps, when no contact is waiting for its last kick.
+    pub(crate) fn save(&self, w: &mut Writer) {
+        debug_assert!(self.finishing.is_empty() && self.ended.is_empty());
+        let n = self.pos.len();
+        w.usize(n);
+        for v in [&self.radius, &self.mass, &self.inv_mass, &self.inv_inertia] {
+            w.f64s(v);
+        }
+        w.usize(n);
+        for &a in &self.alive {
+            w.bool(a);
+        }
+        w.vec2s(&self.pos);
+        w.vec2s(&self.vel);
+        w.f64s(&self.spin);
+        w.vec2s(&self.force);
+        w.f64s(&self.torque);
+        w.vec2s(&self.force_c);
+        w.f64s(&self.torque_c);
+        w.vec2s(&self.vel_p);
+        w.f64s(&self.spin_p);
+        w.vec2s(&self.vel_old);
+        w.f64s(&self.spin_old);
+        w.vec2s(&self.vel_half);
+        w.f64s(&self.spin_half);
+        w.vec2s(&self.vel_half_prev);
+        w.f64s(&self.spin_half_prev);
+        w.vec2s(&self.disp);
+        w.usize(self.walls.len());
+        for (k, g) in self.walls.iter().enumerate() {
+            w.str(&self.wall_names[k]);
+            w.vec2(g.point);
+            w.vec2(g.normal);
+            w.bool(g.present);
+            put_material(w, &self.wall_materials[k]);
+        }
+        put_material(w, &self.disk_material);
+        w.vec2(self.gravity);
+        w.bool(self.periodic[0]);
+        w.bool(self.periodic[1]);
+        w.vec2(self.min);
+        w.vec2(self.size);
+        w.bool(self.outflow.is_some());
+        w.f64(self.outflow.unwrap_or(0.0));
+        w.f64(self.skin);
+        w.f64(self.dt);
+        w.f64(self.time);
+        let st = self.stats();
+        for c in [
+            st.steps,
+            st.contacts_begun,
+            st.contacts_ended,
+            st.exits,
+            st.detections,
+            st.broad_phase_pairs,
+        ] {
+            w.u64(c);
+        }
+        w.usize(self.pairs.len());
+        for p in &self.pairs {
+            w.u32(p.i);
+            put_partner(w, p.partner);
+            w.f64(p.m_ij);
+            w.bool(p.contact.is_some());
+            if let Some(c) = &p.contact {
+                put_contact(w, c);
+            }
+        }
+        w.usize(self.pending.len());
+        for s in &self.pending {
+            put_summary(w, s);
+        }
+    }
+
+    /// Reads a state written by [`Soft::save`] with parameters `params`
+    /// (already read and validated), checking every length and index.
+    pub(crate) fn load(r: &mut Reader, params: &DemParams) -> Result<Self, DemError> {
+        let n = r.len(8 * 4, "the disk count")?;
+        let radius = r.f64s(n, "the radii")?;
+        let mass = r.f64s(n, "the masses")?;
+        let inv_mass = r.f64s(n, "the inverse masses")?;
+        let inv_inertia = r.f64s(n, "the inverse moments of inertia")?;
+        positive(&radius, "the radius")?;
+        positive(&mass, "the mass")?;
+        positive(&inv_mass, "the inverse mass")?;
+        positive(&inv_inertia, "the inverse moment of inertia")?;
+        r.len_eq(n, 1, "the alive flags")?;
+        let alive = (0..n)
+            .map(|_| r.bool("an alive flag"))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pos = r.vec2s(n, "the positions")?;
+        if let Some(k) = pos.iter().position(|p| !p.is_finite()) {
+            return Err(invalid(
+                format!("the position of disk {k} is {}", pos[k]),
+                "finite positions",
+            ));
+        }
+        let vel = r.vec2s(n, "the velocities")?;
+        let spin = r.f64s(n, "the spins")?;
+        let force = r.vec2s(n, "the forces")?;
+        let torque = r.f64s(n, "the torques")?;
+        let force_c = r.vec2s(n, "the closing forces")?;
+        let torque_c = r.f64s(n, "the closing torques")?;
+        let vel_p = r.vec2s(n, "the predicted velocities")?;
+        let spin_p = r.f64s(n, "the predicted spins")?;
+        let vel_old = r.vec2s(n, "the previous velocities")?;
+        let spin_old = r.f64s(n, "the previous spins")?;
+        let vel_half = r.vec2s(n, "the half-step velocities")?;
+        let spin_half = r.f64s(n, "the half-step spins")?;
+        let vel_half_prev = r.vec2s(n, "the previous half-step velocities")?;
+        let spin_half_prev = r.f64s(n, "the previous half-step spins")?;
+        let disp = r.vec2s(n, "the displacements since the last detection")?;
+        let nw = r.len(8 + 16 + 16 + 1 + 24, "the wall count")?;
+        let mut walls = Vec::with_capacity(nw);
+        let mut wall_names = Vec::with_capacity(nw);
+        let mut wall_materials = Vec::with_capacity(nw);
+        for _ in 0..nw {
+            wall_names.push(r.str("a wall's name")?);
+            let point = r.vec2("a wall's point")?;
+            let normal = r.vec2("a wall's normal")?;
+            if !(point.is_finite() && normal.is_finite()) {
+                return Err(invalid(
+                    format!(
+                        "wall '{}' has point {point}, normal {normal}",
+                        wall_names[walls.len()]
+                    ),
+                    "a finite point and normal",
+                ));
+            }
+            let present = r.bool("a wall's presence")?;
+            walls.push(WallGeom {
+                point,
+                normal,
+                present,
+            });
+            wall_materials.push(get_material(r)?);
+        }
+        let disk_material = get_material(r)?;
+        let (disk_law, wall_laws) = laws(
+            &disk_material,
+            &wall_materials,
+            &wall_names,
+            params.t_c,
+            params.clip_attractive,
+            params.tangential_rescale,
+        )?;
+        let gravity = r.vec2("the gravity")?;
+        let periodic = [r.bool("periodic x")?, r.bool("periodic y")?];
+        let min = r.vec2("the domain's corner")?;
+        let size = r.vec2("the domain's size")?;
+        if !(min.is_finite() && size.is_finite() && size.x > 0.0 && size.y > 0.0) {
+            return Err(invalid(
+                format!("the domain is {min} + {size}"),
+                "a finite domain of positive size",
+            ));
+        }
+        let has_outflow = r.bool("the outflow flag")?;
+        let outflow_y = r.f64("the outflow level")?;
+        let outflow = has_outflow.then_some(outflow_y);
+        let skin = r.f64("the skin")?;
+        if !(skin.is_finite() && skin >= 0.0) {
+            return Err(invalid(format!("the skin is {skin}"), "a finite skin >= 0"));
+        }
+        let dt = r.f64("the time step")?;
+        if dt.to_bits() != params.dt().to_bits() {
+            return Err(invalid(
+                format!(
+                    "the time step is {dt} s, the parameters give {} s",
+                    params.dt()
+                ),
+                "the time step of the saved parameters",
+            ));
+        }
+        let time = r.f64("the time")?;
+        let mut counters = [0u64; 6];
+        for c in counters.iter_mut() {
+            *c = r.u64("a counter")?;
+        }
+        let [steps, contacts_begun, contacts_ended, exits, runs, broad_pairs] = counters;
+        let np = r.len(4 + 9 + 8 + 1, "the pair count")?;
+        let mut pairs: Vec<Pair> = Vec::with_capacity(np);
+        for _ in 0..np {
+            let i = r.u32("a pair's disk")?;
+            if i as usize >= n || !alive[i as usize] {
+                return Err(invalid(
+                    format!("a pair names disk {i}, which is absent or gone"),
+                    "pairs of disks still in the simulation",
+                ));
+            }
+            let partner = get_partner(r, i as usize, n, nw)?;
+            if let Partner::Disk(j) = partner {
+                if !alive[j] || j < i as usize {
+                    return Err(invalid(
+                        format!("a pair ({i}, {j}) is out of order or names a disk gone"),
+                        "pairs (i, j) with i < j, both still in the simulation",
+                    ));
+                }
+            }
+            if let Some(last) = pairs.last() {
+                if key(last.i, last.partner) >= key(i, partner) {
+                    return Err(invalid(
+                        "the pairs are not in their canonical order",
+                        "pairs sorted by disk, then partner",
+                    ));
+                }
+            }
+            let m_ij = r.f64("a pair's reduced mass")?;
+            let contact = if r.bool("a pair's contact flag")? {
+                Some(get_contact(r)?)
+            } else {
+                None
+            };
+            pairs.push(Pair {
+                i,
+                partner,
+                m_ij,
+                contact,
+            });
+        }
+        let npend = r.len(8 + 9, "the pending reports")?;
+        let pending = (0..npend)
+            .map(|_| get_summary(r, n, nw))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut detector = detector(&pos, &radius, &walls, min, size, periodic, skin);
+        for (k, &a) in alive.iter().enumerate() {
+            if !a {
+                detector.remove_disk(k);
+            }
+        }
+        detector.runs = runs;
+        detector.broad_pairs = broad_pairs;
+        Ok(Self {
+            alive_ids: (0..n).filter(|&k| alive[k]).collect(),
+            pos,
+            vel,
+            spin,
+            radius,
+            mass,
+            inv_mass,
+            inv_inertia,
+            alive,
+            force,
+            torque,
+            force_c,
+            torque_c,
+            vel_p,
+            spin_p,
+            vel_old,
+            spin_old,
+            vel_half,
+            spin_half,
+            vel_half_prev,
+            spin_half_prev,
+            finishing: Vec::new(),
+            disp,
+            pairs,
+            keys: Vec::new(),
+            ended: Vec::new(),
+            pending,
+            disk_law,
+            wall_laws,
+            disk_material,
+            wall_materials,
+            walls,
+            wall_names,
+            gravity,
+            periodic,
+            min,
+            size,
+            outflow,
+            detector,
+            skin,
+            dt,
+            t_c: params.t_c,
+            time,
+            edge: params.edge_correction,
+            clip: params.clip_attractive,
+            rescale: params.tangential_rescale,
+            stats: Stats {
+                steps,
+                contacts_begun,
+                contacts_ended,
+                exits,
+                detections: runs,
+                broad_phase_pairs: broad_pairs,
+            },
+        })
     }
 }
