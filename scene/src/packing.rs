@@ -68,7 +68,8 @@
 //! *whole* pile is the band from the bottom to that top.
 
 use crate::error::validate_material;
-use crate::{Disk, Material, Rect, Scene, SceneError, Vec2, Wall, GLASS_DENSITY};
+use crate::rough_wall::RoughWall;
+use crate::{Disk, Material, Rect, Scene, SceneError, Vec2, Wall, WallDisk, GLASS_DENSITY};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
@@ -97,6 +98,17 @@ pub const MAX_DISKS: usize = 20_000;
 /// The largest pipe width in units of `d0` (beyond it positions in the pipe
 /// lose the precision that resolves `CONTACT_GAP`).
 pub const MAX_WIDTH_D0: f64 = 1e6;
+
+/// The smallest target bulk packing fraction `phi0` accepted: a dilation
+/// to it moves layers apart by up to 1.8 times their relaxed distance.
+pub const PHI0_MIN: f64 = 0.3;
+
+/// The largest target bulk packing fraction `phi0` accepted (the relaxed
+/// piles lie below it; each pile refuses a target above its own fraction).
+pub const PHI0_MAX: f64 = 0.91;
+
+/// A dilated pile's bulk packing fraction lies within this of `phi0`.
+pub const PHI0_TOL: f64 = 5e-4;
 
 /// Relative tolerance of the construction's own overlap and stability tests.
 /// Far below [`CONTACT_GAP`], so a site accepted with it still has a gap.
@@ -145,6 +157,15 @@ pub struct PipePacking {
     /// Room above the top of the pile in the scene's domain, m, `>= 0`.
     /// Default 0.01 (10 mm).
     pub headroom_m: f64,
+    /// Rough side walls: each side wall lined with a row of wall disks from
+    /// the outflow level to the top of the domain (`crate::rough_wall`),
+    /// which the deposition and the relaxation treat as fixed obstacles.
+    /// Default `None` (flat walls).
+    pub rough: Option<RoughWall>,
+    /// Target bulk packing fraction, reached by a uniform vertical dilation
+    /// of the relaxed pile (module docs), in `[PHI0_MIN, 0.91]` and at most
+    /// the relaxed pile's own. Default `None` (the relaxed pile).
+    pub phi0: Option<f64>,
 }
 
 impl Default for PipePacking {
@@ -162,6 +183,8 @@ impl Default for PipePacking {
             bottom_material: Material::FIG1_WALL,
             outflow_depth_m: 0.05,
             headroom_m: 0.01,
+            rough: None,
+            phi0: None,
         }
     }
 }
@@ -202,6 +225,34 @@ pub enum PackingError {
         /// Index of the disk being placed.
         disk: usize,
     },
+    /// The target packing fraction is above what the relaxed pile has.
+    #[error("phi0 = {phi0} is above the bulk packing fraction {relaxed:.4} of the relaxed pile; expected phi0 <= {relaxed:.4} (the initial packing fraction is set by dilating the relaxed pile, which can only lower it)")]
+    Phi0TooDense {
+        /// The requested bulk packing fraction.
+        phi0: f64,
+        /// The relaxed pile's bulk packing fraction.
+        relaxed: f64,
+    },
+    /// The dilation did not reach the target packing fraction.
+    #[error("phi0 = {phi0} was not reached: the dilated pile's bulk packing fraction is {reached:.5} after {iterations} adjustments, expected it within {tol} of phi0 (the pile may be too low for a bulk band)")]
+    Phi0Unreached {
+        /// The requested bulk packing fraction.
+        phi0: f64,
+        /// The closest fraction reached (NaN without a bulk band).
+        reached: f64,
+        /// Adjustments of the dilation factor made.
+        iterations: usize,
+        /// The tolerance, [`PHI0_TOL`].
+        tol: f64,
+    },
+    /// The final clearing of overlaps did not settle: a bug in this module.
+    #[error("the packing generator could not clear the overlaps of disk {disk} in {passes} passes; expected a few, this is a bug")]
+    Stuck {
+        /// Index of the disk.
+        disk: usize,
+        /// Passes made.
+        passes: usize,
+    },
     /// The generator produced something invalid: a bug in this module.
     #[error("the packing generator produced an invalid scene ({0}); expected a valid one, this is a bug")]
     Scene(#[from] SceneError),
@@ -225,9 +276,14 @@ pub struct Packing {
     pub bulk_fraction: Option<f64>,
     /// Packing fraction of the whole pile: disk area over `L top_m`.
     pub whole_fraction: f64,
-    /// What the frictionless relaxation did (polydisperse packings only;
+    /// What the frictionless relaxation did (deposited packings only;
     /// `None` for the monodisperse lattice).
     pub relaxation: Option<Relaxation>,
+    /// The bulk packing fraction before the dilation to `phi0` (`None`
+    /// without a `phi0` or without a bulk band).
+    pub relaxed_bulk_fraction: Option<f64>,
+    /// The vertical dilation factor applied for `phi0` (`None` without one).
+    pub dilation: Option<f64>,
 }
 
 fn param(key: &'static str, value: impl ToString, expected: impl Into<String>) -> PackingError {
@@ -308,6 +364,18 @@ impl PipePacking {
                 "a finite headroom_m >= 0",
             ));
         }
+        if let Some(r) = &self.rough {
+            r.validate()?;
+        }
+        if let Some(phi0) = self.phi0 {
+            if !(phi0.is_finite() && (PHI0_MIN..=PHI0_MAX).contains(&phi0)) {
+                return Err(param(
+                    "phi0",
+                    phi0,
+                    format!("{PHI0_MIN} <= phi0 <= {PHI0_MAX}"),
+                ));
+            }
+        }
         for (key, m) in [
             ("disk_material", &self.disk_material),
             ("wall_material", &self.wall_material),
@@ -329,33 +397,121 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
     let radii: Vec<f64> = (0..p.n)
         .map(|_| 0.5 * (p.d0_m - p.w0_m + 2.0 * p.w0_m * rng.random::<f64>()))
         .collect();
+    let left = Wall::vertical("left", 0.0, true, p.wall_material);
+    let right = Wall::vertical("right", p.width_m, false, p.wall_material);
+    // The rows of rough walls start at the outflow level; a row built
+    // higher starts with the same disks (crate::rough_wall).
+    let y_start = -p.outflow_depth_m;
+    let rows = |y_end: f64| -> Result<Vec<WallDisk>, PackingError> {
+        let mut out = Vec::new();
+        if let Some(r) = &p.rough {
+            out.extend(r.row(&left, 0, y_start, y_end)?);
+            out.extend(r.row(&right, 1, y_start, y_end)?);
+        }
+        Ok(out)
+    };
     let mut relaxation = None;
-    let positions = if p.w0_m == 0.0 {
-        triangular(p.n, p.d0_m, p.width_m)
+    let mut positions = if p.w0_m == 0.0 {
+        // Against rough walls the lattice fills the pipe between the inner
+        // edges of the rows (the largest wall disk's reach into the pipe),
+        // so its edge disks touch the rows' tips at most.
+        let inset = p
+            .rough
+            .as_ref()
+            .map_or(0.0, |r| r.max_radius() - r.recess_m);
+        if 2.0 * inset + p.d0_m > p.width_m {
+            return Err(param(
+                "width_m",
+                p.width_m,
+                format!(
+                    "width_m >= d0_m + 2 (largest wall-disk radius - recess) = {} for a monodisperse pile between rough walls",
+                    2.0 * inset + p.d0_m
+                ),
+            ));
+        }
+        triangular(p.n, p.d0_m, p.width_m - 2.0 * inset)
+            .into_iter()
+            .map(|q| q + Vec2::new(inset, 0.0))
+            .collect()
     } else {
-        let mut pos = deposit(&radii, p.width_m)?;
-        relaxation = Some(settle(&radii, &mut pos, p.width_m, p.d0_m));
+        // Rows up to an estimate of the pile's height (area over width at a
+        // packing fraction of 0.7, plus a margin), doubled until the
+        // deposit stays below them with room to spare: the deposition must
+        // see every wall disk a disk on top of the pile can reach.
+        let a_max = radii.iter().copied().fold(0.0, f64::max);
+        let r_w = p.rough.as_ref().map_or(0.0, |r| r.max_radius());
+        let area: f64 = radii.iter().map(|a| PI * a * a).sum();
+        let reach = 2.0 * (a_max + r_w) * (1.0 + CONTACT_GAP) + 2.0 * a_max;
+        let mut height = area / (0.7 * p.width_m) + 4.0 * a_max + reach;
+        let (pos, fixed) = loop {
+            let fixed: Vec<WallDisk> = rows(height)?
+                .into_iter()
+                .filter(|w| w.pos.y + w.radius() > -2.0 * a_max)
+                .collect();
+            let pos = deposit(&radii, p.width_m, &fixed)?;
+            let top = pos
+                .iter()
+                .zip(&radii)
+                .map(|(q, a)| q.y + a)
+                .fold(0.0, f64::max);
+            if p.rough.is_none() || top + reach <= height {
+                break (pos, fixed);
+            }
+            height *= 2.0;
+        };
+        let mut pos = pos;
+        relaxation = Some(settle(&radii, &mut pos, p.width_m, p.d0_m, &fixed)?);
         pos
     };
 
-    let mut disks: Vec<Disk> = positions
-        .iter()
-        .zip(&radii)
-        .map(|(&pos, &a)| Disk::with_density(pos, a, p.density_kg_m3))
-        .collect();
-    set_velocities(&mut disks, p.v_rms_m_s, &mut rng)?;
+    let disks_at = |positions: &[Vec2]| -> Vec<Disk> {
+        positions
+            .iter()
+            .zip(&radii)
+            .map(|(&pos, &a)| Disk::with_density(pos, a, p.density_kg_m3))
+            .collect()
+    };
+    let bands = |disks: &[Disk]| {
+        let top_m = disks
+            .iter()
+            .map(|d| d.pos.y + d.radius())
+            .fold(0.0, f64::max);
+        let (y0, y1) = (
+            BULK_BOTTOM_MARGIN_D0 * p.d0_m,
+            top_m - BULK_TOP_MARGIN_D0 * p.d0_m,
+        );
+        let band = (y1 > y0).then_some((y0, y1));
+        let bulk = band.map(|(y0, y1)| band_fraction(disks, p.width_m, y0, y1));
+        (top_m, band, bulk)
+    };
 
-    let top_m = disks
-        .iter()
-        .map(|d| d.pos.y + d.radius())
-        .fold(0.0, f64::max);
+    let (mut relaxed_bulk_fraction, mut dilation) = (None, None);
+    if let Some(phi0) = p.phi0 {
+        let (_, _, relaxed) = bands(&disks_at(&positions));
+        let relaxed = relaxed.ok_or(PackingError::Phi0Unreached {
+            phi0,
+            reached: f64::NAN,
+            iterations: 0,
+            tol: PHI0_TOL,
+        })?;
+        if phi0 > relaxed {
+            return Err(PackingError::Phi0TooDense { phi0, relaxed });
+        }
+        let top = bands(&disks_at(&positions)).0 + 2.0 * p.d0_m;
+        let fixed = rows(1.2 * top * relaxed / PHI0_MIN + 4.0 * p.d0_m)?;
+        let (out, factor, reached) = dilate(&radii, &positions, p, &fixed, phi0, relaxed, |q| {
+            bands(&disks_at(q)).2
+        })?;
+        positions = out;
+        relaxed_bulk_fraction = Some(relaxed);
+        dilation = Some(factor);
+        debug_assert!((reached - phi0).abs() <= PHI0_TOL);
+    }
+
+    let mut disks = disks_at(&positions);
+    set_velocities(&mut disks, p.v_rms_m_s, &mut rng)?;
+    let (top_m, bulk_band_m, bulk_fraction) = bands(&disks);
     let whole_fraction = band_fraction(&disks, p.width_m, 0.0, top_m);
-    let (y0, y1) = (
-        BULK_BOTTOM_MARGIN_D0 * p.d0_m,
-        top_m - BULK_TOP_MARGIN_D0 * p.d0_m,
-    );
-    let bulk_band_m = (y1 > y0).then_some((y0, y1));
-    let bulk_fraction = bulk_band_m.map(|(y0, y1)| band_fraction(&disks, p.width_m, y0, y1));
 
     let domain = Rect::new(
         Vec2::new(0.0, -p.outflow_depth_m),
@@ -364,9 +520,10 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
     let mut scene = Scene::new(domain);
     scene.material = p.disk_material;
     scene.outflow_y = Some(-p.outflow_depth_m);
-    scene.add_wall(Wall::vertical("left", 0.0, true, p.wall_material));
-    scene.add_wall(Wall::vertical("right", p.width_m, false, p.wall_material));
+    scene.add_wall(left.clone());
+    scene.add_wall(right.clone());
     scene.add_wall(Wall::floor("bottom", 0.0, p.bottom_material));
+    scene.wall_disks = rows(top_m + p.headroom_m)?;
     scene.disks = disks;
     scene.validate()?;
 
@@ -377,7 +534,74 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
         bulk_fraction,
         whole_fraction,
         relaxation,
+        relaxed_bulk_fraction,
+        dilation,
     })
+}
+
+/// The most adjustments of the dilation factor [`dilate`] makes.
+const DILATE_MAX_ITER: usize = 50;
+
+/// Dilates the relaxed pile `relaxed_pos` vertically, `y -> f y` about the
+/// floor, to the bulk packing fraction `phi0` (measured by `bulk`): a
+/// uniform vertical dilation moves no two disks closer
+/// (`dx^2 + f^2 dy^2 >= dx^2 + dy^2` for `f >= 1`) and none across a flat
+/// wall, so it only opens contacts; against rough walls it moves disks
+/// along the immobile wall disks, and the disks it pushes into one are
+/// cleared by [`lift`] (pushed away from the wall, then lifted above the
+/// disks below), which makes the pile a little taller than `f` alone.
+/// The factor is found by bisection on `phi(f) - phi0` over `[1, f_hi]`,
+/// `f_hi` starting at `phi_relaxed / phi0` and doubled until `phi(f_hi) <
+/// phi0`, until the fraction is within [`PHI0_TOL`] (the lift makes
+/// `phi(f)` step by about 1e-5 where a disk changes pocket, far below the
+/// tolerance). Returns the positions, the factor and the fraction reached.
+fn dilate(
+    radii: &[f64],
+    relaxed_pos: &[Vec2],
+    p: &PipePacking,
+    fixed: &[WallDisk],
+    phi0: f64,
+    relaxed: f64,
+    bulk: impl Fn(&[Vec2]) -> Option<f64>,
+) -> Result<(Vec<Vec2>, f64, f64), PackingError> {
+    let unreached = |reached: f64, iterations: usize| PackingError::Phi0Unreached {
+        phi0,
+        reached,
+        iterations,
+        tol: PHI0_TOL,
+    };
+    let at = |f: f64| -> Result<(Vec<Vec2>, f64), PackingError> {
+        let mut q: Vec<Vec2> = relaxed_pos
+            .iter()
+            .map(|x| Vec2::new(x.x, f * x.y))
+            .collect();
+        if !fixed.is_empty() {
+            lift(radii, &mut q, p.width_m, fixed)?;
+        }
+        let phi = bulk(&q).ok_or_else(|| unreached(f64::NAN, 0))?;
+        Ok((q, phi))
+    };
+    let (mut lo, mut hi) = (1.0, relaxed / phi0);
+    let mut best = f64::NAN;
+    for it in 0..DILATE_MAX_ITER {
+        let f = if it == 0 { hi } else { 0.5 * (lo + hi) };
+        let (q, phi) = at(f)?;
+        if best.is_nan() || (phi - phi0).abs() < (best - phi0).abs() {
+            best = phi;
+        }
+        if (phi - phi0).abs() <= PHI0_TOL {
+            return Ok((q, f, phi));
+        }
+        if phi > phi0 {
+            lo = f;
+            if it == 0 || lo >= hi {
+                hi = 2.0 * f;
+            }
+        } else {
+            hi = f;
+        }
+    }
+    Err(unreached(best, DILATE_MAX_ITER))
 }
 
 /// Packing fraction of the horizontal band `y0 <= y <= y1` of a pipe of
@@ -532,10 +756,28 @@ struct Deposit<'a> {
 }
 
 /// Lowest-stable-site deposition of disks of radii `radii` (placed in that
-/// order) into a pipe of width `width` above a floor at `y = 0`.
-fn deposit(radii: &[f64], width: f64) -> Result<Vec<Vec2>, PackingError> {
+/// order) into a pipe of width `width` above a floor at `y = 0`, around the
+/// immobile disks `fixed` (the wall disks of rough walls; none for flat
+/// walls). The fixed disks are placed first (indices `0..m` of the
+/// deposition, the moving disks follow) and serve as supports like any
+/// other; one becomes a candidate support ("active") once the pile has
+/// grown to within reach of it (its centre at most `2 (a_max + r_max)` above
+/// the top of the pile, the highest a disk resting on the pile can touch),
+/// so the rows above the pile cost nothing. The caller must pass every
+/// fixed disk up to that height above the final top.
+fn deposit(radii: &[f64], width: f64, fixed: &[WallDisk]) -> Result<Vec<Vec2>, PackingError> {
     let n = radii.len();
-    let a_max = radii.iter().copied().fold(0.0, f64::max);
+    let m = fixed.len();
+    let all: Vec<f64> = fixed
+        .iter()
+        .map(|w| w.radius())
+        .chain(radii.iter().copied())
+        .collect();
+    let a_max = all.iter().copied().fold(0.0, f64::max);
+    let a_move_max = radii.iter().copied().fold(0.0, f64::max);
+    let r_fixed_max = fixed.iter().map(|w| w.radius()).fold(0.0, f64::max);
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&i, &j| fixed[i].pos.y.total_cmp(&fixed[j].pos.y).then(i.cmp(&j)));
     let g = 1.0 + CONTACT_GAP;
     // Smallest radius still to come after disk k: the probe of "free room".
     let mut suffix_min = vec![f64::INFINITY; n + 1];
@@ -543,10 +785,10 @@ fn deposit(radii: &[f64], width: f64) -> Result<Vec<Vec2>, PackingError> {
         suffix_min[k] = suffix_min[k + 1].min(radii[k]);
     }
     let mut st = Deposit {
-        radii,
+        radii: &all,
         width,
         g,
-        pos: Vec::with_capacity(n),
+        pos: Vec::with_capacity(m + n),
         // A cell of 2 a_max (1 + gap): contacts of a new disk lie within one
         // cell, pairs that a new disk can touch both of within two.
         grid: Grid {
@@ -554,23 +796,40 @@ fn deposit(radii: &[f64], width: f64) -> Result<Vec<Vec2>, PackingError> {
             cells: HashMap::new(),
         },
         active: Vec::new(),
-        is_active: vec![false; n],
+        is_active: vec![false; m + n],
         scratch: Vec::new(),
     };
+    for (j, w) in fixed.iter().enumerate() {
+        st.pos.push(w.pos);
+        st.grid.insert(j, w.pos);
+    }
+    let (mut next_fixed, mut top) = (0usize, 0.0f64);
+    let mut around = Vec::new();
     for k in 0..n {
+        let reach = top + 2.0 * (a_move_max + r_fixed_max) * g;
+        while next_fixed < m && fixed[order[next_fixed]].pos.y <= reach {
+            let j = order[next_fixed];
+            if !st.covered(j, suffix_min[k], &mut around) {
+                st.is_active[j] = true;
+                st.active.push(j);
+            }
+            next_fixed += 1;
+        }
         let site = st
             .lowest_site(radii[k])
             .ok_or(PackingError::NoSite { disk: k })?;
+        let idx = m + k;
         st.pos.push(site);
-        st.grid.insert(k, site);
-        st.is_active[k] = true;
-        st.active.push(k);
+        st.grid.insert(idx, site);
+        st.is_active[idx] = true;
+        st.active.push(idx);
+        top = top.max(site.y + radii[k]);
         let probe = suffix_min[k + 1];
         if probe.is_finite() {
-            st.bury_near(k, probe);
+            st.bury_near(idx, probe);
         }
     }
-    Ok(st.pos)
+    Ok(st.pos.split_off(m))
 }
 
 impl Deposit<'_> {
@@ -859,6 +1118,21 @@ struct SoftPile {
     /// Contact stiffness, `m0 g / d0`.
     k: f64,
     pairs: NeighbourPairs,
+    /// The immobile wall disks (positions in `d0`, sorted by height).
+    fixed: Vec<Vec2>,
+    /// Their radii, `d0`.
+    fixed_a: Vec<f64>,
+    /// Largest of `fixed_a` (0 without wall disks).
+    fixed_a_max: f64,
+    /// A disk can touch a wall disk of the left half only if its left edge
+    /// is below this (`max x + a` over those wall disks), `d0`.
+    left_reach: f64,
+    /// ... of the right half only if its right edge is above this, `d0`.
+    right_reach: f64,
+    /// Contact distances (sums of radii; radii for walls and floor) are
+    /// multiplied by this: 1, or `1 + 2 UNLOAD_OVERLAP` while unloading a
+    /// pile between rough walls (see [`settle`]).
+    inflate: f64,
 }
 
 /// Frictionless relaxation of a deposited packing: soft disks (repulsion
@@ -868,28 +1142,60 @@ struct SoftPile {
 /// FIRE 2.0, Guénolé et al., Comput. Mater. Sci. 175, 109584 (2020)), then
 /// unloaded (gravity off) until the overlaps are below [`UNLOAD_OVERLAP`],
 /// then every disk still overlapping is lifted clear ([`lift`]).
-fn settle(radii: &[f64], pos: &mut [Vec2], width: f64, d0: f64) -> Relaxation {
+fn settle(
+    radii: &[f64],
+    pos: &mut [Vec2],
+    width: f64,
+    d0: f64,
+    fixed: &[WallDisk],
+) -> Result<Relaxation, PackingError> {
     let a: Vec<f64> = radii.iter().map(|r| r / d0).collect();
     let a_max = a.iter().copied().fold(0.0, f64::max);
+    let mut sorted: Vec<&WallDisk> = fixed.iter().collect();
+    sorted.sort_by(|p, q| p.pos.y.total_cmp(&q.pos.y));
+    let w = width / d0;
+    let (mut left_reach, mut right_reach) = (f64::NEG_INFINITY, f64::INFINITY);
+    for f in &sorted {
+        let (x, r) = (f.pos.x / d0, f.radius() / d0);
+        if x < 0.5 * w {
+            left_reach = left_reach.max(x + r);
+        } else {
+            right_reach = right_reach.min(x - r);
+        }
+    }
     let mut pile = SoftPile {
         m: a.iter().map(|r| 4.0 * r * r).collect(),
         a,
-        w: width / d0,
+        w,
         k: 0.0,
         pairs: NeighbourPairs::new(2.0 * a_max + SKIN),
+        fixed: sorted.iter().map(|f| f.pos / d0).collect(),
+        fixed_a: sorted.iter().map(|f| f.radius() / d0).collect(),
+        fixed_a_max: sorted.iter().map(|f| f.radius() / d0).fold(0.0, f64::max),
+        left_reach,
+        right_reach,
+        inflate: 1.0,
     };
     let column_weight = pile.m.iter().sum::<f64>() / pile.w;
     pile.k = SETTLE_STIFFNESS * column_weight.max(1.0);
     let mut x: Vec<Vec2> = pos.iter().map(|p| *p / d0).collect();
     pile.pairs.build(&x, &pile.a, pile.w);
     let load = pile.fire(&mut x, 1.0, Stop::Force(SETTLE_FORCE_TOL));
+    // Between rough walls the unloading works on contacts inflated by
+    // 2 UNLOAD_OVERLAP, so the overlaps it leaves are gaps at the true
+    // contact distances: the lift then has nothing to clear. (Lifting a disk
+    // out of an overlap with a wall disk above it can need a detour of a
+    // quarter diameter around a neighbour.)
+    if !fixed.is_empty() {
+        pile.inflate = 1.0 + 2.0 * UNLOAD_OVERLAP;
+    }
     let unload = pile.fire(&mut x, 0.0, Stop::Overlap(UNLOAD_OVERLAP));
     for (p, x) in pos.iter_mut().zip(&x) {
         *p = *x * d0;
     }
-    let max_lift_m = lift(radii, pos, width);
-    let max_drop_m = drop_down(radii, pos);
-    Relaxation {
+    let max_lift_m = lift(radii, pos, width, fixed)?;
+    let max_drop_m = drop_down(radii, pos, fixed);
+    Ok(Relaxation {
         load_steps: load.steps,
         residual_force: load.force,
         loaded_overlap: load.overlap,
@@ -898,7 +1204,7 @@ fn settle(radii: &[f64], pos: &mut [Vec2], width: f64, d0: f64) -> Relaxation {
         converged: load.converged && unload.converged,
         max_lift_m,
         max_drop_m,
-    }
+    })
 }
 
 /// How a FIRE stage ended.
@@ -916,7 +1222,7 @@ impl SoftPile {
         let (k, w) = (self.k, self.w);
         let mut worst = 0.0f64;
         for (i, fi) in f.iter_mut().enumerate() {
-            let (p, r) = (x[i], self.a[i]);
+            let (p, r) = (x[i], self.a[i] * self.inflate);
             let (left, right, floor) = (
                 (r - p.x).max(0.0),
                 (p.x - (w - r)).max(0.0),
@@ -924,10 +1230,27 @@ impl SoftPile {
             );
             worst = worst.max(left.max(right).max(floor) / r);
             *fi = Vec2::new(k * (left - right), k * floor - gravity * self.m[i]);
+            if p.x - r < self.left_reach || p.x + r > self.right_reach {
+                let reach = r + self.fixed_a_max;
+                let lo = self.fixed.partition_point(|q| q.y < p.y - reach);
+                for (q, &rq) in self.fixed[lo..].iter().zip(&self.fixed_a[lo..]) {
+                    if q.y > p.y + reach {
+                        break;
+                    }
+                    let d = p - *q;
+                    let s = (self.a[i] + rq) * self.inflate;
+                    let r2 = d.length_squared();
+                    if r2 < s * s {
+                        let dist = r2.sqrt();
+                        worst = worst.max((s - dist) / s);
+                        *fi += (k * (s - dist) / dist) * d;
+                    }
+                }
+            }
         }
         for &(i, j) in &self.pairs.list {
             let d = x[i] - x[j];
-            let s = self.a[i] + self.a[j];
+            let s = (self.a[i] + self.a[j]) * self.inflate;
             let r2 = d.length_squared();
             if r2 < s * s {
                 let r = r2.sqrt();
@@ -1084,14 +1407,35 @@ impl NeighbourPairs {
     }
 }
 
+/// The relative overshoot of [`lift`]'s moves from its third pass over a
+/// disk on: 1e-7 of a contact distance, a tenth of a nanometre for
+/// millimetre disks.
+const LIFT_OVERSHOOT: f64 = 1e-7;
+
+/// The most passes [`lift`] makes over one disk before it gives up.
+const LIFT_MAX_PASSES: usize = 10_000;
+
 /// Clears the last overlaps of the relaxation: disks, in order of height
-/// (ties: x, then index), are pulled inside the walls and lifted straight up
-/// to the lowest height where they clear every disk already done, at the
-/// construction distance `(a_i + a_j)(1 + CONTACT_GAP)`. Returns the largest
-/// displacement, m.
-fn lift(radii: &[f64], pos: &mut [Vec2], width: f64) -> f64 {
+/// (ties: x, then index), are pulled inside the walls, pushed straight away
+/// from the wall line (along x, into the pipe) out of any wall disk of
+/// `fixed` they overlap, and lifted straight up to the lowest height where
+/// they clear every disk already done, at the construction distance
+/// `(a_i + a_j)(1 + CONTACT_GAP)`; pushes and lifts alternate until the disk
+/// overlaps nothing. A push away from the wall only moves a disk farther
+/// from every wall disk of that wall (their centres lie on or behind the
+/// wall line). Returns the largest displacement, m.
+fn lift(
+    radii: &[f64],
+    pos: &mut [Vec2],
+    width: f64,
+    fixed: &[WallDisk],
+) -> Result<f64, PackingError> {
     let g = 1.0 + CONTACT_GAP;
-    let a_max = radii.iter().copied().fold(0.0, f64::max);
+    let a_max = radii
+        .iter()
+        .copied()
+        .chain(fixed.iter().map(|w| w.radius()))
+        .fold(0.0, f64::max);
     let mut order: Vec<usize> = (0..pos.len()).collect();
     order.sort_by(|&i, &j| {
         pos[i]
@@ -1100,51 +1444,153 @@ fn lift(radii: &[f64], pos: &mut [Vec2], width: f64) -> f64 {
             .then(pos[i].x.total_cmp(&pos[j].x))
             .then(i.cmp(&j))
     });
+    let cell = 2.0 * a_max * g;
     let mut grid = Grid {
-        cell: 2.0 * a_max * g,
+        cell,
         cells: HashMap::new(),
     };
+    let mut walls = Grid {
+        cell,
+        cells: HashMap::new(),
+    };
+    for (k, w) in fixed.iter().enumerate() {
+        walls.insert(k, w.pos);
+    }
     let mut near = Vec::new();
     let mut max_move = 0.0f64;
+    // Against rough walls the disk-disk test admits what [`project`]
+    // leaves (round-off, TOL relative in the squared distance, far below
+    // the contact gap); for flat walls it is exact.
+    let tol = if fixed.is_empty() { 0.0 } else { TOL };
     for &i in &order {
         let a = radii[i];
         let mut p = Vec2::new(pos[i].x.clamp(a, width - a), pos[i].y.max(a));
-        // Each pass raises p above every disk it overlaps; the next pass
-        // looks again from the new height, until nothing moves.
+        if !fixed.is_empty() {
+            // Against wall disks, first the nearest free place (module
+            // docs): plain pushes and lifts would make a disk wedged
+            // between a wall disk above and a disk below climb over the
+            // latter.
+            let mut obstacles: Vec<(Vec2, f64)> = Vec::new();
+            walls.near(p, 1, &mut near);
+            obstacles.extend(
+                near.iter()
+                    .map(|&k| (fixed[k].pos, (a + fixed[k].radius()) * g)),
+            );
+            grid.near(p, 1, &mut near);
+            obstacles.extend(near.iter().map(|&j| (pos[j], (a + radii[j]) * g)));
+            p = project(p, a, width, &obstacles);
+        }
+        // Each pass pushes p out of the wall disks it overlaps, then raises
+        // it above every disk it overlaps; the next pass looks again from
+        // the new place, until nothing moves.
+        let mut passes = 0;
         loop {
+            // A disk wedged between a wall disk and a disk below would
+            // approach the wedge point only asymptotically by alternating
+            // exact moves; from the third pass on each move overshoots by
+            // LIFT_OVERSHOOT of the contact distance, which ends it.
+            let g = if passes >= 2 { g + LIFT_OVERSHOOT } else { g };
+            let mut pushed = false;
+            walls.near(p, 1, &mut near);
+            for &k in &near {
+                let (q, s) = (fixed[k].pos, (a + fixed[k].radius()) * g);
+                let d = p - q;
+                // TOL: the push cannot resolve an overlap below the
+                // round-off of x (1e-16 relative to the pipe's width), and
+                // the contact gap, 1e-9, keeps what remains a gap.
+                if d.length_squared() < s * s * (1.0 - TOL) {
+                    let dx = (s * s - d.y * d.y).max(0.0).sqrt();
+                    p.x = if q.x < 0.5 * width {
+                        p.x.max(q.x + dx)
+                    } else {
+                        p.x.min(q.x - dx)
+                    };
+                    pushed = true;
+                }
+            }
             grid.near(p, 1, &mut near);
             let mut y = p.y;
             for &j in &near {
                 let s = (a + radii[j]) * g;
                 let d = p - pos[j];
-                if d.length_squared() < s * s {
+                if d.length_squared() < s * s * (1.0 - tol) {
                     y = y.max(pos[j].y + (s * s - d.x * d.x).max(0.0).sqrt());
                 }
             }
-            if y == p.y {
+            if y == p.y && !pushed {
                 break;
             }
             p.y = y;
+            passes += 1;
+            if passes > LIFT_MAX_PASSES || !p.is_finite() {
+                return Err(PackingError::Stuck {
+                    disk: i,
+                    passes: LIFT_MAX_PASSES,
+                });
+            }
         }
         max_move = max_move.max((p - pos[i]).length());
         pos[i] = p;
         grid.insert(i, p);
     }
-    max_move
+    Ok(max_move)
+}
+
+/// The most passes of [`project`].
+const PROJECT_PASSES: usize = 200;
+
+/// Moves a disk of radius `a` at `p` to a nearby place clear of the
+/// `obstacles` (centre, contact distance) and inside the pipe of width
+/// `width` above the floor, by repeated projections: out of each obstacle
+/// it overlaps, along the line of centres, to contact; into the pipe. For
+/// overlaps as small as the relaxation leaves (1e-4 of a contact distance)
+/// this converges to the nearest free point; from the third pass on the
+/// projections overshoot by [`LIFT_OVERSHOOT`] so a wedge ends in a finite
+/// number of passes. After [`PROJECT_PASSES`] it returns what it has (the
+/// caller clears what is left).
+fn project(mut p: Vec2, a: f64, width: f64, obstacles: &[(Vec2, f64)]) -> Vec2 {
+    for pass in 0..PROJECT_PASSES {
+        let extra = if pass >= 2 { 1.0 + LIFT_OVERSHOOT } else { 1.0 };
+        let mut moved = false;
+        for &(q, s) in obstacles {
+            let s = s * extra;
+            let d = p - q;
+            let r2 = d.length_squared();
+            if r2 < s * s * (1.0 - TOL) && r2 > 0.0 {
+                p = q + d * (s / r2.sqrt());
+                moved = true;
+            }
+        }
+        let c = Vec2::new(p.x.clamp(a, width - a), p.y.max(a));
+        if c != p {
+            p = c;
+            moved = true;
+        }
+        if !moved {
+            break;
+        }
+    }
+    p
 }
 
 /// Lets every disk down onto what is below it: disks in order of height
 /// (ties: x, then index) drop straight down until they touch, at the
-/// construction distance, the floor or a disk already done. Undoes the small
-/// gaps that unloading (disks springing up off their contacts) and the lift
-/// leave, so every disk rests on something. Moving down only increases the
-/// distance to the disks not yet done (they are higher), and stops at the
-/// first contact with one done, so nothing comes to overlap. Returns the
-/// largest drop, m.
-fn drop_down(radii: &[f64], pos: &mut [Vec2]) -> f64 {
+/// construction distance, the floor, a wall disk of `fixed` or a disk
+/// already done. Undoes the small gaps that unloading (disks springing up
+/// off their contacts) and the lift leave, so every disk rests on
+/// something. Moving down only increases the distance to the disks not yet
+/// done (they are higher) and to the wall disks above, and stops at the
+/// first contact with one done or a wall disk below, so nothing comes to
+/// overlap. Returns the largest drop, m.
+fn drop_down(radii: &[f64], pos: &mut [Vec2], fixed: &[WallDisk]) -> f64 {
     let g = 1.0 + CONTACT_GAP;
-    let a_max = radii.iter().copied().fold(0.0, f64::max);
-    let mut order: Vec<usize> = (0..pos.len()).collect();
+    let n = pos.len();
+    let a_max = radii
+        .iter()
+        .copied()
+        .chain(fixed.iter().map(|w| w.radius()))
+        .fold(0.0, f64::max);
+    let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&i, &j| {
         pos[i]
             .y
@@ -1156,6 +1602,10 @@ fn drop_down(radii: &[f64], pos: &mut [Vec2]) -> f64 {
         cell: 2.0 * a_max * g,
         cells: HashMap::new(),
     };
+    // Wall disks carry the indices n.. in the grid.
+    for (k, w) in fixed.iter().enumerate() {
+        grid.insert(n + k, w.pos);
+    }
     let mut near = Vec::new();
     let mut max_drop = 0.0f64;
     for &i in &order {
@@ -1169,10 +1619,15 @@ fn drop_down(radii: &[f64], pos: &mut [Vec2]) -> f64 {
             grid.near(p, 2, &mut near);
             let mut stop = a;
             for &j in &near {
-                let s = (a + radii[j]) * g;
-                let dx = p.x - pos[j].x;
-                if dx.abs() < s && pos[j].y <= p.y {
-                    stop = stop.max(pos[j].y + (s * s - dx * dx).sqrt());
+                let (q, rj) = if j < n {
+                    (pos[j], radii[j])
+                } else {
+                    (fixed[j - n].pos, fixed[j - n].radius())
+                };
+                let s = (a + rj) * g;
+                let dx = p.x - q.x;
+                if dx.abs() < s && q.y <= p.y {
+                    stop = stop.max(q.y + (s * s - dx * dx).sqrt());
                 }
             }
             let stop = stop.min(p.y);
@@ -1296,7 +1751,7 @@ mod tests {
                     .collect();
                 let t = Instant::now();
                 let dep = if w0 > 0.0 {
-                    deposit(&radii, p.width_m).unwrap()
+                    deposit(&radii, p.width_m, &[]).unwrap()
                 } else {
                     triangular(p.n, p.d0_m, p.width_m)
                 };

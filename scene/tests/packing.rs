@@ -5,8 +5,10 @@
 
 use scene::packing::{
     band_fraction, pipe_packing, Packing, PackingError, PipePacking, CONTACT_GAP, MAX_DISKS,
+    PHI0_MAX, PHI0_MIN, PHI0_TOL,
 };
-use scene::{Disk, Material, Vec2, WallRole};
+use scene::rough_wall::closest_approach;
+use scene::{Disk, Material, RoughWall, Vec2, Wall, WallRole};
 use serde::de::value::{Error as DeError, MapDeserializer};
 use serde::Deserialize;
 use std::sync::OnceLock;
@@ -539,4 +541,363 @@ fn parameters_deserialize_with_defaults_and_reject_unknown_keys() {
     );
     let e = from(vec![("w0", 0.0)]).unwrap_err().to_string();
     assert!(e.starts_with("unknown field `w0`, expected one of"), "{e}");
+}
+
+// ---------------------------------------------------------------------
+// Rough walls and the initial packing fraction (issue "Rough walls").
+
+/// The packing with rough walls (the default row: 1 mm disks on 1 mm
+/// centres, centres on the wall lines), otherwise default.
+fn rough_packing() -> &'static Packing {
+    static P: OnceLock<Packing> = OnceLock::new();
+    P.get_or_init(|| {
+        pipe_packing(&PipePacking {
+            rough: Some(RoughWall::default()),
+            ..PipePacking::default()
+        })
+        .expect("rough packing")
+    })
+}
+
+/// Polydisperse wall disks (w = 0.2 mm) on a monodisperse pile (w0 = 0).
+fn rough_mono_packing() -> &'static Packing {
+    static P: OnceLock<Packing> = OnceLock::new();
+    P.get_or_init(|| {
+        pipe_packing(&PipePacking {
+            w0_m: 0.0,
+            rough: Some(RoughWall {
+                w_m: 0.2e-3,
+                seed: 7,
+                ..RoughWall::default()
+            }),
+            ..PipePacking::default()
+        })
+        .expect("rough monodisperse packing")
+    })
+}
+
+/// Every (disk, wall disk) pair closer than `factor` times its contact
+/// distance.
+fn wall_disk_pairs_closer_than(k: &Packing, factor: f64) -> Vec<(usize, usize, f64)> {
+    let mut out = Vec::new();
+    for (i, d) in k.scene.disks.iter().enumerate() {
+        for (j, w) in k.scene.wall_disks.iter().enumerate() {
+            let s = d.radius() + w.radius();
+            let r = (d.pos - w.pos).length();
+            if r < factor * s {
+                out.push((i, j, r / s));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_rough_row_covers_the_height_on_the_wall_line() {
+    let left = Wall::vertical("left", 0.0, true, Material::FIG1_WALL);
+    let right = Wall::vertical("right", 20.2e-3, false, Material::FIG1_WALL);
+    let r = RoughWall {
+        diameter_m: 1.2e-3,
+        spacing_m: 0.9e-3,
+        ..RoughWall::default()
+    };
+    let row = r.row(&left, 0, -50e-3, 80e-3).unwrap();
+    // Centres y_k = -50 mm + k 0.9 mm up to the first at or above 80 mm:
+    // ceil(130 / 0.9) + 1 = 146 disks; round-off of k s only (1e-15 m).
+    assert_eq!(row.len(), 146);
+    for (k, w) in row.iter().enumerate() {
+        assert_eq!(w.pos.x, 0.0);
+        assert_eq!(w.wall, 0);
+        assert_eq!(w.radius(), 0.6e-3);
+        assert!((w.pos.y - (-50e-3 + k as f64 * 0.9e-3)).abs() < 1e-15);
+    }
+    assert!(row.last().unwrap().pos.y >= 80e-3 && row[144].pos.y < 80e-3);
+    // A recess sets the centres behind the line, on either wall.
+    let recessed = RoughWall {
+        recess_m: 0.2e-3,
+        ..r.clone()
+    };
+    let row_r = recessed.row(&right, 1, 0.0, 5e-3).unwrap();
+    assert!(row_r
+        .iter()
+        .all(|w| w.pos.x == 20.2e-3 + 0.2e-3 && w.wall == 1));
+    let row_l = recessed.row(&left, 0, 0.0, 5e-3).unwrap();
+    assert!(row_l.iter().all(|w| w.pos.x == -0.2e-3));
+}
+
+#[test]
+fn polydisperse_rows_differ_per_wall_and_extend_with_the_same_disks() {
+    let left = Wall::vertical("left", 0.0, true, Material::FIG1_WALL);
+    let right = Wall::vertical("right", 20.2e-3, false, Material::FIG1_WALL);
+    let r = RoughWall {
+        w_m: 0.2e-3,
+        seed: 3,
+        ..RoughWall::default()
+    };
+    let a = r.row(&left, 0, -50e-3, 100e-3).unwrap();
+    let b = r.row(&right, 2, -50e-3, 100e-3).unwrap();
+    let short = r.row(&left, 0, -50e-3, 20e-3).unwrap();
+    // Diameters in [0.8, 1.2] mm, spread over it: with 151 uniform draws
+    // the extremes lie within 0.02 mm of the ends except with probability
+    // about 2 (1 - 0.05)^151 = 1e-3 (and the seed is fixed).
+    let d: Vec<f64> = a.iter().map(|w| 2.0 * w.radius()).collect();
+    assert!(d.iter().all(|&x| (0.8e-3..=1.2e-3).contains(&x)));
+    let (lo, hi) = d
+        .iter()
+        .fold((1.0f64, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+    assert!(lo < 0.82e-3 && hi > 1.18e-3, "{lo} {hi}");
+    // The two walls draw from different streams.
+    assert!(a.iter().zip(&b).any(|(p, q)| p.radius() != q.radius()));
+    // A shorter row is a prefix of the longer one, bit for bit.
+    assert_eq!(&a[..short.len()], &short[..]);
+    // The same seed gives the same row.
+    assert_eq!(a, r.row(&left, 0, -50e-3, 100e-3).unwrap());
+}
+
+#[test]
+fn closest_approach_of_a_pocket() {
+    let left = Wall::vertical("left", 0.0, true, Material::FIG1_WALL);
+    // Touching equal wall disks (radius 0.5 mm, spacing 1 mm) and a disk of
+    // radius 0.5 mm: it sits in a pocket at sqrt(1^2 - 0.5^2) mm from the
+    // wall line. Round-off only (1e-15 m).
+    let row = RoughWall::default().row(&left, 0, 0.0, 10e-3).unwrap();
+    let c = closest_approach(&row, &left, 0.5e-3);
+    assert!((c - 0.75f64.sqrt() * 1e-3).abs() < 1e-15, "{c}");
+    // A row with gaps wider than the disk lets it reach the flat wall.
+    let sparse = RoughWall {
+        spacing_m: 3e-3,
+        ..RoughWall::default()
+    }
+    .row(&left, 0, 0.0, 10e-3)
+    .unwrap();
+    assert_eq!(closest_approach(&sparse, &left, 0.5e-3), 0.5e-3);
+    // Deeply recessed disks spaced apart: the pocket lies behind the flat
+    // wall, which then holds the disk at its radius.
+    let recessed = RoughWall {
+        recess_m: 0.45e-3,
+        spacing_m: 1.4e-3,
+        ..RoughWall::default()
+    }
+    .row(&left, 0, 0.0, 10e-3)
+    .unwrap();
+    assert_eq!(closest_approach(&recessed, &left, 0.5e-3), 0.5e-3);
+}
+
+#[test]
+fn bad_rough_wall_parameters_name_the_key_value_and_range() {
+    let d = RoughWall::default;
+    let cases: Vec<(RoughWall, &str)> = vec![
+        (RoughWall { diameter_m: 0.0, ..d() }, "packing parameter rough.diameter_m = 0 is out of range, expected a finite diameter_m > 0"),
+        (RoughWall { w_m: 0.5e-3, ..d() }, "packing parameter rough.w_m = 0.0005 is out of range, expected 0 <= w_m < diameter_m / 2 = 0.0005"),
+        (RoughWall { spacing_m: 0.0, ..d() }, "packing parameter rough.spacing_m = 0 is out of range, expected 0 < spacing_m <= 100 diameter_m = 0.1"),
+        (RoughWall { recess_m: 0.5e-3, ..d() }, "packing parameter rough.recess_m = 0.0005 is out of range, expected 0 <= recess_m < (diameter_m - w_m) / 2 = 0.0005"),
+    ];
+    for (r, expected) in cases {
+        assert_eq!(r.validate().unwrap_err().to_string(), expected);
+        let p = PipePacking {
+            rough: Some(r),
+            ..PipePacking::default()
+        };
+        assert_eq!(message(p), expected);
+    }
+    // Only vertical walls take a row.
+    let floor = Wall::floor("bottom", 0.0, Material::FIG1_WALL);
+    let e = d().row(&floor, 2, 0.0, 1e-3).unwrap_err().to_string();
+    assert!(e.contains("expected a vertical wall"), "{e}");
+}
+
+#[test]
+fn rough_packings_overlap_nothing_and_stay_in_front_of_the_rows() {
+    for k in [rough_packing(), rough_mono_packing()] {
+        let s = &k.scene;
+        s.validate().unwrap();
+        assert_eq!(s.disks.len(), 1600);
+        // Construction distance, as for flat walls: disk-disk and
+        // disk-wall-disk (round-off of the positions is 1e-15 relative).
+        let close = pairs_closer_than(&s.disks, 1.0 + 0.5 * CONTACT_GAP);
+        assert!(close.is_empty(), "{:?}", &close[..close.len().min(5)]);
+        let close = wall_disk_pairs_closer_than(k, 1.0 + 0.5 * CONTACT_GAP);
+        assert!(close.is_empty(), "{:?}", &close[..close.len().min(5)]);
+        // Rows on both side walls from the outflow level to above the top
+        // of the domain, one wall disk per millimetre.
+        for wall in [0, 1] {
+            let row: Vec<_> = s.wall_disks.iter().filter(|w| w.wall == wall).collect();
+            let y_lo = row.iter().map(|w| w.pos.y).fold(f64::INFINITY, f64::min);
+            let y_hi = row
+                .iter()
+                .map(|w| w.pos.y)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(y_lo, s.outflow_y.unwrap());
+            assert!(y_hi >= s.domain.max.y, "{y_hi}");
+            assert!(row.iter().all(|w| w.pos.x == s.walls[wall].point().x));
+        }
+        // No disk behind a row: every centre at least the pocket distance
+        // of the smallest disk from its wall line (a lower bound; 1e-12
+        // relative for round-off).
+        let a_min = s.disks.iter().map(|d| d.radius()).fold(1.0, f64::min);
+        for wall in [0, 1] {
+            let row: Vec<_> = s
+                .wall_disks
+                .iter()
+                .filter(|w| w.wall == wall)
+                .copied()
+                .collect();
+            let bound = closest_approach(&row, &s.walls[wall], a_min);
+            assert!(bound > a_min, "the rows are tight: {bound}");
+            for (i, d) in s.disks.iter().enumerate() {
+                let dist = s.walls[wall].distance(d.pos);
+                assert!(dist >= bound * (1.0 - 1e-12), "disk {i}: {dist} < {bound}");
+            }
+        }
+    }
+    // The polydisperse pile is relaxed; as for flat walls (above), the lift
+    // stays below a tenth of d0. The monodisperse one is the lattice between
+    // the rows' tips.
+    let r = rough_packing()
+        .relaxation
+        .expect("deposited piles are relaxed");
+    assert!(r.converged && r.max_lift_m < 0.1e-3, "{r:?}");
+    let mono = &rough_mono_packing().scene;
+    assert!(rough_mono_packing().relaxation.is_none());
+    let x_min = mono.disks.iter().map(|d| d.pos.x).fold(1.0, f64::min);
+    // Largest wall disk 0.6 mm (w = 0.2 mm) plus the disk's 0.5 mm.
+    assert!((x_min - 1.1e-3).abs() < 1e-15, "{x_min}");
+}
+
+#[test]
+fn rough_walls_rest_every_disk_and_report_a_bulk_fraction() {
+    for k in [rough_packing(), rough_mono_packing()] {
+        let s = &k.scene;
+        for (i, d) in s.disks.iter().enumerate() {
+            let touches = |q: Vec2, r: f64| {
+                let sd = (d.radius() + r) * (1.0 + CONTACT_GAP);
+                q.y < d.pos.y && (d.pos - q).length() <= sd * (1.0 + 1e-12)
+            };
+            let on_floor = d.pos.y <= d.radius() * (1.0 + 1e-12);
+            let on_disk = s.disks.iter().any(|o| touches(o.pos, o.radius()));
+            let on_wall_disk = s.wall_disks.iter().any(|w| touches(w.pos, w.radius()));
+            assert!(
+                on_floor || on_disk || on_wall_disk,
+                "disk {i} rests on nothing"
+            );
+        }
+        // The wall disks take pi/8 d0 of the width per wall (half disks of
+        // 1 mm on 1 mm centres), 0.039 of L: the moving disks' bulk fraction
+        // over L is below the flat walls' 0.83 by about that, and the pile is
+        // a dense random (or, for w0 = 0, partly crystalline) packing.
+        // Measured 0.80-0.83 (docs/rough-walls.md); 0.76-0.86 catches a
+        // relaxation that did nothing (0.77 for the bare deposit) or
+        // a loss of the wall disks.
+        let bulk = k.bulk_fraction.unwrap();
+        assert!(
+            (0.78..=0.86).contains(&bulk),
+            "bulk {bulk} {:?}",
+            k.relaxation
+        );
+    }
+}
+
+#[test]
+fn phi0_dilates_the_pile_to_the_target() {
+    for (rough, phi0) in [
+        (None, 0.80),
+        (Some(RoughWall::default()), 0.75),
+        (None, 0.6),
+    ] {
+        for w0_m in [0.2e-3, 0.0] {
+            let p = PipePacking {
+                n: 600,
+                w0_m,
+                rough: rough.clone(),
+                phi0: Some(phi0),
+                ..PipePacking::default()
+            };
+            let k = pipe_packing(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+            let bulk = k.bulk_fraction.unwrap();
+            // The stated tolerance of the dilation.
+            assert!((bulk - phi0).abs() <= PHI0_TOL, "{bulk} vs {phi0}");
+            assert!(k.relaxed_bulk_fraction.unwrap() > phi0);
+            assert!(k.dilation.unwrap() > 1.0);
+            k.scene.validate().unwrap();
+            let close = pairs_closer_than(&k.scene.disks, 1.0 + 0.5 * CONTACT_GAP);
+            assert!(close.is_empty(), "{:?}", &close[..close.len().min(5)]);
+            let close = wall_disk_pairs_closer_than(&k, 1.0 + 0.5 * CONTACT_GAP);
+            assert!(close.is_empty(), "{:?}", &close[..close.len().min(5)]);
+        }
+    }
+}
+
+#[test]
+fn phi0_out_of_reach_is_refused() {
+    // Above the relaxed pile's own fraction (0.83 by default): refused,
+    // naming both numbers.
+    let e = pipe_packing(&PipePacking {
+        n: 600,
+        phi0: Some(0.9),
+        ..PipePacking::default()
+    })
+    .unwrap_err();
+    assert!(matches!(e, PackingError::Phi0TooDense { .. }), "{e:?}");
+    let m = e.to_string();
+    assert!(
+        m.starts_with("phi0 = 0.9 is above the bulk packing fraction 0.8"),
+        "{m}"
+    );
+    assert_eq!(
+        message(PipePacking {
+            phi0: Some(0.2),
+            ..PipePacking::default()
+        }),
+        format!("packing parameter phi0 = 0.2 is out of range, expected {PHI0_MIN} <= phi0 <= {PHI0_MAX}")
+    );
+    // A pile too low for a bulk band has no fraction to set.
+    let e = pipe_packing(&PipePacking {
+        n: 20,
+        phi0: Some(0.7),
+        ..PipePacking::default()
+    })
+    .unwrap_err();
+    assert!(matches!(e, PackingError::Phi0Unreached { .. }), "{e:?}");
+}
+
+#[test]
+fn flat_walls_stay_the_default() {
+    let p = PipePacking::default();
+    assert_eq!((p.rough.clone(), p.phi0), (None, None));
+    let k = default_packing();
+    assert!(k.scene.wall_disks.is_empty());
+    assert_eq!((k.relaxed_bulk_fraction, k.dilation), (None, None));
+}
+
+/// Packing fractions with rough walls for docs/packing.md and
+/// docs/rough-walls.md (run by hand:
+/// `cargo test -p scene --release --test packing -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn report_rough_fractions() {
+    for (w0_m, wall_w) in [(0.2e-3, 0.0), (0.2e-3, 0.2e-3), (0.0, 0.0), (0.0, 0.2e-3)] {
+        for seed in 1..=5u64 {
+            let t = std::time::Instant::now();
+            let k = pipe_packing(&PipePacking {
+                w0_m,
+                seed,
+                rough: Some(RoughWall {
+                    w_m: wall_w,
+                    seed,
+                    ..RoughWall::default()
+                }),
+                ..PipePacking::default()
+            })
+            .unwrap();
+            println!(
+                "w0 {w0_m:e} wall w {wall_w:e} seed {seed}: bulk {:.4} whole {:.4} top {:.2} mm, {} wall disks, {:?} | {:?}",
+                k.bulk_fraction.unwrap(),
+                k.whole_fraction,
+                k.top_m * 1e3,
+                k.scene.wall_disks.len(),
+                t.elapsed(),
+                k.relaxation
+            );
+        }
+    }
 }
