@@ -24,7 +24,9 @@
 use scene::{CollisionRecord, Material, Partner, Scene, Snapshot, Vec2};
 
 mod checkpoint;
+mod wall_disks;
 pub use checkpoint::Checkpoint;
+use wall_disks::WallDisks;
 
 use crate::cells::{Grid, Lists, NONE};
 use crate::predict;
@@ -58,9 +60,14 @@ struct Kin {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Pend {
     None,
-    Pair { j: u32, version: u32 },
+    Pair {
+        j: u32,
+        version: u32,
+    },
     Wall(u32),
     Outflow,
+    /// A wall disk (index into the engine's wall disks).
+    WallDisk(u32),
 }
 
 /// The kind of a [`Pending`] event.
@@ -71,6 +78,7 @@ enum PendKind {
     Pair,
     Wall,
     Outflow,
+    WallDisk,
 }
 
 /// A particle's best trajectory event, stored as plain fields so the
@@ -98,6 +106,7 @@ impl Pending {
             Pend::Pair { j, version } => (PendKind::Pair, j, version),
             Pend::Wall(w) => (PendKind::Wall, w, 0),
             Pend::Outflow => (PendKind::Outflow, 0, 0),
+            Pend::WallDisk(k) => (PendKind::WallDisk, k, 0),
         };
         Self { time, kind, a, b }
     }
@@ -111,6 +120,7 @@ impl Pending {
             },
             PendKind::Wall => Pend::Wall(self.a),
             PendKind::Outflow => Pend::Outflow,
+            PendKind::WallDisk => Pend::WallDisk(self.a),
         }
     }
 }
@@ -180,8 +190,10 @@ pub struct Stats {
     pub events: u64,
     /// Disk-disk collisions.
     pub pair_collisions: u64,
-    /// Disk-wall collisions.
+    /// Disk-wall collisions (flat walls and wall disks).
     pub wall_collisions: u64,
+    /// Of the wall collisions, those with a wall disk.
+    pub wall_disk_collisions: u64,
     /// Cell crossings.
     pub cell_crossings: u64,
     /// Events found stale (a partner's trajectory had changed) and dropped.
@@ -202,11 +214,13 @@ impl Stats {
 pub struct Overlap {
     /// The disk (for pairs, the lower index).
     pub i: usize,
-    /// The other disk or the wall.
+    /// The other disk or the wall (a wall disk is reported as the wall it
+    /// lines, with `contact` the sum of the two radii).
     pub partner: Partner,
     /// Interpenetration depth, m (`> 0`).
     pub depth: f64,
-    /// Contact distance: sum of radii, or the radius for a wall, m.
+    /// Contact distance: sum of radii (disk or wall disk), or the radius
+    /// for a flat wall, m.
     pub contact: f64,
 }
 
@@ -227,6 +241,8 @@ pub struct Engine {
     /// monomorphised, same results).
     has_gravity: bool,
     walls: Vec<WallState>,
+    /// The immobile disks of rough walls, with their per-cell lists.
+    wall_disks: WallDisks,
     disk_material: Material,
     outflow_y: Option<f64>,
     grid: Grid,
@@ -280,10 +296,10 @@ impl Engine {
             scene.domain.min,
             scene.domain.max,
             periodic,
-            2.0 * scene.max_radius(),
+            wall_disks::min_cell(scene),
             4 * n + 4096,
         );
-        let walls = scene
+        let walls: Vec<WallState> = scene
             .walls
             .iter()
             .map(|w| WallState {
@@ -293,8 +309,10 @@ impl Engine {
                 active: true,
             })
             .collect();
+        let wall_disks = WallDisks::new(&scene.wall_disks, &grid, &walls);
         let mut e = Engine {
             params,
+            wall_disks,
             g: scene.gravity,
             half_g: 0.5 * scene.gravity,
             has_gravity: scene.gravity != Vec2::ZERO,
@@ -487,6 +505,7 @@ impl Engine {
                 }
             }
         }
+        self.check_wall_disks(&pos, &coords, &mut out);
         out
     }
 
@@ -516,8 +535,9 @@ impl Engine {
         self.n_active
     }
 
-    /// Removes wall `wall` (e.g. the bottom of the pipe at t = 0) and
-    /// re-predicts the disks whose next event was with it.
+    /// Removes wall `wall` (e.g. the bottom of the pipe at t = 0), and
+    /// with it the wall disks that line it, and re-predicts the disks whose
+    /// next event was with either.
     pub fn remove_wall(&mut self, wall: usize) -> Result<(), EdError> {
         let n_walls = self.walls.len();
         let w = self
@@ -525,8 +545,17 @@ impl Engine {
             .get_mut(wall)
             .ok_or(EdError::WallIndex { wall, n_walls })?;
         w.active = false;
+        let had_disks = self.wall_disks.disks.iter().any(|d| d.wall == wall);
+        if had_disks {
+            self.wall_disks.rebuild(&self.grid, &self.walls);
+        }
         for i in 0..self.props.len() {
-            if self.active[i] && self.sched[i].pend.what() == Pend::Wall(wall as u32) {
+            let with_it = match self.sched[i].pend.what() {
+                Pend::Wall(w) => w as usize == wall,
+                Pend::WallDisk(k) => self.wall_disks.disks[k as usize].wall == wall,
+                _ => false,
+            };
+            if self.active[i] && with_it {
                 self.predict(i)?;
             }
         }
@@ -589,6 +618,14 @@ impl Engine {
                 Pend::Outflow => {
                     self.exit(i, obs);
                     return Ok(Some(self.event(i, EventKind::Outflow)));
+                }
+                Pend::WallDisk(k) => {
+                    let k = k as usize;
+                    let w = self.wall_disks.disks[k].wall;
+                    if self.walls[w].active {
+                        self.collide_wall_disk(i, k, obs)?;
+                        return Ok(Some(self.event(i, EventKind::Wall { wall: w })));
+                    }
                 }
                 Pend::None => {}
             }
@@ -897,6 +934,14 @@ impl Engine {
                 } else {
                     self.scan::<false>(i, r, v, cell, s, &mut best);
                 }
+                if self.wall_disks.any() {
+                    let a = self.kin[i].radius;
+                    if self.has_gravity {
+                        self.scan_wall_disks::<true>(r, v, a, cell, s, &mut best);
+                    } else {
+                        self.scan_wall_disks::<false>(r, v, a, cell, s, &mut best);
+                    }
+                }
             }
         }
         self.schedule(i, r, v, &best)
@@ -941,6 +986,11 @@ impl Engine {
             for cell in cells {
                 self.scan::<G>(i, r, v, cell, Vec2::ZERO, &mut best);
             }
+            if self.wall_disks.any() {
+                for cell in cells {
+                    self.scan_wall_disks::<G>(r, v, a, cell, Vec2::ZERO, &mut best);
+                }
+            }
         } else {
             let cols = [-1, 0, 1].map(|d| self.grid.offset(0, c[0], d));
             for dy in [-1, 0, 1] {
@@ -950,6 +1000,10 @@ impl Engine {
                 for &(cx, sx) in cols.iter().flatten() {
                     let cell = self.grid.index([cx, cy]);
                     self.scan::<G>(i, r, v, cell, Vec2::new(sx, sy), &mut best);
+                    if self.wall_disks.any() {
+                        let s = Vec2::new(sx, sy);
+                        self.scan_wall_disks::<G>(r, v, a, cell, s, &mut best);
+                    }
                 }
             }
         }

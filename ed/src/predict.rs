@@ -21,8 +21,14 @@
 //!   The same round-off rule holds: a disk already past a level and moving
 //!   outwards crosses at once; one past it and moving back gets the later
 //!   root (or none).
+//! - **Fixed disks** (wall disks of rough walls): a disk on its parabola
+//!   against an immobile disk is a quartic in time, solved in
+//!   [`fixed_disk_time`] (its module docs give the method).
 
 use scene::Vec2;
+
+mod fixed_disk;
+pub use fixed_disk::{fixed_disk_time, fixed_disk_time_within};
 
 /// Time until two disks touch.
 ///

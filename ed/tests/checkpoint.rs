@@ -153,6 +153,26 @@ fn resuming_twice_chains() {
     assert_eq!(a.stats(), b.stats());
 }
 
+#[test]
+fn pipe_lined_with_wall_disks_resumes_bit_identically() {
+    // Rough walls, the TC model, the rough bottom (and its wall disks)
+    // removed at 20 ms, an outflow; checkpoint at 30 ms, run to 60 ms.
+    let mut s = common::lined_pipe(8, 10, 4);
+    s.outflow_y = Some(-0.005);
+    let params = EdParams {
+        t_c: 1e-5,
+        ..EdParams::default()
+    };
+    let mut e = Engine::new(&s, params).unwrap();
+    e.run_until(0.02, &mut ()).unwrap();
+    let bottom = s.walls.iter().position(|w| w.name == "bottom").unwrap();
+    e.remove_wall(bottom).unwrap();
+    let e = check_resume(e, 0.03, 0.06, QueueKind::Calendar);
+    let st = e.stats();
+    // The rows were hit (about a hundred times) and disks left.
+    assert!(st.wall_disk_collisions > 50 && st.exits > 0, "{st:?}");
+}
+
 fn small_bytes() -> Vec<u8> {
     let (_, mut e) = pipe();
     e.run_until(0.005, &mut ()).unwrap();

@@ -7,7 +7,7 @@
 //! [`Checkpoint`] stores each particle's own time, position, velocity, spin,
 //! collision counter, collision count, last-collision time (the TC model,
 //! physics.md section 4), its pending trajectory event and its next cell
-//! crossing, the cell lists in their exact order (the order in which a
+//! crossing, the wall disks, the cell lists in their exact order (the order in which a
 //! neighbour scan meets candidates decides ties), the walls with their
 //! current state (a removed bottom, changed materials), the stats, the
 //! collapse guard's window and the parameters. [`Engine::from_checkpoint`]
@@ -39,7 +39,7 @@ use crate::{CollapseGuard, QueueKind};
 /// The first bytes of every checkpoint.
 const MAGIC: &[u8; 8] = b"EDCKPT\r\n";
 /// The format version this build writes and reads.
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 /// Bytes before the body: magic, version, length, checksum.
 const HEADER: usize = 8 + 4 + 8 + 8;
 
@@ -55,10 +55,11 @@ pub struct Checkpoint {
     outflow_y: Option<f64>,
     disk_material: Material,
     walls: Vec<WallRecord>,
+    wall_disks: Vec<WallDiskRecord>,
     grid: GridParts,
     head: Vec<u32>,
     particles: Vec<ParticleRecord>,
-    stats: [u64; 6],
+    stats: [u64; 7],
     n_active: u64,
     guard_start: f64,
     guard_events: u64,
@@ -74,6 +75,13 @@ struct WallRecord {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct WallDiskRecord {
+    pos: [f64; 2],
+    radius: f64,
+    wall: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct ParticleRecord {
     pos: [f64; 2],
     vel: [f64; 2],
@@ -83,7 +91,7 @@ struct ParticleRecord {
     next: u32,
     cell: u32,
     pend_time: f64,
-    /// 0 none, 1 pair, 2 wall, 3 outflow.
+    /// 0 none, 1 pair, 2 wall, 3 outflow, 4 wall disk.
     pend_kind: u8,
     pend_a: u32,
     pend_b: u32,
@@ -208,6 +216,12 @@ impl Checkpoint {
             w.material(&wall.material);
             w.bool(wall.active);
         }
+        w.len(self.wall_disks.len());
+        for d in &self.wall_disks {
+            w.f64s(&d.pos);
+            w.f64(d.radius);
+            w.u64(d.wall);
+        }
         let g = &self.grid;
         w.f64s(&g.origin);
         w.f64s(&g.width);
@@ -294,6 +308,15 @@ impl Checkpoint {
                 active: r.bool("wall switch")?,
             });
         }
+        let n_wall_disks = r.len("wall disks", 32)?;
+        let mut wall_disks = Vec::with_capacity(n_wall_disks);
+        for _ in 0..n_wall_disks {
+            wall_disks.push(WallDiskRecord {
+                pos: r.f64x2("wall disk position")?,
+                radius: r.f64("wall disk radius")?,
+                wall: r.u64("wall disk's wall")?,
+            });
+        }
         let origin = r.f64x2("grid origin")?;
         let width = r.f64x2("grid cell width")?;
         let mut n = [0; 2];
@@ -348,7 +371,7 @@ impl Checkpoint {
                 active: r.bool("activity")?,
             });
         }
-        let mut stats = [0; 6];
+        let mut stats = [0; 7];
         for s in &mut stats {
             *s = r.u64("stats")?;
         }
@@ -359,6 +382,7 @@ impl Checkpoint {
             outflow_y,
             disk_material,
             walls,
+            wall_disks,
             grid,
             head,
             particles,
@@ -421,6 +445,16 @@ impl Engine {
                     active: w.active,
                 })
                 .collect(),
+            wall_disks: self
+                .wall_disks
+                .disks
+                .iter()
+                .map(|d| WallDiskRecord {
+                    pos: d.pos.to_array(),
+                    radius: d.radius(),
+                    wall: d.wall as u64,
+                })
+                .collect(),
             grid: self.grid.to_parts(),
             head: self.head.clone(),
             particles,
@@ -428,6 +462,7 @@ impl Engine {
                 st.events,
                 st.pair_collisions,
                 st.wall_collisions,
+                st.wall_disk_collisions,
                 st.cell_crossings,
                 st.stale_events,
                 st.exits,
@@ -472,6 +507,34 @@ impl Engine {
             return Err(bad(format!("{n} particles, expected fewer than {NONE}")));
         }
         validate_particles(cp, &grid)?;
+        let mut disks = Vec::with_capacity(cp.wall_disks.len());
+        for (k, d) in cp.wall_disks.iter().enumerate() {
+            if !(d.radius > 0.0 && d.radius.is_finite()) || d.wall >= cp.walls.len() as u64 {
+                return Err(bad(format!(
+                    "wall disk {k}: radius {} m on wall {}, expected a finite radius > 0 on one of the {} walls",
+                    d.radius,
+                    d.wall,
+                    cp.walls.len()
+                )));
+            }
+            disks.push(scene::WallDisk::new(
+                Vec2::from_array(d.pos),
+                d.radius,
+                d.wall as usize,
+            ));
+        }
+        let walls: Vec<WallState> = cp
+            .walls
+            .iter()
+            .map(|w| WallState {
+                normal: Vec2::from_array(w.normal),
+                offset: w.offset,
+                material: w.material,
+                active: w.active,
+            })
+            .collect();
+        // Stored wrapped: taken as they are, bit for bit.
+        let wall_disks = WallDisks::from_wrapped(disks, &grid, &walls);
         let g = Vec2::from_array(cp.gravity);
         let ghost = n as u32;
         let mut kin = Vec::with_capacity(n + 1);
@@ -493,7 +556,8 @@ impl Engine {
                 0 => PendKind::None,
                 1 => PendKind::Pair,
                 2 => PendKind::Wall,
-                _ => PendKind::Outflow,
+                3 => PendKind::Outflow,
+                _ => PendKind::WallDisk,
             };
             let s = Sched {
                 pend: Pending {
@@ -535,23 +599,15 @@ impl Engine {
             next: ghost,
             cell: u32::MAX,
         });
-        let [events, pair_collisions, wall_collisions, cell_crossings, stale_events, exits] =
+        let [events, pair_collisions, wall_collisions, wall_disk_collisions, cell_crossings, stale_events, exits] =
             cp.stats;
         Ok(Engine {
             params: cp.params,
             g,
             half_g: 0.5 * g,
             has_gravity: g != Vec2::ZERO,
-            walls: cp
-                .walls
-                .iter()
-                .map(|w| WallState {
-                    normal: Vec2::from_array(w.normal),
-                    offset: w.offset,
-                    material: w.material,
-                    active: w.active,
-                })
-                .collect(),
+            walls,
+            wall_disks,
             disk_material: cp.disk_material,
             outflow_y: cp.outflow_y,
             grid,
@@ -567,6 +623,7 @@ impl Engine {
                 events,
                 pair_collisions,
                 wall_collisions,
+                wall_disk_collisions,
                 cell_crossings,
                 stale_events,
                 exits,
@@ -595,6 +652,14 @@ fn validate_particles(cp: &Checkpoint, grid: &Grid) -> Result<(), EdError> {
             0 | 3 => {}
             1 if (q.pend_a as usize) < n => {}
             2 if (q.pend_a as usize) < n_walls => {}
+            4 if (q.pend_a as usize) < cp.wall_disks.len() => {}
+            4 => {
+                return Err(problem(format!(
+                    "wall disk {}, expected an index below {}",
+                    q.pend_a,
+                    cp.wall_disks.len()
+                )))
+            }
             1 => {
                 return Err(problem(format!(
                     "pair partner {}, expected an index below {n}",
@@ -607,7 +672,7 @@ fn validate_particles(cp: &Checkpoint, grid: &Grid) -> Result<(), EdError> {
                     q.pend_a
                 )))
             }
-            k => return Err(problem(format!("pending event kind {k}, expected 0 to 3"))),
+            k => return Err(problem(format!("pending event kind {k}, expected 0 to 4"))),
         }
         if q.cross_axis > 1 {
             return Err(problem(format!(
