@@ -1,12 +1,18 @@
 //! The `compare` command line: clap-derived arguments, turned into
 //! validated settings and dispatched to a scenario run (by name or from a
-//! scenario file, as a table or `--json`), a convergence study, a sweep or
-//! a listing. `main.rs` only parses, calls [`execute`] and maps errors to exit
-//! statuses ([`CompareError::exit_code`]: 2 for bad input, 1 for a failed
-//! run).
+//! scenario file, as a table or `--json`), the resumption of a run from its
+//! checkpoint, a convergence study, a sweep or a listing. `main.rs` only
+//! parses, installs the Ctrl-C handler ([`on_interrupt`]), calls [`execute`]
+//! and maps errors to exit statuses ([`CompareError::exit_code`]: 2 for bad
+//! input, 1 for a failed run, 130 for a run stopped by Ctrl-C).
+//!
+//! Ctrl-C (`docs/checkpoints.md`): while a pipe-fall run is going, the first
+//! Ctrl-C asks it to stop at the next sample with a final checkpoint and
+//! complete CSV tables; a second one, or one at any other time, ends the
+//! process at once with status 130 (every file is written atomically, so
+//! none is left half-written).
 
 use crate::error::CompareError;
-use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Exporter};
 use crate::harness::{file, Comparison, Convergence, MetricKind, ScenarioFile};
 use crate::params::split_assignment;
 use crate::scenario::pipe_fall::{self, PipeFall};
@@ -16,6 +22,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 use std::time::Instant;
 
@@ -63,6 +70,35 @@ pub enum Command {
         /// OUT/xyz/disks_NNNNNN.xyz (pipe-fall only).
         #[arg(long)]
         dump: bool,
+        /// Write OUT/checkpoint.bin (and the CSV tables so far) at the first
+        /// sample after every T ms of simulated time; `compare resume OUT`
+        /// goes on from it (pipe-fall only).
+        #[arg(long, value_name = "T")]
+        checkpoint_every: Option<f64>,
+        /// Stop with exit status 130 after writing this many checkpoints, as
+        /// if interrupted (for tests of resume).
+        #[arg(long, value_name = "N", hide = true)]
+        stop_after_checkpoint: Option<usize>,
+    },
+    /// Go on with an interrupted pipe-fall run from DIR/checkpoint.bin, to
+    /// its end; the outputs are those of an uninterrupted run.
+    Resume {
+        /// The run's output folder.
+        dir: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Print one JSON object on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Show the table's values at this x instead of each curve's last
+        /// value.
+        #[arg(long, value_name = "X")]
+        at: Option<f64>,
+        /// Stop with exit status 130 after writing this many checkpoints (for
+        /// tests of resume).
+        #[arg(long, value_name = "N", hide = true)]
+        stop_after_checkpoint: Option<usize>,
     },
     /// Run a comparison scenario at shrinking DEM contact durations and fit
     /// the order of the ED/DEM discrepancy.
@@ -214,48 +250,120 @@ pub fn resolve_text(
     Ok((s, all))
 }
 
-/// A `run` with frame exporters (`--vtk`, `--dump`): only the pipe-fall
-/// scenario samples frames of disks; its comparison is the plain run's
-/// summary, as without the flags.
-fn run_with_frames(
-    s: &dyn scenario::Scenario,
-    set: &[(String, String)],
+/// Ctrl-C: whether a run listens for it, and whether it came.
+static LISTENING: AtomicBool = AtomicBool::new(false);
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// What the binary's Ctrl-C handler calls: the first Ctrl-C during a
+/// pipe-fall run asks it to stop at the next sample with a checkpoint;
+/// otherwise (no run listening, or a second Ctrl-C) the process ends at
+/// once with status 130.
+pub fn on_interrupt() {
+    if LISTENING.load(Ordering::SeqCst) && !STOP.swap(true, Ordering::SeqCst) {
+        eprintln!(
+            "\ninterrupt: stopping at the next sample with a checkpoint (Ctrl-C again to quit at once)"
+        );
+    } else {
+        std::process::exit(130);
+    }
+}
+
+/// Marks a run as listening for Ctrl-C while it lives.
+struct Listening;
+
+impl Listening {
+    fn start() -> Self {
+        LISTENING.store(true, Ordering::SeqCst);
+        Self
+    }
+}
+
+impl Drop for Listening {
+    fn drop(&mut self) {
+        LISTENING.store(false, Ordering::SeqCst);
+    }
+}
+
+/// What a pipe-fall run or resume ended with: its comparison (the plain
+/// run's summary), or [`CompareError::Interrupted`] for an early stop.
+fn pipe_fall_end(
+    p: &pipe_fall::PipeFallParams,
+    end: pipe_fall::RunEnd,
     dir: &Path,
-    bar: &Bar,
+) -> Result<Comparison, CompareError> {
+    match end {
+        pipe_fall::RunEnd::Done(r) => Ok(Comparison::from_summary(
+            PipeFall.name(),
+            p.to_toml()?,
+            r.summary(),
+        )),
+        pipe_fall::RunEnd::Stopped { t_ms, checkpoint } => Err(CompareError::Interrupted {
+            t_ms,
+            checkpoint,
+            dir: dir.to_path_buf(),
+        }),
+    }
+}
+
+/// Run options of the pipe-fall scenario from the `run` flags; only
+/// pipe-fall writes frames and checkpoints, so they are bad input for any
+/// other scenario.
+fn run_options(
+    s: &dyn scenario::Scenario,
     vtk: bool,
     dump: bool,
-) -> Result<Comparison, CompareError> {
+    checkpoint_every: Option<f64>,
+    stop_after_checkpoint: Option<usize>,
+) -> Result<pipe_fall::RunOptions<'static>, CompareError> {
     if s.name() != PipeFall.name() {
+        let (key, what) = if vtk {
+            ("--vtk", "writes frames")
+        } else if dump {
+            ("--dump", "writes frames")
+        } else {
+            ("--checkpoint-every", "writes checkpoints")
+        };
         return Err(CompareError::BadValue {
-            key: if vtk { "--vtk" } else { "--dump" }.into(),
+            key: key.into(),
             value: s.name().into(),
-            expected: "the pipe-fall scenario (the only one that writes frames)".into(),
+            expected: format!("the pipe-fall scenario (the only one that {what})"),
         });
     }
-    let p = PipeFall::params_from(set)?;
-    let mut vtk_out = if vtk {
-        Some(VtkSeries::create(&dir.join("vtk"), "disks")?)
-    } else {
-        None
-    };
-    let mut xyz_out = if dump {
-        Some(XyzSeries::create(&dir.join("xyz"), "disks")?)
-    } else {
-        None
-    };
-    let mut exporters: Vec<&mut dyn Exporter> = Vec::new();
-    if let Some(v) = vtk_out.as_mut() {
-        exporters.push(v);
+    if let Some(t) = checkpoint_every {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(CompareError::BadValue {
+                key: "--checkpoint-every".into(),
+                value: t.to_string(),
+                expected: "a simulated time > 0 ms".into(),
+            });
+        }
     }
-    if let Some(x) = xyz_out.as_mut() {
-        exporters.push(x);
+    Ok(pipe_fall::RunOptions {
+        vtk,
+        dump,
+        checkpoint_every_ms: checkpoint_every,
+        stop: Some(&STOP),
+        stop_after_checkpoints: stop_after_checkpoint,
+    })
+}
+
+/// Prints a comparison as `run` does: JSON, or the table and the folder.
+fn print_comparison(
+    c: &Comparison,
+    json: bool,
+    at: Option<f64>,
+    dir: &Path,
+    out: &mut dyn Write,
+) -> Result<(), CompareError> {
+    if json {
+        writeln!(out, "{}", c.to_json()).map_err(io)?;
+    } else {
+        for line in c.table(at) {
+            writeln!(out, "{line}").map_err(io)?;
+        }
+        writeln!(out, "outputs in {}", dir.display()).map_err(io)?;
     }
-    let r = pipe_fall::run_exporting(&p, dir, bar, &mut exporters)?;
-    Ok(Comparison::from_summary(
-        s.name(),
-        p.to_toml()?,
-        r.summary(),
-    ))
+    Ok(())
 }
 
 fn io(e: std::io::Error) -> CompareError {
@@ -298,25 +406,54 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
             at,
             vtk,
             dump,
+            checkpoint_every,
+            stop_after_checkpoint,
         } => {
             let (s, set) = resolve(&scenario, &set)?;
             let dir = dir.unwrap_or_else(|| PathBuf::from("out").join(s.name()));
+            let special =
+                vtk || dump || checkpoint_every.is_some() || stop_after_checkpoint.is_some();
             let bar = Bar::new(quiet || json);
-            let r = if vtk || dump {
-                run_with_frames(s.as_ref(), &set, &dir, &bar, vtk, dump)
+            let r = if s.name() == PipeFall.name() || special {
+                run_options(
+                    s.as_ref(),
+                    vtk,
+                    dump,
+                    checkpoint_every,
+                    stop_after_checkpoint,
+                )
+                .and_then(|opts| {
+                    let p = PipeFall::params_from(&set)?;
+                    let _listening = Listening::start();
+                    let end = pipe_fall::run_with(&p, &dir, &bar, &opts)?;
+                    pipe_fall_end(&p, end, &dir)
+                })
             } else {
                 s.run_comparison(&set, &dir, &bar)
             };
             bar.bar.finish_and_clear();
-            let c = r?;
-            if json {
-                writeln!(out, "{}", c.to_json()).map_err(io)?;
-            } else {
-                for line in c.table(at) {
-                    writeln!(out, "{line}").map_err(io)?;
-                }
-                writeln!(out, "outputs in {}", dir.display()).map_err(io)?;
-            }
+            print_comparison(&r?, json, at, &dir, out)?;
+        }
+        Command::Resume {
+            dir,
+            quiet,
+            json,
+            at,
+            stop_after_checkpoint,
+        } => {
+            let bar = Bar::new(quiet || json);
+            let opts = pipe_fall::RunOptions {
+                stop: Some(&STOP),
+                stop_after_checkpoints: stop_after_checkpoint,
+                ..pipe_fall::RunOptions::default()
+            };
+            let r = {
+                let _listening = Listening::start();
+                pipe_fall::resume(&dir, &bar, &opts)
+                    .and_then(|(p, end)| pipe_fall_end(&p, end, &dir))
+            };
+            bar.bar.finish_and_clear();
+            print_comparison(&r?, json, at, &dir, out)?;
         }
         Command::Converge {
             scenario,

@@ -123,6 +123,26 @@ pub enum CompareError {
     /// The parameters could not be written as TOML.
     #[error("cannot write parameters as TOML: {0}")]
     Toml(String),
+    /// A checkpoint that cannot be resumed from: missing, truncated,
+    /// corrupt, foreign or of another format version.
+    #[error("cannot resume from {path}: {message}")]
+    Checkpoint {
+        /// The checkpoint file (or the folder that should hold one).
+        path: PathBuf,
+        /// What is wrong with it and what was expected.
+        message: String,
+    },
+    /// A run stopped on request (Ctrl-C) after writing a checkpoint; not a
+    /// failure, but the run is not complete.
+    #[error("interrupted at t = {t_ms} ms: checkpoint written to {checkpoint}, CSV files complete up to that time; continue with: compare resume {dir}")]
+    Interrupted {
+        /// Simulated time of the checkpoint, ms.
+        t_ms: f64,
+        /// The checkpoint file.
+        checkpoint: PathBuf,
+        /// The run's output folder.
+        dir: PathBuf,
+    },
 }
 
 impl CompareError {
@@ -143,9 +163,13 @@ impl CompareError {
     }
 
     /// The process exit status for this error: 2 for bad user input (as for
-    /// command-line usage errors), 1 for a run that failed.
+    /// command-line usage errors, an unusable checkpoint included), 130 for
+    /// a run interrupted by Ctrl-C (128 + SIGINT, the shell's convention),
+    /// 1 for a run that failed.
     pub fn exit_code(&self) -> i32 {
         match self {
+            Self::Checkpoint { .. } => 2,
+            Self::Interrupted { .. } => 130,
             Self::UnknownParam { .. }
             | Self::BadValue { .. }
             | Self::Malformed { .. }

@@ -5,7 +5,9 @@
 //!   profiles, velocities, cracks, spin order, energies);
 //! - [`render`]: PNG figures (the seed paper's Fig. 1, space-time pictures);
 //! - [`export`]: frames for ParaView (VTK) and OVITO (extended XYZ);
-//! - [`output`]: CSV files that carry every parameter of their run;
+//! - [`output`]: the atomic writer every file goes through, and CSV files
+//!   that carry every parameter of their run;
+//! - [`checkpoint`]: checkpoint files, to resume a run bit for bit;
 //! - [`params`]: `key=value` parameter tables with units and ranges;
 //! - [`scenario`]: the experiments (`pipe-fall`: physics.md section 5);
 //! - [`sweep`]: parameter grids run in parallel;
@@ -14,6 +16,7 @@
 //! - [`cli`]: the `compare` command line.
 #![warn(missing_docs)]
 
+pub mod checkpoint;
 pub mod cli;
 pub mod error;
 pub mod export;

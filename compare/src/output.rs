@@ -1,29 +1,84 @@
-//! Output files of a run: CSV tables that carry the run's parameters, and
-//! the parameter file beside them.
+//! Output files of a run: one atomic writer that every file goes through,
+//! CSV tables that carry the run's parameters, and the parameter file
+//! beside them.
 //!
-//! Convention (documented in `docs/pipe-fall.md`): every output folder has a
-//! `params.toml` holding every parameter of the run, the seed included, and
-//! every CSV file starts with the same TOML document as comment lines, each
-//! prefixed by `# `, followed by one header row and the data rows. A CSV
-//! therefore stands on its own: strip the `# ` lines to get the parameters
-//! back ([`read_csv`] does), and any CSV reader that skips `#` comments
-//! (the `csv` crate with `comment(Some(b'#'))`, pandas with `comment='#'`)
-//! reads the table.
+//! Atomic writes ([`write_atomic_with`]): a file is written into a
+//! temporary file in the same folder (`NAME.tmp`), flushed and synced to
+//! disk, then renamed over `NAME`. A rename within one folder replaces the
+//! directory entry in one step (POSIX `rename(2)`), so a reader, or a run
+//! that crashed, sees the old file, the complete new file, or nothing:
+//! never half a file. A write that fails midway removes its temporary file.
+//! Every file the `compare` command writes (CSV, TOML, PNG, VTK, XYZ,
+//! summaries, checkpoints) goes through it.
+//!
+//! CSV convention (documented in `docs/pipe-fall.md`): every output folder
+//! has a `params.toml` holding every parameter of the run, the seed
+//! included, and every CSV file starts with the same TOML document as
+//! comment lines, each prefixed by `# `, followed by one header row and the
+//! data rows. A CSV therefore stands on its own: strip the `# ` lines to
+//! get the parameters back ([`read_csv`] does), and any CSV reader that
+//! skips `#` comments (the `csv` crate with `comment(Some(b'#'))`, pandas
+//! with `comment='#'`) reads the table. A [`CsvOut`] keeps its rows in
+//! memory and writes the whole file atomically whenever it is saved (at a
+//! checkpoint, and when it is finished), so a CSV on disk is always a
+//! complete table of the rows up to some sample.
 
 use crate::error::CompareError;
-use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-/// A CSV file being written.
+/// The temporary file a write of `path` goes through: `path` with `.tmp`
+/// appended, in the same folder (a rename never crosses file systems).
+pub fn temporary_path(path: &Path) -> PathBuf {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    PathBuf::from(tmp)
+}
+
+/// Writes `path` atomically with what `write` puts into the writer it is
+/// given: a buffered temporary file ([`temporary_path`]), flushed and
+/// synced, then renamed over `path`. If `write` (or any step) fails, the
+/// temporary file is removed, `path` is left as it was (absent or the
+/// previous complete version) and the error names the file.
+pub fn write_atomic_with<F>(path: &Path, write: F) -> Result<(), CompareError>
+where
+    F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
+{
+    let tmp = temporary_path(path);
+    let file = std::fs::File::create(&tmp).map_err(|e| CompareError::io(&tmp, e))?;
+    let fill = || -> std::io::Result<()> {
+        let mut buf = BufWriter::new(file);
+        write(&mut buf)?;
+        let file = buf.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()
+    };
+    if let Err(e) = fill() {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(CompareError::io(path, e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        CompareError::io(path, e)
+    })
+}
+
+/// Writes `bytes` to `path` atomically ([`write_atomic_with`]).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CompareError> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// A CSV file being written: the parameter comment lines, the header and
+/// the rows so far, kept in memory and written atomically by
+/// [`CsvOut::save`] and [`CsvOut::finish`].
 pub struct CsvOut {
     path: PathBuf,
-    writer: csv::Writer<BufWriter<File>>,
+    writer: csv::Writer<Vec<u8>>,
 }
 
 impl CsvOut {
-    /// Creates `dir/name`, writes `params` (a TOML document) as `# ` comment
-    /// lines and the header row.
+    /// A table for `dir/name` that starts with `params` (a TOML document)
+    /// as `# ` comment lines and the header row. Nothing is written to disk
+    /// until [`CsvOut::save`] or [`CsvOut::finish`].
     pub fn create(
         dir: &Path,
         name: &str,
@@ -31,8 +86,7 @@ impl CsvOut {
         header: &[&str],
     ) -> Result<Self, CompareError> {
         let path = dir.join(name);
-        let file = File::create(&path).map_err(|e| CompareError::io(&path, e))?;
-        let mut buf = BufWriter::new(file);
+        let mut buf = Vec::new();
         for line in params.lines() {
             writeln!(buf, "# {line}").map_err(|e| CompareError::io(&path, e))?;
         }
@@ -41,6 +95,15 @@ impl CsvOut {
             .write_record(header)
             .map_err(|e| CompareError::csv(&path, e))?;
         Ok(Self { path, writer })
+    }
+
+    /// A table for `dir/name` that goes on from `bytes`, the complete text
+    /// of an earlier table ([`CsvOut::bytes`]; a resumed run).
+    pub fn resume(dir: &Path, name: &str, bytes: Vec<u8>) -> Self {
+        Self {
+            path: dir.join(name),
+            writer: csv::Writer::from_writer(bytes),
+        }
     }
 
     /// Writes one row of already formatted fields.
@@ -54,11 +117,23 @@ impl CsvOut {
             .map_err(|e| CompareError::csv(&self.path, e))
     }
 
-    /// Flushes and closes the file.
-    pub fn finish(mut self) -> Result<(), CompareError> {
+    /// The complete text so far (comments, header and rows).
+    pub fn bytes(&mut self) -> Result<&[u8], CompareError> {
         self.writer
             .flush()
-            .map_err(|e| CompareError::io(&self.path, e))
+            .map_err(|e| CompareError::io(&self.path, e))?;
+        Ok(self.writer.get_ref())
+    }
+
+    /// Writes the table so far to its file, atomically.
+    pub fn save(&mut self) -> Result<(), CompareError> {
+        let path = self.path.clone();
+        write_atomic(&path, self.bytes()?)
+    }
+
+    /// Writes the complete table to its file, atomically.
+    pub fn finish(mut self) -> Result<(), CompareError> {
+        self.save()
     }
 }
 
@@ -134,9 +209,9 @@ pub fn read_csv(path: &Path) -> Result<CsvTable, CompareError> {
     })
 }
 
-/// Writes a text file.
+/// Writes a text file, atomically ([`write_atomic`]).
 pub fn write_text(path: &Path, text: &str) -> Result<(), CompareError> {
-    std::fs::write(path, text).map_err(|e| CompareError::io(path, e))
+    write_atomic(path, text.as_bytes())
 }
 
 /// Creates a folder and its parents.
@@ -184,6 +259,58 @@ mod tests {
         assert_eq!(num(1e-17), "1e-17");
         assert_eq!(num(0.5), "0.5");
         assert_eq!(num(f64::NAN), "NaN");
+    }
+
+    /// Files in a folder, sorted.
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_write_failing_midway_leaves_no_file_and_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("table.csv");
+        // 100 kB, more than the writer's buffer, so some bytes reach the
+        // temporary file before the failure.
+        let e = write_atomic_with(&p, |w| {
+            w.write_all(&[b'x'; 100_000])?;
+            Err(std::io::Error::other("disk full"))
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("table.csv: disk full"), "{e}");
+        assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
+        // Over an existing file: the old version stays, whole.
+        write_atomic(&p, b"old").unwrap();
+        write_atomic_with(&p, |w| {
+            w.write_all(b"new, half")?;
+            Err(std::io::Error::other("disk full"))
+        })
+        .unwrap_err();
+        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        assert_eq!(names(dir.path()), vec!["table.csv"]);
+    }
+
+    #[test]
+    fn csv_is_written_only_when_saved_and_resumes_from_its_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut w = CsvOut::create(dir.path(), "a.csv", "seed = 1", &["t", "x"]).unwrap();
+        w.row(["0", "1"]).unwrap();
+        assert!(names(dir.path()).is_empty(), "nothing on disk before save");
+        w.save().unwrap();
+        let first = std::fs::read(dir.path().join("a.csv")).unwrap();
+        assert_eq!(first, b"# seed = 1\nt,x\n0,1\n");
+        // A resumed table goes on where the saved one stopped.
+        let mut r = CsvOut::resume(dir.path(), "a.csv", first);
+        r.row(["1", "2,5"]).unwrap();
+        r.finish().unwrap();
+        let t = read_csv(&dir.path().join("a.csv")).unwrap();
+        assert_eq!(t.rows, vec![vec!["0", "1"], vec!["1", "2,5"]]);
+        assert_eq!(names(dir.path()), vec!["a.csv"]);
     }
 
     #[test]

@@ -24,6 +24,7 @@
 use scene::{CollisionRecord, Material, Partner, Scene, Snapshot, Vec2};
 
 mod checkpoint;
+mod rescale;
 mod wall_disks;
 pub use checkpoint::Checkpoint;
 use wall_disks::WallDisks;

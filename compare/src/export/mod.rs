@@ -6,8 +6,8 @@
 //! activity window, physics.md section 5) and the collision count since
 //! t = 0. Every exporter writes the same per-disk fields: position, radius,
 //! velocity, spin, activity, collision count and id, in SI units (m, m/s,
-//! rad/s, s). Each file is written atomically ([`write_atomic`]: a
-//! temporary file in the same folder, then a rename), so a crash leaves
+//! rad/s, s). Each file is written atomically ([`write_atomic`], from
+//! [`crate::output`]: a temporary file in the same folder, then a rename), so a crash leaves
 //! every file complete or absent. `docs/output-formats.md` says how to open
 //! them.
 
@@ -16,8 +16,6 @@ pub mod xyz;
 
 use crate::error::CompareError;
 use scene::Snapshot;
-use std::io::Write;
-use std::path::Path;
 
 /// One sample of a run, as the exporters see it.
 #[derive(Debug, Clone, Copy)]
@@ -59,25 +57,7 @@ pub trait Exporter {
     }
 }
 
-/// Writes `bytes` to `path` atomically: into `path` with a `.tmp` suffix
-/// added, flushed to disk, then renamed over `path` (a rename within one
-/// folder replaces the file in one step).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CompareError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        Ok(())
-    };
-    if let Err(e) = write() {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(CompareError::io(&tmp, e));
-    }
-    std::fs::rename(&tmp, path).map_err(|e| CompareError::io(path, e))
-}
+pub use crate::output::write_atomic;
 
 /// The file name of frame `k`: `{stem}_{k:06}.{ext}` (zero-padded so that
 /// viewers list the series in order).

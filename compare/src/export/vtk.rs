@@ -42,6 +42,19 @@ impl VtkSeries {
         })
     }
 
+    /// A series that goes on after `times.len()` frames already written
+    /// (a resumed run): frame `k` was written at `times[k]` s under its
+    /// [`frame_name`]. The next frame gets number `times.len()`.
+    pub fn resume(dir: &Path, stem: &str, times: &[f64]) -> Result<Self, CompareError> {
+        let mut s = Self::create(dir, stem)?;
+        s.frames = times
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| (t, frame_name(stem, k, "vtp")))
+            .collect();
+        Ok(s)
+    }
+
     /// The `.pvd` file of the series.
     pub fn pvd_path(&self) -> PathBuf {
         self.dir.join(format!("{}.pvd", self.stem))

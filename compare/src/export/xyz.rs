@@ -43,6 +43,16 @@ impl XyzSeries {
         })
     }
 
+    /// A series that goes on after `count` frames already written (a
+    /// resumed run): the next frame gets number `count`.
+    pub fn resume(dir: &Path, stem: &str, count: usize) -> Result<Self, CompareError> {
+        let mut s = Self::create(dir, stem)?;
+        s.written = (0..count)
+            .map(|k| dir.join(frame_name(stem, k, "xyz")))
+            .collect();
+        Ok(s)
+    }
+
     /// The files written so far, in order.
     pub fn frame_paths(&self) -> &[PathBuf] {
         &self.written

@@ -14,7 +14,8 @@ use scene::{CollisionRecord, Partner};
 use std::collections::VecDeque;
 
 /// Collision counts over a trailing window, per particle and in total.
-#[derive(Debug, Clone)]
+/// Serde serializable, so a run's checkpoint can carry it.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ActivityCounter {
     window: f64,
     per_disk: Vec<VecDeque<f64>>,

@@ -259,7 +259,7 @@ pub fn find_cracks(snap: &Snapshot, pipe: &Pipe, p: &CrackParams) -> Vec<Crack> 
 }
 
 /// The history of one crack.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CrackTrack {
     /// Track number, in order of first sighting from 0.
     pub id: usize,
@@ -286,8 +286,9 @@ impl CrackTrack {
     }
 }
 
-/// Follows cracks from sample to sample (see the module docs).
-#[derive(Debug, Clone)]
+/// Follows cracks from sample to sample (see the module docs). Serde
+/// serializable, so a run's checkpoint can carry it.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CrackTracker {
     tol: f64,
     tracks: Vec<CrackTrack>,

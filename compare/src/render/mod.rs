@@ -201,10 +201,11 @@ impl Canvas {
         Ok(out)
     }
 
-    /// Writes the canvas as a PNG file.
+    /// Writes the canvas as a PNG file, atomically
+    /// ([`crate::output::write_atomic`]).
     pub fn write_png(&self, path: &Path) -> Result<(), CompareError> {
         let bytes = self.to_png()?;
-        std::fs::write(path, bytes).map_err(|e| CompareError::io(path, e))
+        crate::output::write_atomic(path, &bytes)
     }
 }
 

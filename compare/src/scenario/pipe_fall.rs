@@ -34,8 +34,9 @@ pub mod params;
 pub use params::PipeFallParams;
 
 use super::{ParamInfo, Progress, Scenario, Summary};
+use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
-use crate::export::{Exporter, Frame};
+use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Exporter, Frame};
 use crate::observables::activity::ActivityCounter;
 use crate::observables::cracks::{find_cracks, CrackParams, CrackTracker};
 use crate::observables::energy::Energies;
@@ -52,7 +53,9 @@ use crate::params::{apply_all, Access};
 use crate::render::fig1::{render_fig1, ActivityScale, Fig1Layout, Panel};
 use crate::render::spacetime::{render_spacetime, SpaceTime, SpaceTimeStyle};
 use scene::{CollisionRecord, Snapshot, WallRole};
-use std::path::Path;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Relative overlap (depth over contact distance) above which a run stops
@@ -132,8 +135,12 @@ impl Scenario for PipeFall {
 }
 
 /// Collects what the engine reports between samples.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct Recorder {
     activity: ActivityCounter,
+    /// Emptied at every sample ([`PairCounter::take`]) and checkpoints are
+    /// taken at samples only, so a checkpoint has nothing to keep of it.
+    #[serde(skip)]
     pairs: PairCounter,
     dissipated: f64,
     exits: usize,
@@ -206,7 +213,7 @@ pub struct PipeFallResult {
 
 /// The observables at one Fig. 1 panel time: the values the summary
 /// reports and the `t_c` study compares.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PanelStats {
     /// Time, ms.
     pub t_ms: f64,
@@ -480,19 +487,109 @@ impl Outputs {
         })
     }
 
-    fn finish(self) -> Result<(), CompareError> {
-        for w in [
-            self.energy,
-            self.centre,
-            self.velocity,
-            self.packing,
-            self.cracks,
-            self.spin,
-            self.snapshots,
-        ] {
-            w.finish()?;
+    /// The file names, in the order of [`Outputs::all`].
+    const NAMES: [&'static str; 7] = [
+        "energy.csv",
+        "centre.csv",
+        "velocity.csv",
+        "packing.csv",
+        "cracks.csv",
+        "spin.csv",
+        "snapshots.csv",
+    ];
+
+    fn all(&mut self) -> [&mut CsvOut; 7] {
+        [
+            &mut self.energy,
+            &mut self.centre,
+            &mut self.velocity,
+            &mut self.packing,
+            &mut self.cracks,
+            &mut self.spin,
+            &mut self.snapshots,
+        ]
+    }
+
+    /// The tables so far, in the order of [`Outputs::NAMES`].
+    fn bytes(&mut self) -> Result<Vec<Vec<u8>>, CompareError> {
+        self.all()
+            .into_iter()
+            .map(|w| w.bytes().map(<[u8]>::to_vec))
+            .collect()
+    }
+
+    /// Tables that go on from `bytes` ([`Outputs::bytes`]); the message
+    /// says what is wrong if there are not as many as tables.
+    fn resume(out: &Path, bytes: Vec<Vec<u8>>) -> Result<Self, String> {
+        let n = bytes.len();
+        let [energy, centre, velocity, packing, cracks, spin, snapshots]: [Vec<u8>; 7] = bytes
+            .try_into()
+            .map_err(|_| format!("it holds {n} CSV tables, expected 7"))?;
+        let t = |k: usize, b: Vec<u8>| CsvOut::resume(out, Self::NAMES[k], b);
+        Ok(Self {
+            energy: t(0, energy),
+            centre: t(1, centre),
+            velocity: t(2, velocity),
+            packing: t(3, packing),
+            cracks: t(4, cracks),
+            spin: t(5, spin),
+            snapshots: t(6, snapshots),
+        })
+    }
+
+    /// Writes every table so far, each atomically.
+    fn save(&mut self) -> Result<(), CompareError> {
+        self.all().into_iter().try_for_each(CsvOut::save)
+    }
+
+    fn finish(mut self) -> Result<(), CompareError> {
+        self.save()
+    }
+}
+
+/// Removes the checkpoint of `out`, if there is one: a complete run does
+/// not need it, and a new run must not leave an older run's checkpoint
+/// beside its outputs.
+fn remove_checkpoint(out: &Path) -> Result<(), CompareError> {
+    let path = checkpoint::path_in(out);
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(CompareError::io(&path, e)),
+        _ => Ok(()),
+    }
+}
+
+/// The frame series of a run with `--vtk` / `--dump`, going on after the
+/// frames at `times` (s) already written (none for a new run).
+struct FrameSeries {
+    vtk: Option<VtkSeries>,
+    xyz: Option<XyzSeries>,
+}
+
+impl FrameSeries {
+    fn open(out: &Path, opts: &RunOptions<'_>, times: &[f64]) -> Result<Self, CompareError> {
+        Ok(Self {
+            vtk: if opts.vtk {
+                Some(VtkSeries::resume(&out.join("vtk"), "disks", times)?)
+            } else {
+                None
+            },
+            xyz: if opts.dump {
+                Some(XyzSeries::resume(&out.join("xyz"), "disks", times.len())?)
+            } else {
+                None
+            },
+        })
+    }
+
+    fn list(&mut self) -> Vec<&mut dyn Exporter> {
+        let mut v: Vec<&mut dyn Exporter> = Vec::new();
+        if let Some(x) = self.vtk.as_mut() {
+            v.push(x);
         }
-        Ok(())
+        if let Some(x) = self.xyz.as_mut() {
+            v.push(x);
+        }
+        v
     }
 }
 
@@ -515,101 +612,420 @@ pub fn run_exporting(
     progress: &dyn Progress,
     exporters: &mut [&mut dyn Exporter],
 ) -> Result<PipeFallResult, CompareError> {
-    p.validate()?;
-    create_dir(out)?;
-    let toml = p.to_toml()?;
-    write_text(&out.join("params.toml"), &toml)?;
+    let mut run = Run::start(p, out)?;
+    run.drive(progress, exporters, &RunOptions::default())?;
+    run.finish(exporters)
+}
 
-    let packing = scene::packing::pipe_packing(&p.packing())?;
-    let scene = &packing.scene;
-    let pipe = Pipe::from_scene(scene).ok_or_else(|| {
-        CompareError::Inconsistent("the packing has no pair of side walls".into())
-    })?;
-    let bottom = scene
-        .wall_with_role(WallRole::Bottom)
-        .ok_or_else(|| CompareError::Inconsistent("the packing has no bottom wall".into()))?;
-    let g = scene.gravity;
-    let d0 = p.d0_mm * 1e-3;
-    let started = Instant::now();
+/// Runs like [`run`] with the frames, checkpoints and early stops of
+/// `opts` (`docs/checkpoints.md`): a checkpoint `out/checkpoint.bin` at
+/// the first sample at or after every `checkpoint_every_ms`, each with the
+/// CSV tables so far; a stop with a final checkpoint at the first sample
+/// after `opts.stop` is set. [`resume`] goes on from the checkpoint.
+pub fn run_with(
+    p: &PipeFallParams,
+    out: &Path,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<RunEnd, CompareError> {
+    let run = Run::start(p, out)?;
+    let frames = FrameSeries::open(out, opts, &[])?;
+    go(run, frames, progress, opts)
+}
 
-    let mut engine = ed::Engine::new(
-        scene,
-        ed::EdParams {
-            t_c: p.t_c_s,
-            queue: p.queue,
-            ..ed::EdParams::default()
-        },
-    )?;
-    // t = 0: the bottom goes, dissipation and friction come on.
-    engine.remove_wall(bottom)?;
-    let wall_materials: Vec<scene::Material> = scene
-        .walls
-        .iter()
-        .map(|w| {
-            if w.role == WallRole::Side {
-                p.wall_material()
-            } else {
-                w.material
-            }
+/// Goes on with the run whose checkpoint is `out/checkpoint.bin`, with its
+/// frames and checkpoint interval, to `t_end` or the next early stop of
+/// `opts` (its `stop` and `stop_after_checkpoints`); the outputs are those
+/// of the uninterrupted run, byte for byte (but `timing.toml`). Returns the
+/// run's parameters and how it ended.
+pub fn resume(
+    out: &Path,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<(PipeFallParams, RunEnd), CompareError> {
+    let data = CheckpointData::read(out)?;
+    let run = Run::resume(&data, out)?;
+    let opts = RunOptions {
+        vtk: data.vtk,
+        dump: data.dump,
+        checkpoint_every_ms: data.checkpoint_every_ms,
+        ..*opts
+    };
+    let frames = FrameSeries::open(out, &opts, &run.state.frame_times)?;
+    let p = run.p.clone();
+    Ok((p, go(run, frames, progress, &opts)?))
+}
+
+fn go(
+    mut run: Run<'_>,
+    mut frames: FrameSeries,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<RunEnd, CompareError> {
+    let mut list = frames.list();
+    if let Some((t_ms, checkpoint)) = run.drive(progress, &mut list, opts)? {
+        return Ok(RunEnd::Stopped { t_ms, checkpoint });
+    }
+    Ok(RunEnd::Done(Box::new(run.finish(&mut list)?)))
+}
+
+/// What the run keeps of its packing: enough to derive the frames of every
+/// observable ([`Setup`]), so that a resumed run needs no packing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Geometry {
+    /// x of the pipe's side walls, m.
+    x_left: f64,
+    x_right: f64,
+    /// Top of the initial pile, m.
+    top_m: f64,
+    /// Packing fractions of the initial bulk and of the whole pile.
+    phi_bulk: Option<f64>,
+    phi_whole: f64,
+    /// Gravity, m/s^2.
+    gravity: [f64; 2],
+}
+
+/// The frames of the observables: fixed for a run, derived from its
+/// parameters and [`Geometry`].
+struct Setup {
+    toml: String,
+    pipe: Pipe,
+    g: scene::Vec2,
+    d0: f64,
+    t_end: f64,
+    slices: Slices,
+    n_cols: usize,
+    crack_params: CrackParams,
+    panel_times_ms: [f64; 5],
+    schedule: Vec<f64>,
+}
+
+impl Setup {
+    fn new(p: &PipeFallParams, geo: &Geometry) -> Result<Self, CompareError> {
+        let pipe = Pipe::new(geo.x_left, geo.x_right);
+        let g = scene::Vec2::new(geo.gravity[0], geo.gravity[1]);
+        let d0 = p.d0_mm * 1e-3;
+        // Fixed frames for the profiles: from below the deepest free fall to
+        // above the pile (disks start at rest-ish, so none rises more than
+        // v_rms^2 / 2g, a micrometre).
+        let t_end = p.t_end_ms * 1e-3;
+        let fall = 0.5 * g.length() * t_end * t_end + 3.0 * p.v_rms_m_s * t_end;
+        let slice = p.slice_mm * 1e-3;
+        let y_lo = ((-fall - 2.0 * d0) / slice).floor() * slice;
+        let y_hi = geo.top_m + 2.0 * d0;
+        let slices = Slices {
+            y0: y_lo,
+            dy: slice,
+            n: ((y_hi - y_lo) / slice).ceil() as usize,
+        };
+        let n_cols = ((pipe.width() / (p.column_mm * 1e-3)).round() as usize).max(2);
+        let mut crack_params = CrackParams::for_diameter(d0, pipe.width());
+        crack_params.column_width = pipe.width() / n_cols as f64;
+        crack_params.min_gap = p.crack_gap_mm * 1e-3;
+        crack_params.min_disks_each_side =
+            p.crack_layers * (pipe.width() / d0).round().max(1.0) as usize;
+        Ok(Self {
+            toml: p.to_toml()?,
+            pipe,
+            g,
+            d0,
+            t_end,
+            slices,
+            n_cols,
+            crack_params,
+            panel_times_ms: p.panel_times_ms(),
+            schedule: schedule_ms(p),
         })
-        .collect();
-    engine.set_materials(p.disk_material(), &wall_materials)?;
+    }
+}
 
-    let mut rec = Recorder {
-        activity: ActivityCounter::new(scene.disks.len(), p.window_ms * 1e-3),
-        pairs: PairCounter::new(),
-        dissipated: 0.0,
-        exits: 0,
-        counts: vec![0; scene.disks.len()],
-    };
-    let mut outs = Outputs::create(out, &toml)?;
+/// A [`Snapshot`] in a serializable form (a Fig. 1 panel kept for the end).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct SavedSnapshot {
+    time: f64,
+    id: Vec<usize>,
+    pos: Vec<[f64; 2]>,
+    vel: Vec<[f64; 2]>,
+    spin: Vec<f64>,
+    radius: Vec<f64>,
+    mass: Vec<f64>,
+}
 
-    // Fixed frames for the profiles: from below the deepest free fall to
-    // above the pile (disks start at rest-ish, so none rises more than
-    // v_rms^2 / 2g, a micrometre).
-    let t_end = p.t_end_ms * 1e-3;
-    let fall = 0.5 * g.length() * t_end * t_end + 3.0 * p.v_rms_m_s * t_end;
-    let slice = p.slice_mm * 1e-3;
-    let y_lo = ((-fall - 2.0 * d0) / slice).floor() * slice;
-    let y_hi = packing.top_m + 2.0 * d0;
-    let slices = Slices {
-        y0: y_lo,
-        dy: slice,
-        n: ((y_hi - y_lo) / slice).ceil() as usize,
-    };
-    let n_cols = ((pipe.width() / (p.column_mm * 1e-3)).round() as usize).max(2);
-    let mut crack_params = CrackParams::for_diameter(d0, pipe.width());
-    crack_params.column_width = pipe.width() / n_cols as f64;
-    crack_params.min_gap = p.crack_gap_mm * 1e-3;
-    crack_params.min_disks_each_side =
-        p.crack_layers * (pipe.width() / d0).round().max(1.0) as usize;
-    let mut tracker = CrackTracker::new(0.5 * d0);
-    let mut crack_rows: Vec<(f64, usize, crate::observables::cracks::Crack)> = Vec::new();
+impl From<&Snapshot> for SavedSnapshot {
+    fn from(s: &Snapshot) -> Self {
+        Self {
+            time: s.time,
+            id: s.id.clone(),
+            pos: s.pos.iter().map(|v| [v.x, v.y]).collect(),
+            vel: s.vel.iter().map(|v| [v.x, v.y]).collect(),
+            spin: s.spin.clone(),
+            radius: s.radius.clone(),
+            mass: s.mass.clone(),
+        }
+    }
+}
 
-    let panel_times_ms = p.panel_times_ms();
-    let mut panels: Vec<(Snapshot, Vec<u32>)> = Vec::new();
-    let mut space_time = SpaceTime {
-        times: Vec::new(),
-        y0: slices.y0,
-        dy: slices.dy,
-        values: Vec::new(),
-    };
-    let mut vprof_sum = vec![0.0; n_cols];
-    let mut vprof_samples = vec![0usize; n_cols];
+impl From<&SavedSnapshot> for Snapshot {
+    fn from(s: &SavedSnapshot) -> Self {
+        let v = |a: &[[f64; 2]]| a.iter().map(|q| scene::Vec2::new(q[0], q[1])).collect();
+        Self {
+            time: s.time,
+            id: s.id.clone(),
+            pos: v(&s.pos),
+            vel: v(&s.vel),
+            spin: s.spin.clone(),
+            radius: s.radius.clone(),
+            mass: s.mass.clone(),
+        }
+    }
+}
 
-    let mut e0: Option<(f64, f64)> = None; // (E(0), E_kin(0))
-    let mut cm0 = (0.0, 0.0);
-    let mut max_rel: f64 = 0.0;
-    let mut max_abs: f64 = 0.0;
-    let mut max_overlap: f64 = 0.0;
-    let mut panel_stats = Vec::new();
+/// Everything a pipe-fall run has accumulated between samples, besides the
+/// engine and the CSV tables: the observers' state (activity counters, crack
+/// tracker, energies, velocity-profile sums, the space-time series, the
+/// Fig. 1 panels taken so far), the frames exported so far and the schedule
+/// position. Serializable, so that a checkpoint ([`crate::checkpoint`])
+/// carries it and a resumed run goes on exactly as an uninterrupted one.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunState {
+    geometry: Geometry,
+    /// Index in the schedule of the next sample.
+    next: usize,
+    rec: Recorder,
+    tracker: CrackTracker,
+    /// Sample times, s, and packing profiles of the space-time picture.
+    space_time_times: Vec<f64>,
+    space_time_values: Vec<Vec<f64>>,
+    /// Sums and sample counts of the velocity profile over `t > 0`.
+    vprof_sum: Vec<f64>,
+    vprof_samples: Vec<usize>,
+    /// `(E(0), E_kin(0))`, J/m.
+    e0: Option<(f64, f64)>,
+    /// Centre-of-mass height and velocity at t = 0.
+    cm0: (f64, f64),
+    max_rel: f64,
+    max_abs: f64,
+    max_overlap: f64,
+    panel_stats: Vec<PanelStats>,
+    panels: Vec<(SavedSnapshot, Vec<u32>)>,
+    /// Times, s, of the frames handed to exporters so far.
+    frame_times: Vec<f64>,
+    /// Wall time of the sessions before this one (a resumed run), s.
+    wall_s: f64,
+}
 
-    for &tm in &schedule_ms(p) {
+/// How a run is driven beyond its parameters: frames, checkpoints and
+/// stopping (`compare run pipe-fall --vtk --dump --checkpoint-every T`,
+/// Ctrl-C). `Default`: no frames, no checkpoint, never stops early.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions<'a> {
+    /// Write VTK frames into `OUT/vtk` (`--vtk`).
+    pub vtk: bool,
+    /// Write extended-XYZ frames into `OUT/xyz` (`--dump`).
+    pub dump: bool,
+    /// Write a checkpoint at the first sample at or after every multiple of
+    /// this simulated time, ms (`--checkpoint-every`; `None`: none).
+    pub checkpoint_every_ms: Option<f64>,
+    /// Once set (by a Ctrl-C handler), the run stops at the next sample with
+    /// a final checkpoint.
+    pub stop: Option<&'a AtomicBool>,
+    /// Stop after writing this many checkpoints (tests of resume).
+    pub stop_after_checkpoints: Option<usize>,
+}
+
+/// How a checkpointed run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunEnd {
+    /// It reached `t_end`; every output is written and the checkpoint is
+    /// removed.
+    Done(Box<PipeFallResult>),
+    /// It stopped early at a sample time, with a checkpoint and the CSV
+    /// tables complete up to that time.
+    Stopped {
+        /// The sample time, ms.
+        t_ms: f64,
+        /// The checkpoint written.
+        checkpoint: PathBuf,
+    },
+}
+
+/// A run in progress: parameters, frames, engine, state and tables.
+struct Run<'a> {
+    p: PipeFallParams,
+    out: &'a Path,
+    setup: Setup,
+    engine: ed::Engine,
+    state: RunState,
+    outs: Outputs,
+    started: Instant,
+}
+
+impl<'a> Run<'a> {
+    /// Builds the packing and the engine at t = 0 (protocol steps 1 and 2).
+    fn start(p: &PipeFallParams, out: &'a Path) -> Result<Self, CompareError> {
+        p.validate()?;
+        create_dir(out)?;
+        remove_checkpoint(out)?;
+        let toml = p.to_toml()?;
+        write_text(&out.join("params.toml"), &toml)?;
+
+        let packing = scene::packing::pipe_packing(&p.packing())?;
+        let scene = &packing.scene;
+        let pipe = Pipe::from_scene(scene).ok_or_else(|| {
+            CompareError::Inconsistent("the packing has no pair of side walls".into())
+        })?;
+        let bottom = scene
+            .wall_with_role(WallRole::Bottom)
+            .ok_or_else(|| CompareError::Inconsistent("the packing has no bottom wall".into()))?;
+        let started = Instant::now();
+
+        let mut engine = ed::Engine::new(
+            scene,
+            ed::EdParams {
+                t_c: p.t_c_s,
+                queue: p.queue,
+                ..ed::EdParams::default()
+            },
+        )?;
+        // t = 0: the bottom goes, dissipation and friction come on.
+        engine.remove_wall(bottom)?;
+        let wall_materials: Vec<scene::Material> = scene
+            .walls
+            .iter()
+            .map(|w| {
+                if w.role == WallRole::Side {
+                    p.wall_material()
+                } else {
+                    w.material
+                }
+            })
+            .collect();
+        engine.set_materials(p.disk_material(), &wall_materials)?;
+
+        let geometry = Geometry {
+            x_left: pipe.x_left,
+            x_right: pipe.x_right,
+            top_m: packing.top_m,
+            phi_bulk: packing.bulk_fraction,
+            phi_whole: packing.whole_fraction,
+            gravity: [scene.gravity.x, scene.gravity.y],
+        };
+        let setup = Setup::new(p, &geometry)?;
+        let state = RunState {
+            geometry,
+            next: 0,
+            rec: Recorder {
+                activity: ActivityCounter::new(scene.disks.len(), p.window_ms * 1e-3),
+                pairs: PairCounter::new(),
+                dissipated: 0.0,
+                exits: 0,
+                counts: vec![0; scene.disks.len()],
+            },
+            tracker: CrackTracker::new(0.5 * setup.d0),
+            space_time_times: Vec::new(),
+            space_time_values: Vec::new(),
+            vprof_sum: vec![0.0; setup.n_cols],
+            vprof_samples: vec![0; setup.n_cols],
+            e0: None,
+            cm0: (0.0, 0.0),
+            max_rel: 0.0,
+            max_abs: 0.0,
+            max_overlap: 0.0,
+            panel_stats: Vec::new(),
+            panels: Vec::new(),
+            frame_times: Vec::new(),
+            wall_s: 0.0,
+        };
+        let outs = Outputs::create(out, &toml)?;
+        Ok(Self {
+            p: p.clone(),
+            out,
+            setup,
+            engine,
+            state,
+            outs,
+            started,
+        })
+    }
+
+    /// Rebuilds a run from the checkpoint `data` read from `out`.
+    fn resume(data: &CheckpointData, out: &'a Path) -> Result<Self, CompareError> {
+        let path = checkpoint::path_in(out);
+        let bad = |message: String| CompareError::Checkpoint {
+            path: path.clone(),
+            message,
+        };
+        if data.scenario != PipeFall.name() {
+            return Err(bad(format!(
+                "it is a checkpoint of scenario '{}'; only pipe-fall runs resume",
+                data.scenario
+            )));
+        }
+        let p = PipeFallParams::from_toml(&data.params_toml)
+            .and_then(|p| p.validate().map(|()| p))
+            .map_err(|e| bad(format!("its parameters are refused: {e}")))?;
+        if p.seed != data.seed {
+            return Err(bad(format!(
+                "its parameters have seed {} but it was written for seed {}",
+                p.seed, data.seed
+            )));
+        }
+        let cp = ed::Checkpoint::from_bytes(&data.engine)
+            .map_err(|e| bad(format!("its engine state does not decode ({e})")))?;
+        let engine = ed::Engine::from_checkpoint(&cp)
+            .map_err(|e| bad(format!("its engine state is refused ({e})")))?;
+        let (state, csv): (RunState, Vec<Vec<u8>>) = checkpoint::decode(&data.state, &path)?;
+        let setup = Setup::new(&p, &state.geometry)?;
+        let t_ok = setup
+            .schedule
+            .get(state.next.wrapping_sub(1))
+            .is_some_and(|&t| t == data.t_ms);
+        if !t_ok || state.next >= setup.schedule.len() {
+            return Err(bad(format!(
+                "its run state (sample {} at {} ms) does not fit the schedule of its parameters ({} samples)",
+                state.next,
+                data.t_ms,
+                setup.schedule.len()
+            )));
+        }
+        create_dir(out)?;
+        write_text(&out.join("params.toml"), &setup.toml)?;
+        let outs = Outputs::resume(out, csv).map_err(bad)?;
+        Ok(Self {
+            p,
+            out,
+            setup,
+            engine,
+            state,
+            outs,
+            started: Instant::now(),
+        })
+    }
+
+    /// True once every sample is taken.
+    fn done(&self) -> bool {
+        self.state.next >= self.setup.schedule.len()
+    }
+
+    /// Runs the engine to the next sample time and records every
+    /// observable there (protocol step 3); returns the time, ms.
+    fn sample(&mut self, exporters: &mut [&mut dyn Exporter]) -> Result<f64, CompareError> {
+        let Self {
+            p,
+            setup,
+            engine,
+            state: st,
+            outs,
+            ..
+        } = self;
+        let (pipe, g, d0) = (&setup.pipe, setup.g, setup.d0);
+        let tm = setup.schedule[st.next];
         let t = tm * 1e-3;
-        engine.run_until(t, &mut rec).map_err(|e| collapse(e, p))?;
+        let rec = &mut st.rec;
+        engine.run_until(t, rec).map_err(|e| collapse(e, p))?;
         let snap = engine.snapshot();
         for o in engine.check() {
-            max_overlap = max_overlap.max(o.relative());
+            st.max_overlap = st.max_overlap.max(o.relative());
             if o.relative() > OVERLAP_BUG_REL {
                 return Err(CompareError::Overlap {
                     time_s: t,
@@ -626,11 +1042,14 @@ pub fn run_exporting(
                 collisions: &rec.counts,
             })?;
         }
+        if !exporters.is_empty() {
+            st.frame_times.push(snap.time);
+        }
 
         // Energies.
         let e = Energies::of(&snap, g);
         let total = e.mechanical() + rec.dissipated;
-        let (e_start, _) = *e0.get_or_insert((e.mechanical(), e.kinetic()));
+        let (e_start, _) = *st.e0.get_or_insert((e.mechanical(), e.kinetic()));
         let (bal, bal_rel) = if rec.exits == 0 {
             let b = total - e_start;
             (b, b / e_start.abs())
@@ -638,10 +1057,10 @@ pub fn run_exporting(
             (f64::NAN, f64::NAN)
         };
         if bal_rel.is_nan() {
-            max_rel = f64::NAN;
-        } else if !max_rel.is_nan() {
-            max_rel = max_rel.max(bal_rel.abs());
-            max_abs = max_abs.max(bal.abs());
+            st.max_rel = f64::NAN;
+        } else if !st.max_rel.is_nan() {
+            st.max_rel = st.max_rel.max(bal_rel.abs());
+            st.max_abs = st.max_abs.max(bal.abs());
         }
         let present: Vec<u32> = snap.id.iter().map(|&i| act[i]).collect();
         let mean_act = present.iter().map(|&a| a as f64).sum::<f64>() / present.len().max(1) as f64;
@@ -665,10 +1084,10 @@ pub fn run_exporting(
         // Centre of mass and layers.
         let (y_cm, vy_cm) = centre_of_mass(&snap);
         if t == 0.0 {
-            cm0 = (y_cm, vy_cm);
+            st.cm0 = (y_cm, vy_cm);
         }
-        let (y_free, vy_free) = free_fall(cm0.0, cm0.1, g.y, t);
-        let (vy_wall, vy_centre) = layer_velocities(&snap, &pipe, d0);
+        let (y_free, vy_free) = free_fall(st.cm0.0, st.cm0.1, g.y, t);
+        let (vy_wall, vy_centre) = layer_velocities(&snap, pipe, d0);
         outs.centre.row([
             num(tm),
             num(y_cm * 1e3),
@@ -681,28 +1100,28 @@ pub fn run_exporting(
         ])?;
 
         // Velocity profile.
-        let prof = velocity_profile(&snap, &pipe, n_cols);
+        let prof = velocity_profile(&snap, pipe, setup.n_cols);
         for (k, &(x, vy, n)) in prof.iter().enumerate() {
             outs.velocity
                 .row([num(tm), num(x * 1e3), num(vy), n.to_string()])?;
             if t > 0.0 && vy.is_finite() {
-                vprof_sum[k] += vy;
-                vprof_samples[k] += 1;
+                st.vprof_sum[k] += vy;
+                st.vprof_samples[k] += 1;
             }
         }
 
         // Packing profile.
-        let phi = packing_profile(&snap, &pipe, &slices);
+        let phi = packing_profile(&snap, pipe, &setup.slices);
         for (k, &f) in phi.iter().enumerate() {
             outs.packing
-                .row([num(tm), num(slices.centre(k) * 1e3), num(f)])?;
+                .row([num(tm), num(setup.slices.centre(k) * 1e3), num(f)])?;
         }
-        space_time.times.push(t);
-        space_time.values.push(phi);
+        st.space_time_times.push(t);
+        st.space_time_values.push(phi);
 
         // Cracks.
-        let cracks = find_cracks(&snap, &pipe, &crack_params);
-        let ids = tracker.update(t, &cracks);
+        let cracks = find_cracks(&snap, pipe, &setup.crack_params);
+        let ids = st.tracker.update(t, &cracks);
         for (c, &id) in cracks.iter().zip(&ids) {
             outs.cracks.row([
                 num(tm),
@@ -715,7 +1134,6 @@ pub fn run_exporting(
                 c.disks_above.to_string(),
                 c.disks_below.to_string(),
             ])?;
-            crack_rows.push((t, id, *c));
         }
 
         // Spin order.
@@ -726,7 +1144,11 @@ pub fn run_exporting(
             .row([num(tm), opt(c_n), opt(c_a), pairs.len().to_string()])?;
 
         // Panels.
-        if panel_times_ms.iter().any(|&pt| (pt - tm).abs() < 2e-9) {
+        if setup
+            .panel_times_ms
+            .iter()
+            .any(|&pt| (pt - tm).abs() < 2e-9)
+        {
             for k in 0..snap.len() {
                 outs.snapshots.row([
                     num(tm),
@@ -740,7 +1162,7 @@ pub fn run_exporting(
                     act[snap.id[k]].to_string(),
                 ])?;
             }
-            panel_stats.push(PanelStats {
+            st.panel_stats.push(PanelStats {
                 t_ms: tm,
                 activity_mean: mean_act,
                 activity_median: median(&present),
@@ -749,165 +1171,265 @@ pub fn run_exporting(
                 lag_mm: (y_cm - y_free) * 1e3,
                 vy_wall,
                 vy_centre,
-                phi_core: core_fraction(&snap, &pipe),
+                phi_core: core_fraction(&snap, pipe),
                 cracks: cracks.len(),
                 spin_neighbour: c_n,
                 spin_active: c_a,
             });
-            panels.push((snap.clone(), act.clone()));
+            st.panels.push(((&snap).into(), act));
         }
-        progress.update(t, t_end, engine.stats().events);
+        st.next += 1;
+        Ok(tm)
     }
-    outs.finish()?;
-    for x in exporters.iter_mut() {
-        x.finish()?;
-    }
-    let wall_s = started.elapsed().as_secs_f64();
 
-    // Crack tracks.
-    let mut tracks_out = CsvOut::create(
-        out,
-        "crack_tracks.csv",
-        &toml,
-        &[
-            "track",
-            "t_first_ms",
-            "t_last_ms",
-            "lifetime_ms",
-            "y_first_mm",
-            "y_last_mm",
-            "max_width_mm",
-            "samples",
-        ],
-    )?;
-    for tr in tracker.tracks() {
-        tracks_out.row([
-            tr.id.to_string(),
-            num(tr.t_first * 1e3),
-            num(tr.t_last * 1e3),
-            num(tr.lifetime() * 1e3),
-            num(tr.y_first * 1e3),
-            num(tr.y_last * 1e3),
-            num(tr.max_width * 1e3),
-            tr.samples.to_string(),
-        ])?;
+    /// Wall time of the simulation and its sampling so far, over every
+    /// session of the run, s.
+    fn wall_s(&self) -> f64 {
+        self.state.wall_s + self.started.elapsed().as_secs_f64()
     }
-    tracks_out.finish()?;
-    let widest = tracker
-        .tracks()
-        .iter()
-        .max_by(|a, b| a.max_width.total_cmp(&b.max_width).then(b.id.cmp(&a.id)))
-        .map(|tr| {
-            (
-                tr.y_first * 1e3,
-                tr.max_width * 1e3,
-                tr.t_first * 1e3,
-                tr.lifetime() * 1e3,
-            )
-        });
-    let cracks_1ms = tracker
-        .tracks()
-        .iter()
-        .filter(|tr| tr.lifetime() >= 1e-3 - 1e-12)
-        .count();
 
-    // Figures.
-    let mut y_min = f64::INFINITY;
-    let mut y_max = f64::NEG_INFINITY;
-    for (s, _) in &panels {
-        for (q, a) in s.pos.iter().zip(&s.radius) {
-            y_min = y_min.min(q.y - a);
-            y_max = y_max.max(q.y + a);
+    /// Writes the CSV tables so far and then the checkpoint, each
+    /// atomically; `t_ms` is the sample just taken.
+    fn checkpoint(&mut self, t_ms: f64, opts: &RunOptions<'_>) -> Result<PathBuf, CompareError> {
+        self.outs.save()?;
+        let prior = self.state.wall_s;
+        self.state.wall_s = self.wall_s();
+        let csv = self.outs.bytes()?;
+        let state = checkpoint::encode(&(&self.state, &csv));
+        self.state.wall_s = prior;
+        let data = CheckpointData {
+            scenario: PipeFall.name().into(),
+            compare_version: env!("CARGO_PKG_VERSION").into(),
+            params_toml: self.setup.toml.clone(),
+            seed: self.p.seed,
+            t_ms,
+            checkpoint_every_ms: opts.checkpoint_every_ms,
+            vtk: opts.vtk,
+            dump: opts.dump,
+            engine: self.engine.checkpoint().to_bytes(),
+            state: state?,
+        };
+        data.write(self.out)
+    }
+
+    /// Takes the samples left, with checkpoints and early stops as `opts`
+    /// says; `None` once the last sample is taken, else the time and the
+    /// checkpoint of the early stop.
+    fn drive(
+        &mut self,
+        progress: &dyn Progress,
+        exporters: &mut [&mut dyn Exporter],
+        opts: &RunOptions<'_>,
+    ) -> Result<Option<(f64, PathBuf)>, CompareError> {
+        let every = opts.checkpoint_every_ms;
+        // The first multiple of the interval after `tm` (times within a
+        // picosecond of a multiple count as on it).
+        let next_after = |tm: f64| every.map(|dt| ((tm + 1e-9) / dt).floor() * dt + dt);
+        let mut next_checkpoint = match self.state.next {
+            0 => every,
+            k => next_after(self.setup.schedule[k - 1]),
+        };
+        let mut written = 0;
+        while !self.done() {
+            let tm = self.sample(exporters)?;
+            progress.update(tm * 1e-3, self.setup.t_end, self.engine.stats().events);
+            if self.done() {
+                break;
+            }
+            let stop = opts.stop.is_some_and(|s| s.load(Ordering::SeqCst));
+            let due = next_checkpoint.is_some_and(|tc| tm + 1e-9 >= tc);
+            if stop || due {
+                let path = self.checkpoint(tm, opts)?;
+                written += 1;
+                next_checkpoint = next_after(tm);
+                if stop || opts.stop_after_checkpoints.is_some_and(|n| written >= n) {
+                    return Ok(Some((tm, path)));
+                }
+            }
         }
+        Ok(None)
     }
-    if y_min.is_finite() {
-        let layout = Fig1Layout {
-            px_per_m: p.px_per_mm * 1e3,
-            y_lo: y_min - 0.5 * d0,
-            y_hi: y_max + 0.5 * d0,
-        };
-        let scale = ActivityScale {
-            kind: p.grey,
-            ..ActivityScale::default()
-        };
-        let fig_panels: Vec<Panel<'_>> = panels
+
+    /// Protocol step 4: crack tracks, figures, summary and timing; removes
+    /// the checkpoint, which a complete run no longer needs.
+    fn finish(self, exporters: &mut [&mut dyn Exporter]) -> Result<PipeFallResult, CompareError> {
+        let wall_s = self.wall_s();
+        let Self {
+            p,
+            out,
+            setup,
+            engine,
+            state: st,
+            outs,
+            ..
+        } = self;
+        let p = &p;
+        outs.finish()?;
+        for x in exporters.iter_mut() {
+            x.finish()?;
+        }
+        let (toml, pipe, d0, t_end) = (&setup.toml, &setup.pipe, setup.d0, setup.t_end);
+        let tracker = &st.tracker;
+        let panels: Vec<(Snapshot, &[u32])> = st
+            .panels
             .iter()
-            .map(|(s, a)| Panel {
-                snap: s,
-                activity: a,
-                label: format!("{} ms", (s.time * 1e3 * 100.0).round() / 100.0),
+            .map(|(s, a)| (s.into(), a.as_slice()))
+            .collect();
+        let space_time = SpaceTime {
+            times: st.space_time_times,
+            y0: setup.slices.y0,
+            dy: setup.slices.dy,
+            values: st.space_time_values,
+        };
+        let slices = &setup.slices;
+        let n_cols = setup.n_cols;
+        let (vprof_sum, vprof_samples) = (&st.vprof_sum, &st.vprof_samples);
+        // Crack tracks.
+        let mut tracks_out = CsvOut::create(
+            out,
+            "crack_tracks.csv",
+            toml,
+            &[
+                "track",
+                "t_first_ms",
+                "t_last_ms",
+                "lifetime_ms",
+                "y_first_mm",
+                "y_last_mm",
+                "max_width_mm",
+                "samples",
+            ],
+        )?;
+        for tr in tracker.tracks() {
+            tracks_out.row([
+                tr.id.to_string(),
+                num(tr.t_first * 1e3),
+                num(tr.t_last * 1e3),
+                num(tr.lifetime() * 1e3),
+                num(tr.y_first * 1e3),
+                num(tr.y_last * 1e3),
+                num(tr.max_width * 1e3),
+                tr.samples.to_string(),
+            ])?;
+        }
+        tracks_out.finish()?;
+        let widest = tracker
+            .tracks()
+            .iter()
+            .max_by(|a, b| a.max_width.total_cmp(&b.max_width).then(b.id.cmp(&a.id)))
+            .map(|tr| {
+                (
+                    tr.y_first * 1e3,
+                    tr.max_width * 1e3,
+                    tr.t_first * 1e3,
+                    tr.lifetime() * 1e3,
+                )
+            });
+        let cracks_1ms = tracker
+            .tracks()
+            .iter()
+            .filter(|tr| tr.lifetime() >= 1e-3 - 1e-12)
+            .count();
+
+        // Figures.
+        let mut y_min = f64::INFINITY;
+        let mut y_max = f64::NEG_INFINITY;
+        for (s, _) in &panels {
+            for (q, a) in s.pos.iter().zip(&s.radius) {
+                y_min = y_min.min(q.y - a);
+                y_max = y_max.max(q.y + a);
+            }
+        }
+        if y_min.is_finite() {
+            let layout = Fig1Layout {
+                px_per_m: p.px_per_mm * 1e3,
+                y_lo: y_min - 0.5 * d0,
+                y_hi: y_max + 0.5 * d0,
+            };
+            let scale = ActivityScale {
+                kind: p.grey,
+                ..ActivityScale::default()
+            };
+            let fig_panels: Vec<Panel<'_>> = panels
+                .iter()
+                .map(|(s, a)| Panel {
+                    snap: s,
+                    activity: a,
+                    label: format!("{} ms", (s.time * 1e3 * 100.0).round() / 100.0),
+                })
+                .collect();
+            render_fig1(&fig_panels, pipe, &layout, &scale).write_png(&out.join("fig1.png"))?;
+        }
+        let style = SpaceTimeStyle {
+            // Dense packings sit between 0.7 and 0.9: white at 0.5 shows their
+            // dilution; anything more dilute is white too.
+            v_min: 0.5,
+            v_max: 0.9,
+            plot_w: (space_time.times.len() * 6).clamp(200, 900),
+            px_per_slice: ((400.0 / slices.n as f64).ceil() as usize).clamp(1, 8),
+            title: format!("packing fraction, {} mm slices", p.slice_mm),
+            t_tick: tick(t_end),
+            y_tick: 10e-3,
+        };
+        render_spacetime(&space_time, &style).write_png(&out.join("packing.png"))?;
+
+        let mean_prof: Vec<(f64, f64, usize)> = (0..n_cols)
+            .map(|k| {
+                let x = pipe.x_left + (k as f64 + 0.5) * pipe.width() / n_cols as f64;
+                let v = if vprof_samples[k] > 0 {
+                    vprof_sum[k] / vprof_samples[k] as f64
+                } else {
+                    f64::NAN
+                };
+                (x, v, vprof_samples[k])
             })
             .collect();
-        render_fig1(&fig_panels, &pipe, &layout, &scale).write_png(&out.join("fig1.png"))?;
-    }
-    let style = SpaceTimeStyle {
-        // Dense packings sit between 0.7 and 0.9: white at 0.5 shows their
-        // dilution; anything more dilute is white too.
-        v_min: 0.5,
-        v_max: 0.9,
-        plot_w: (space_time.times.len() * 6).clamp(200, 900),
-        px_per_slice: ((400.0 / slices.n as f64).ceil() as usize).clamp(1, 8),
-        title: format!("packing fraction, {} mm slices", p.slice_mm),
-        t_tick: tick(t_end),
-        y_tick: 10e-3,
-    };
-    render_spacetime(&space_time, &style).write_png(&out.join("packing.png"))?;
-
-    let mean_prof: Vec<(f64, f64, usize)> = (0..n_cols)
-        .map(|k| {
-            let x = pipe.x_left + (k as f64 + 0.5) * pipe.width() / n_cols as f64;
-            let v = if vprof_samples[k] > 0 {
-                vprof_sum[k] / vprof_samples[k] as f64
-            } else {
-                f64::NAN
-            };
-            (x, v, vprof_samples[k])
-        })
-        .collect();
-    let (sl, sr) = shear_lines(&mean_prof, &pipe);
-    let (_, e_kin0) = e0.expect("the schedule has at least t = 0");
-    let result = PipeFallResult {
-        params: p.clone(),
-        phi_bulk: packing.bulk_fraction,
-        phi_whole: packing.whole_fraction,
-        events: engine.stats().events,
-        collisions: rec.activity.total(),
-        wall_s,
-        max_balance_rel: max_rel,
-        max_balance_abs: max_abs,
-        e_diss: rec.dissipated,
-        e_kin0,
-        exits: rec.exits,
-        max_overlap_rel: max_overlap,
-        panels: panel_stats,
-        cracks: tracker.tracks().len(),
-        cracks_1ms,
-        widest_crack: widest,
-        shear: [sl, sr],
-    };
-    let summary = result.summary();
-    let mut s = CsvOut::create(
-        out,
-        "summary.csv",
-        &toml,
-        &summary
-            .fields
-            .iter()
-            .map(|f| f.0.as_str())
-            .collect::<Vec<_>>(),
-    )?;
-    s.row(summary.fields.iter().map(|f| f.1.as_str()))?;
-    s.finish()?;
-    write_text(
-        &out.join("timing.toml"),
-        &format!(
-            "wall_s = {}\nevents = {}\nevents_per_s = {}\n",
+        let (sl, sr) = shear_lines(&mean_prof, pipe);
+        let (_, e_kin0) = st.e0.expect("the schedule has at least t = 0");
+        let result = PipeFallResult {
+            params: p.clone(),
+            phi_bulk: st.geometry.phi_bulk,
+            phi_whole: st.geometry.phi_whole,
+            events: engine.stats().events,
+            collisions: st.rec.activity.total(),
             wall_s,
-            result.events,
-            result.events as f64 / wall_s.max(1e-9)
-        ),
-    )?;
-    Ok(result)
+            max_balance_rel: st.max_rel,
+            max_balance_abs: st.max_abs,
+            e_diss: st.rec.dissipated,
+            e_kin0,
+            exits: st.rec.exits,
+            max_overlap_rel: st.max_overlap,
+            panels: st.panel_stats,
+            cracks: tracker.tracks().len(),
+            cracks_1ms,
+            widest_crack: widest,
+            shear: [sl, sr],
+        };
+        let summary = result.summary();
+        let mut s = CsvOut::create(
+            out,
+            "summary.csv",
+            toml,
+            &summary
+                .fields
+                .iter()
+                .map(|f| f.0.as_str())
+                .collect::<Vec<_>>(),
+        )?;
+        s.row(summary.fields.iter().map(|f| f.1.as_str()))?;
+        s.finish()?;
+        write_text(
+            &out.join("timing.toml"),
+            &format!(
+                "wall_s = {}\nevents = {}\nevents_per_s = {}\n",
+                wall_s,
+                result.events,
+                result.events as f64 / wall_s.max(1e-9)
+            ),
+        )?;
+        remove_checkpoint(out)?;
+        Ok(result)
+    }
 }
 
 /// Median of counts (mean of the two middle ones for an even count; NaN
