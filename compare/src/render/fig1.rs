@@ -10,11 +10,14 @@
 //! `255 (1 - t)`. Disks get a thin dark outline so white disks show on the
 //! light grey background; the two side walls are black lines; the time is written
 //! under each panel. All panels share one vertical range (the lab frame), so
-//! the fall of the packing shows from panel to panel.
+//! the fall of the packing shows from panel to panel. The immobile wall
+//! disks of rough walls ([`render_fig1_with_wall_disks`]) are drawn in
+//! brown with a black outline, in every panel (they do not move), clipped
+//! to the pipe: the half behind a wall line is hidden by the wall.
 
 use super::{Canvas, Rgb, BLACK, WHITE};
 use crate::observables::Pipe;
-use scene::Snapshot;
+use scene::{Snapshot, WallDisk};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -130,11 +133,54 @@ const LABEL_H: i64 = 30;
 const LEGEND_H: i64 = 34;
 const BACKGROUND: Rgb = [214, 214, 214];
 const OUTLINE: Rgb = [70, 70, 70];
+/// Fill of the wall disks of rough walls: a colour no activity grey has.
+pub const WALL_DISK: Rgb = [150, 105, 60];
 
-/// Draws the panels side by side.
+/// Draws the panels side by side (flat walls: no wall disks).
 pub fn render_fig1(
     panels: &[Panel<'_>],
     pipe: &Pipe,
+    layout: &Fig1Layout,
+    scale: &ActivityScale,
+) -> Canvas {
+    render_fig1_with_wall_disks(panels, pipe, &[], layout, scale)
+}
+
+/// A disk like [`Canvas::disk`], drawn only in the columns
+/// `x_min <= x < x_max` (pixels).
+fn clipped_disk(
+    c: &mut Canvas,
+    (cx, cy, r): (f64, f64, f64),
+    fill: Rgb,
+    outline: Rgb,
+    outline_w: f64,
+    x_min: i64,
+    x_max: i64,
+) {
+    let x0 = ((cx - r - 1.0).floor() as i64).max(x_min);
+    let x1 = ((cx + r + 1.0).ceil() as i64).min(x_max - 1);
+    let y0 = (cy - r - 1.0).floor() as i64;
+    let y1 = (cy + r + 1.0).ceil() as i64;
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let d = ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2)).sqrt();
+            let cover = (r - d + 0.5).clamp(0.0, 1.0);
+            if cover <= 0.0 {
+                continue;
+            }
+            c.blend(x, y, fill, cover);
+            let inner = (r - outline_w - d + 0.5).clamp(0.0, 1.0);
+            c.blend(x, y, outline, cover - inner);
+        }
+    }
+}
+
+/// Draws the panels side by side, with the immobile `wall_disks` of rough
+/// walls in every panel (module docs).
+pub fn render_fig1_with_wall_disks(
+    panels: &[Panel<'_>],
+    pipe: &Pipe,
+    wall_disks: &[WallDisk],
     layout: &Fig1Layout,
     scale: &ActivityScale,
 ) -> Canvas {
@@ -155,6 +201,22 @@ pub fn render_fig1(
             )
         };
         let r_px_outline = 0.6_f64.max(0.06 * layout.px_per_m * 1e-3);
+        for w in wall_disks {
+            let r = w.radius() * layout.px_per_m;
+            let (cx, cy) = to_px(w.pos.x, w.pos.y);
+            if cy + r < y0 as f64 || cy - r > (y0 + ph) as f64 {
+                continue;
+            }
+            clipped_disk(
+                &mut c,
+                (cx, cy, r),
+                WALL_DISK,
+                BLACK,
+                r_px_outline,
+                x0,
+                x0 + pw,
+            );
+        }
         for i in 0..panel.snap.len() {
             let p = panel.snap.pos[i];
             let r = panel.snap.radius[i] * layout.px_per_m;
@@ -274,5 +336,61 @@ mod tests {
         assert_eq!(c.get(60, 30), Some(BACKGROUND));
         // Label text under panel 0 has dark pixels.
         assert!((114..144).any(|y| (30..100).any(|x| c.get(x, y) == Some(BLACK))));
+    }
+
+    #[test]
+    fn wall_disks_are_drawn_inside_the_pipe_only() {
+        // One wall disk of radius 1 mm centred on the left wall line at
+        // y = 5 mm, 10 px/mm: its inner half shows in brown in every panel,
+        // its outer half is clipped (the margin left of the panel stays
+        // white).
+        let snap = Snapshot {
+            time: 0.0,
+            id: vec![0],
+            pos: vec![Vec2::new(7e-3, 5e-3)],
+            vel: vec![Vec2::ZERO],
+            spin: vec![0.0],
+            radius: vec![1e-3],
+            mass: vec![1.0],
+        };
+        let act = [0];
+        let panel = Panel {
+            snap: &snap,
+            activity: &act,
+            label: "5 ms".into(),
+        };
+        let layout = Fig1Layout {
+            px_per_m: 1e4,
+            y_lo: 0.0,
+            y_hi: 10e-3,
+        };
+        let wd = [WallDisk::new(Vec2::new(0.0, 5e-3), 1e-3, 0)];
+        let c = render_fig1_with_wall_disks(
+            &[panel.clone(), panel],
+            &Pipe::new(0.0, 10e-3),
+            &wd,
+            &layout,
+            &ActivityScale::default(),
+        );
+        // Panel 0: wall line at x = 14, disk centre row y = 14 + 50 = 64;
+        // 5 px inside the pipe is wall disk, 5 px outside is the margin.
+        assert_eq!(c.get(19, 64), Some(WALL_DISK));
+        assert_eq!(c.get(138 + 5, 64), Some(WALL_DISK));
+        assert_eq!(c.get(8, 64), Some(WHITE));
+        // Far from it, the background; the moving disk stays white.
+        assert_eq!(c.get(19, 30), Some(BACKGROUND));
+        assert_eq!(c.get(84, 64), Some(WHITE));
+        // Without wall disks the same spot is background.
+        let plain = render_fig1(
+            &[Panel {
+                snap: &snap,
+                activity: &act,
+                label: "5 ms".into(),
+            }],
+            &Pipe::new(0.0, 10e-3),
+            &layout,
+            &ActivityScale::default(),
+        );
+        assert_eq!(plain.get(19, 64), Some(BACKGROUND));
     }
 }

@@ -11,9 +11,55 @@
 use crate::error::CompareError;
 use crate::params::{Access, Param, Range, Unit};
 use crate::render::fig1::GreyScale;
-use scene::packing::PipePacking;
-use scene::Material;
+use scene::packing::{PipePacking, PHI0_MAX, PHI0_MIN};
+use scene::{Material, RoughWall};
 use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// The side walls of the pipe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WallKind {
+    /// Flat walls (lines), the paper's (default).
+    #[default]
+    Flat,
+    /// Rough walls: each side wall lined with a row of immobile wall disks
+    /// (`scene::rough_wall`), taking the wall's material.
+    Rough,
+}
+
+impl FromStr for WallKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "flat" => Ok(Self::Flat),
+            "rough" => Ok(Self::Rough),
+            _ => Err("one of flat, rough".into()),
+        }
+    }
+}
+
+impl fmt::Display for WallKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Flat => "flat",
+            Self::Rough => "rough",
+        })
+    }
+}
+
+fn default_wall_d_mm() -> f64 {
+    1.0
+}
+
+fn default_wall_spacing_mm() -> f64 {
+    1.0
+}
+
+fn default_wall_seed() -> u64 {
+    1
+}
 
 /// Every parameter of a pipe-fall run. Default: the paper's Fig. 1 run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -77,6 +123,34 @@ pub struct PipeFallParams {
     /// Event queue of the engine (`binary_heap`, `tournament`, ...; all give
     /// the same events). Default: the engine's default.
     pub queue: ed::QueueKind,
+    /// Side walls: `flat` or `rough` (rows of wall disks). Default flat.
+    /// (Like every key added after the first release, it may be missing
+    /// from a `params.toml`, which then means the default.)
+    #[serde(default)]
+    pub wall: WallKind,
+    /// Mean diameter of the wall disks of rough walls, mm. Default 1.
+    #[serde(default = "default_wall_d_mm")]
+    pub wall_d_mm: f64,
+    /// Centre spacing of the wall disks along the wall, mm. Default 1
+    /// (touching, for monodisperse wall disks).
+    #[serde(default = "default_wall_spacing_mm")]
+    pub wall_spacing_mm: f64,
+    /// Half-width of the wall disks' uniform diameter distribution, mm
+    /// (0: monodisperse). Default 0.
+    #[serde(default)]
+    pub wall_w0_mm: f64,
+    /// How far behind the wall line the wall disks' centres sit, mm.
+    /// Default 0 (centres on the line).
+    #[serde(default)]
+    pub wall_recess_mm: f64,
+    /// Seed of the wall disks' diameters. Default 1.
+    #[serde(default = "default_wall_seed")]
+    pub wall_seed: u64,
+    /// Initial bulk packing fraction, reached by a uniform vertical
+    /// dilation of the relaxed pile (`docs/packing.md`); 0 keeps the
+    /// relaxed pile. Default 0.
+    #[serde(default)]
+    pub phi0: f64,
 }
 
 impl Default for PipeFallParams {
@@ -106,6 +180,13 @@ impl Default for PipeFallParams {
             crack_layers: 2,
             spin_tol: 0.05,
             queue: ed::QueueKind::default(),
+            wall: WallKind::Flat,
+            wall_d_mm: 1.0,
+            wall_spacing_mm: 1.0,
+            wall_w0_mm: 0.0,
+            wall_recess_mm: 0.0,
+            wall_seed: 1,
+            phi0: 0.0,
         }
     }
 }
@@ -299,6 +380,54 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
                     .collect(),
             ),
         ),
+        p(
+            "wall",
+            Unit::None,
+            "side walls: flat, or rough (rows of immobile wall disks)",
+            Choice(
+                |p, v| {
+                    p.wall = v.parse()?;
+                    Ok(())
+                },
+                vec!["flat", "rough"],
+            ),
+        ),
+        p(
+            "wall_d",
+            Unit::Mm,
+            "mean diameter of the wall disks (rough walls)",
+            F64(|p| &mut p.wall_d_mm, Range::closed(1e-3, 1e3)),
+        ),
+        p(
+            "wall_spacing",
+            Unit::Mm,
+            "centre spacing of the wall disks along the wall (rough walls)",
+            F64(|p| &mut p.wall_spacing_mm, Range::left_open(0.0, 1e5)),
+        ),
+        p(
+            "wall_w0",
+            Unit::Mm,
+            "wall-disk diameters uniform in [wall_d - wall_w0, wall_d + wall_w0]",
+            F64(|p| &mut p.wall_w0_mm, Range::closed(0.0, 1e3)),
+        ),
+        p(
+            "wall_recess",
+            Unit::Mm,
+            "wall-disk centres this far behind the wall line (rough walls)",
+            F64(|p| &mut p.wall_recess_mm, Range::closed(0.0, 1e3)),
+        ),
+        p(
+            "wall_seed",
+            Unit::None,
+            "seed of the wall-disk diameters",
+            Int(|p| &mut p.wall_seed, 0, u64::MAX),
+        ),
+        p(
+            "phi0",
+            Unit::None,
+            "initial bulk packing fraction by vertical dilation (0: the relaxed pile)",
+            F64(|p| &mut p.phi0, Range::closed(0.0, PHI0_MAX)),
+        ),
     ]
 }
 
@@ -346,7 +475,65 @@ impl PipeFallParams {
         if self.v_rms_m_s > 0.0 && self.n < 2 {
             return bad("v_rms > 0 needs n >= 2 (the net momentum is removed)".into());
         }
+        if self.phi0 != 0.0 && self.phi0 < PHI0_MIN {
+            return bad(format!(
+                "phi0 = {} must be 0 (the relaxed pile) or in [{PHI0_MIN}, {PHI0_MAX}]",
+                self.phi0
+            ));
+        }
+        if self.wall == WallKind::Rough {
+            if self.wall_w0_mm >= 0.5 * self.wall_d_mm {
+                return bad(format!(
+                    "wall_w0 = {} mm must be below wall_d / 2 = {} mm",
+                    self.wall_w0_mm,
+                    0.5 * self.wall_d_mm
+                ));
+            }
+            let r_min = 0.5 * (self.wall_d_mm - self.wall_w0_mm);
+            if self.wall_recess_mm >= r_min {
+                return bad(format!(
+                    "wall_recess = {} mm must be below the smallest wall-disk radius (wall_d - wall_w0) / 2 = {r_min} mm (every wall disk must stick out of the wall)",
+                    self.wall_recess_mm
+                ));
+            }
+            if self.wall_spacing_mm > 100.0 * self.wall_d_mm {
+                return bad(format!(
+                    "wall_spacing = {} mm must be at most 100 wall_d = {} mm",
+                    self.wall_spacing_mm,
+                    100.0 * self.wall_d_mm
+                ));
+            }
+            let inset = self.wall_inset_mm();
+            if self.width_mm < self.d0_mm + self.w0_mm + 2.0 * inset {
+                return bad(format!(
+                    "width = {} mm must be at least the largest diameter plus what the wall disks take, d0 + w0 + 2 (wall_d + wall_w0) / 2 - 2 wall_recess = {} mm",
+                    self.width_mm,
+                    self.d0_mm + self.w0_mm + 2.0 * inset
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// How far the wall disks reach into the pipe from each wall line, mm:
+    /// the largest wall-disk radius minus the recess (0 for flat walls).
+    pub fn wall_inset_mm(&self) -> f64 {
+        match self.wall {
+            WallKind::Flat => 0.0,
+            WallKind::Rough => 0.5 * (self.wall_d_mm + self.wall_w0_mm) - self.wall_recess_mm,
+        }
+    }
+
+    /// The rough-wall rows these parameters describe (`None` for flat
+    /// walls).
+    pub fn rough_wall(&self) -> Option<RoughWall> {
+        (self.wall == WallKind::Rough).then_some(RoughWall {
+            diameter_m: self.wall_d_mm * 1e-3,
+            spacing_m: self.wall_spacing_mm * 1e-3,
+            w_m: self.wall_w0_mm * 1e-3,
+            recess_m: self.wall_recess_mm * 1e-3,
+            seed: self.wall_seed,
+        })
     }
 
     /// The packing these parameters describe: disks prepared without
@@ -364,6 +551,8 @@ impl PipeFallParams {
             disk_material: Material::ELASTIC_SMOOTH,
             wall_material: Material::ELASTIC_SMOOTH,
             bottom_material: Material::ELASTIC_SMOOTH,
+            rough: self.rough_wall(),
+            phi0: (self.phi0 > 0.0).then_some(self.phi0),
             ..PipePacking::default()
         }
     }
@@ -450,6 +639,13 @@ mod tests {
             "crack_layers=3",
             "spin_tol=0.1",
             "queue=binary_heap",
+            "wall=rough",
+            "wall_d=1.2",
+            "wall_spacing=0.9",
+            "wall_w0=0.1",
+            "wall_recess=0.05",
+            "wall_seed=4",
+            "phi0=0.7",
         ];
         let table = table();
         assert_eq!(sets.len(), table.len(), "one example per key");
@@ -481,6 +677,13 @@ mod tests {
             crack_layers: 3,
             spin_tol: 0.1,
             queue: ed::QueueKind::BinaryHeap,
+            wall: WallKind::Rough,
+            wall_d_mm: 1.2,
+            wall_spacing_mm: 0.9,
+            wall_w0_mm: 0.1,
+            wall_recess_mm: 0.05,
+            wall_seed: 4,
+            phi0: 0.7,
         };
         assert_eq!(p, expect);
         p.validate().unwrap();
@@ -500,5 +703,80 @@ mod tests {
         assert!(
             bad(|p| p.sample_ms = 50.0).contains("sample = 50 ms must not exceed t_end = 45 ms")
         );
+        assert_eq!(
+            bad(|p| p.phi0 = 0.1),
+            format!("inconsistent parameters: phi0 = 0.1 must be 0 (the relaxed pile) or in [{PHI0_MIN}, {PHI0_MAX}]")
+        );
+        let rough = |f: fn(&mut PipeFallParams)| {
+            let mut p = PipeFallParams {
+                wall: WallKind::Rough,
+                ..PipeFallParams::default()
+            };
+            f(&mut p);
+            let e = p.validate().unwrap_err();
+            assert_eq!(e.exit_code(), 2);
+            e.to_string()
+        };
+        assert!(rough(|p| p.wall_w0_mm = 0.5)
+            .contains("wall_w0 = 0.5 mm must be below wall_d / 2 = 0.5 mm"));
+        assert!(rough(|p| p.wall_recess_mm = 0.5)
+            .contains("wall_recess = 0.5 mm must be below the smallest wall-disk radius"));
+        assert!(rough(|p| p.wall_spacing_mm = 200.0)
+            .contains("wall_spacing = 200 mm must be at most 100 wall_d = 100 mm"));
+        assert!(rough(|p| p.width_mm = 2.0).contains(
+            "width = 2 mm must be at least the largest diameter plus what the wall disks take"
+        ));
+        // Flat walls ignore the wall-disk keys.
+        let mut p = PipeFallParams {
+            wall_w0_mm: 0.5,
+            ..PipeFallParams::default()
+        };
+        p.validate().unwrap();
+        p.wall = WallKind::Rough;
+        assert!(p.validate().is_err());
+    }
+
+    #[test]
+    fn rough_walls_and_phi0_reach_the_packing() {
+        let p = PipeFallParams {
+            wall: WallKind::Rough,
+            wall_d_mm: 1.2,
+            wall_spacing_mm: 0.9,
+            wall_w0_mm: 0.1,
+            wall_recess_mm: 0.05,
+            wall_seed: 4,
+            phi0: 0.7,
+            ..PipeFallParams::default()
+        };
+        let k = p.packing();
+        assert_eq!(
+            k.rough,
+            Some(RoughWall {
+                diameter_m: 1.2e-3,
+                spacing_m: 0.9 * 1e-3,
+                w_m: 0.1e-3,
+                recess_m: 0.05e-3,
+                seed: 4,
+            })
+        );
+        assert_eq!(k.phi0, Some(0.7));
+        // The defaults: flat walls, the relaxed pile.
+        let d = PipeFallParams::default().packing();
+        assert_eq!((d.rough, d.phi0), (None, None));
+        // A params.toml written before the wall keys existed still reads,
+        // with the defaults.
+        let old = PipeFallParams::default().to_toml().unwrap();
+        let old: String = old
+            .lines()
+            .filter(|l| !l.starts_with("wall") && !l.starts_with("phi0"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_eq!(
+            PipeFallParams::from_toml(&old).unwrap(),
+            PipeFallParams::default()
+        );
+        let text = p.to_toml().unwrap();
+        assert!(text.contains("wall = \"rough\""), "{text}");
+        assert_eq!(PipeFallParams::from_toml(&text).unwrap(), p);
     }
 }
