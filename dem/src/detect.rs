@@ -16,6 +16,10 @@
 //! scaled so that the largest diameter is 1; only the list of pairs comes
 //! back, so the scale never reaches the forces.
 //!
+//! Wall disks (the immobile disks of rough walls) are colliders of their
+//! own kind, without rigid bodies, like everything here: rapier treats a
+//! collider without a parent as fixed. They pair with disks and ghosts only.
+//!
 //! Periodic directions: rapier knows no periodicity, so a disk within
 //! `2 a_max + skin` of a periodic boundary gets a ghost collider one period
 //! away (and a corner ghost when it is near two boundaries). Ghosts collide
@@ -27,11 +31,12 @@ use rapier2d_f64::prelude::{
     CollisionPipeline, Group, InteractionGroups, InteractionTestMode, IslandManager, NarrowPhase,
     RigidBodySet, SharedShape,
 };
-use scene::{Partner, Pose, Vec2};
+use scene::{Pose, Vec2};
 
 const KIND_DISK: u128 = 0;
 const KIND_GHOST: u128 = 1;
 const KIND_WALL: u128 = 2;
+const KIND_WALL_DISK: u128 = 3;
 
 fn tag(kind: u128, index: usize) -> u128 {
     (kind << 64) | index as u128
@@ -44,6 +49,20 @@ fn untag(data: u128) -> (u128, usize) {
 const G_DISK: Group = Group::GROUP_1;
 const G_GHOST: Group = Group::GROUP_2;
 const G_WALL: Group = Group::GROUP_3;
+const G_WALL_DISK: Group = Group::GROUP_4;
+
+/// The other party of a candidate pair, as the engine sees it: a wall disk
+/// is its own kind here (its geometry is a disk's), and is reported as its
+/// wall only in the records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Other {
+    /// Another disk, by scene index (always larger than the first disk's).
+    Disk(usize),
+    /// A flat wall, by scene index.
+    Wall(usize),
+    /// A wall disk, by index in the scene's `wall_disks`.
+    WallDisk(usize),
+}
 
 /// What the detector is built from: the disks and the walls in the
 /// engine's own terms, so that an engine resumed from a checkpoint builds it
@@ -55,6 +74,8 @@ pub(crate) struct Layout<'a> {
     pub(crate) radius: &'a [f64],
     /// Walls as (point on the line, unit normal into the domain).
     pub(crate) walls: &'a [(Vec2, Vec2)],
+    /// Wall disks as (centre, radius), m.
+    pub(crate) wall_disks: &'a [(Vec2, f64)],
     /// The domain's lower-left corner and size, m.
     pub(crate) min: Vec2,
     /// The domain's size, m.
@@ -74,6 +95,7 @@ pub(crate) struct Detector {
     disks: Vec<Option<ColliderHandle>>,
     radii: Vec<f64>,
     walls: Vec<Option<ColliderHandle>>,
+    wall_disks: Vec<Option<ColliderHandle>>,
     /// Ghost slots per disk: index `3 * (sx + 1) + (sy + 1)` for shifts
     /// `sx, sy` in `{-1, 0, 1}` (the `(0, 0)` slot is unused).
     ghosts: Vec<[Option<ColliderHandle>; 9]>,
@@ -98,8 +120,11 @@ impl Detector {
         let a_max = layout.radius.iter().copied().fold(0.0, f64::max);
         let scale = if a_max > 0.0 { 0.5 / a_max } else { 1.0 };
         let mut colliders = ColliderSet::with_capacity(layout.pos.len() + layout.walls.len());
-        let disk_groups =
-            InteractionGroups::new(G_DISK, G_DISK | G_GHOST | G_WALL, InteractionTestMode::And);
+        let disk_groups = InteractionGroups::new(
+            G_DISK,
+            G_DISK | G_GHOST | G_WALL | G_WALL_DISK,
+            InteractionTestMode::And,
+        );
         let wall_groups = InteractionGroups::new(G_WALL, G_DISK, InteractionTestMode::And);
         let disks = layout
             .pos
@@ -151,6 +176,37 @@ impl Detector {
                 )
             })
             .collect();
+        // Wall disks sit at their place in the periodic cell, so that the
+        // ghosts of the disks near the opposite boundary meet them.
+        let wrap = |mut p: Vec2| {
+            for axis in 0..2 {
+                if layout.periodic[axis] {
+                    p[axis] =
+                        layout.min[axis] + (p[axis] - layout.min[axis]).rem_euclid(size[axis]);
+                }
+            }
+            p
+        };
+        let wall_disk_groups =
+            InteractionGroups::new(G_WALL_DISK, G_DISK | G_GHOST, InteractionTestMode::And);
+        let wall_disks = layout
+            .wall_disks
+            .iter()
+            .enumerate()
+            .map(|(k, &(p, r))| {
+                Some(
+                    colliders.insert(
+                        ColliderBuilder::ball(r * scale)
+                            .translation(wrap(p) * scale)
+                            .active_collision_types(ActiveCollisionTypes::all())
+                            .collision_groups(wall_disk_groups)
+                            .user_data(tag(KIND_WALL_DISK, k))
+                            .build(),
+                    ),
+                )
+            })
+            .collect();
+        let aw_max = layout.wall_disks.iter().map(|w| w.1).fold(0.0, f64::max);
         let n = layout.pos.len();
         Self {
             pipeline: CollisionPipeline::new(),
@@ -162,13 +218,16 @@ impl Detector {
             disks,
             radii: layout.radius.iter().map(|r| r * scale).collect(),
             walls,
+            wall_disks,
             ghosts: vec![[None; 9]; n],
             ghost_enabled: vec![0; n],
             skin,
             periodic: layout.periodic,
             min: layout.min,
             size: layout.size,
-            cutoff: 2.0 * a_max + skin,
+            // A ghost is needed while the disk can come within the skin of a
+            // disk or a wall disk across the boundary.
+            cutoff: a_max + a_max.max(aw_max) + skin,
             scale,
             runs: 0,
             broad_pairs: 0,
@@ -193,6 +252,14 @@ impl Detector {
     /// Removes a wall's collider.
     pub(crate) fn remove_wall(&mut self, w: usize) {
         if let Some(h) = self.walls[w].take() {
+            self.colliders
+                .remove(h, &mut self.islands, &mut self.bodies, false);
+        }
+    }
+
+    /// Removes a wall disk's collider (its wall was removed).
+    pub(crate) fn remove_wall_disk(&mut self, k: usize) {
+        if let Some(h) = self.wall_disks[k].take() {
             self.colliders
                 .remove(h, &mut self.islands, &mut self.bodies, false);
         }
@@ -226,9 +293,10 @@ impl Detector {
     /// Moves every collider to `pos` (wrapped into the periodic cell) and
     /// runs rapier's broad and narrow phase. Fills `out` with every pair
     /// closer than the skin, sorted and without duplicates.
-    pub(crate) fn detect(&mut self, pos: &[Vec2], out: &mut Vec<(u32, Partner)>) {
+    pub(crate) fn detect(&mut self, pos: &[Vec2], out: &mut Vec<(u32, Other)>) {
         self.runs += 1;
-        let ghost_groups = InteractionGroups::new(G_GHOST, G_DISK, InteractionTestMode::And);
+        let ghost_groups =
+            InteractionGroups::new(G_GHOST, G_DISK | G_WALL_DISK, InteractionTestMode::And);
         for (k, &p) in pos.iter().enumerate() {
             let Some(h) = self.disks[k] else { continue };
             if let Some(c) = self.colliders.get_mut(h) {
@@ -300,10 +368,12 @@ impl Detector {
             let (k1, i1) = untag(c1.user_data);
             let (k2, i2) = untag(c2.user_data);
             let entry = match (k1, k2) {
-                (KIND_WALL, KIND_DISK) => (i2 as u32, Partner::Wall(i1)),
-                (KIND_DISK, KIND_WALL) => (i1 as u32, Partner::Wall(i2)),
+                (KIND_WALL, KIND_DISK) => (i2 as u32, Other::Wall(i1)),
+                (KIND_DISK, KIND_WALL) => (i1 as u32, Other::Wall(i2)),
+                (KIND_WALL_DISK, KIND_DISK | KIND_GHOST) => (i2 as u32, Other::WallDisk(i1)),
+                (KIND_DISK | KIND_GHOST, KIND_WALL_DISK) => (i1 as u32, Other::WallDisk(i2)),
                 (KIND_DISK | KIND_GHOST, KIND_DISK | KIND_GHOST) if i1 != i2 => {
-                    (i1.min(i2) as u32, Partner::Disk(i1.max(i2)))
+                    (i1.min(i2) as u32, Other::Disk(i1.max(i2)))
                 }
                 _ => continue,
             };
@@ -314,10 +384,12 @@ impl Detector {
     }
 }
 
-/// A total order on pairs: by disk, then disks before walls, then index.
-pub(crate) fn key(i: u32, p: Partner) -> (u32, u8, usize) {
+/// A total order on pairs: by disk, then disks before walls before wall
+/// disks, then index.
+pub(crate) fn key(i: u32, p: Other) -> (u32, u8, usize) {
     match p {
-        Partner::Disk(j) => (i, 0, j),
-        Partner::Wall(w) => (i, 1, w),
+        Other::Disk(j) => (i, 0, j),
+        Other::Wall(w) => (i, 1, w),
+        Other::WallDisk(k) => (i, 2, k),
     }
 }

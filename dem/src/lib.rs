@@ -15,6 +15,12 @@
 //!   and friction coefficients on the same scene (module `native`), to
 //!   measure how far a game-physics solver sits from the granular model.
 //!
+//! Rough walls: the scene's wall disks are immobile partners of infinite
+//! mass and inertia with their wall's material in both modes, reported as
+//! their wall (docs/dem.md, "Rough walls: wall disks").
+//! [`Engine::checkpoint`] saves the spring-dashpot engine's whole state;
+//! [`Engine::from_checkpoint`] resumes it bit for bit (module `checkpoint`).
+//!
 //! Both produce the scene crate's [`scene::Snapshot`] and, when a contact
 //! ends, a [`scene::CollisionRecord`] (plus a fuller [`ContactSummary`]).
 //! [`impact`] measures binary impacts (realised `eps`, `beta`, duration) in
@@ -211,6 +217,16 @@ impl Engine {
         match &mut self.inner {
             Inner::Soft(s) => s.set_materials(disk, walls),
             Inner::Native(s) => s.set_materials(disk, walls),
+        }
+    }
+
+    /// The centres of the scene's wall disks (in scene order), m, as the
+    /// engine holds them: fixed data in the spring-dashpot mode, the fixed
+    /// rigid bodies' positions in the rapier-native mode. They never move.
+    pub fn wall_disk_positions(&self) -> Vec<scene::Vec2> {
+        match &self.inner {
+            Inner::Soft(s) => s.wall_disk_positions(),
+            Inner::Native(s) => s.wall_disk_positions(),
         }
     }
 

@@ -18,6 +18,10 @@
 //! exact for an isolated contact (a binary collision), which is what this
 //! mode is for; in a dense packing it mixes in the other contacts.
 //!
+//! Wall disks (rough walls) are fixed rigid bodies with ball colliders and
+//! their wall's material; a contact with one is reported as a contact with
+//! its wall, with the normal from the wall disk's centre to the disk.
+//!
 //! Periodic scenes are refused (rapier has no periodicity and ghost bodies
 //! would need their own solver coupling).
 
@@ -33,19 +37,24 @@ use scene::{Material, Partner, Scene, Snapshot, Vec2};
 use std::collections::BTreeMap;
 
 const WALL_BIT: u128 = 1 << 64;
+const WALL_DISK_BIT: u128 = 2 << 64;
+const INDEX: u128 = u64::MAX as u128;
 
 struct Hooks {
     disk: Material,
     walls: Vec<Material>,
+    /// The wall of each wall disk.
+    wall_of: Vec<usize>,
 }
 
 impl PhysicsHooks for Hooks {
     fn modify_solver_contacts(&self, ctx: &mut ContactModificationContext) {
         let d1 = ctx.colliders[ctx.collider1].user_data;
         let d2 = ctx.colliders[ctx.collider2].user_data;
-        let wall = [d1, d2].into_iter().find(|d| d & WALL_BIT != 0);
-        let m = match wall {
-            Some(d) => self.walls[(d & u128::from(u64::MAX)) as usize],
+        let fixed = [d1, d2].into_iter().find(|d| d & !INDEX != 0);
+        let m = match fixed {
+            Some(d) if d & WALL_DISK_BIT != 0 => self.walls[self.wall_of[(d & INDEX) as usize]],
+            Some(d) => self.walls[(d & INDEX) as usize],
             None => self.disk,
         };
         *ctx.restitution = m.eps;
@@ -77,10 +86,12 @@ pub(crate) struct Native {
     disk_bodies: Vec<Option<RigidBodyHandle>>,
     wall_colliders: Vec<Option<ColliderHandle>>,
     wall_geom: Vec<(Vec2, Vec2)>,
+    /// Wall disks: body, centre, radius.
+    wall_disks: Vec<(Option<RigidBodyHandle>, Vec2, f64)>,
     radius: Vec<f64>,
     mass: Vec<f64>,
     prev: Vec<(Vec2, Vec2, f64)>,
-    live: BTreeMap<(usize, u8, usize), Live>,
+    live: BTreeMap<Key, Live>,
     pending: Vec<ContactSummary>,
     gravity: Vec2,
     outflow: Option<f64>,
@@ -88,13 +99,9 @@ pub(crate) struct Native {
     stats: Stats,
 }
 
-fn partner_of(k: (usize, u8, usize)) -> Partner {
-    if k.1 == 0 {
-        Partner::Disk(k.2)
-    } else {
-        Partner::Wall(k.2)
-    }
-}
+/// Contact keys: `(i, 0, j)` disk pair, `(i, 1, w)` wall, `(i, 2, k)` wall
+/// disk `k`.
+type Key = (usize, u8, usize);
 
 impl Native {
     pub(crate) fn new(scene: &Scene, params: &DemParams) -> Result<Self, DemError> {
@@ -159,6 +166,23 @@ impl Native {
                 )
             })
             .collect();
+        let wall_disks = scene
+            .wall_disks
+            .iter()
+            .enumerate()
+            .map(|(k, w)| {
+                let h = bodies.insert(RigidBodyBuilder::fixed().translation(w.pos).build());
+                colliders.insert_with_parent(
+                    ColliderBuilder::ball(w.radius())
+                        .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
+                        .user_data(WALL_DISK_BIT | k as u128)
+                        .build(),
+                    h,
+                    &mut bodies,
+                );
+                (Some(h), w.pos, w.radius())
+            })
+            .collect();
         let mut s = Self {
             pipeline: PhysicsPipeline::new(),
             ip,
@@ -173,7 +197,9 @@ impl Native {
             hooks: Hooks {
                 disk: scene.material,
                 walls: scene.walls.iter().map(|w| w.material).collect(),
+                wall_of: scene.wall_disks.iter().map(|w| w.wall).collect(),
             },
+            wall_disks,
             disk_bodies,
             wall_colliders,
             wall_geom: scene
@@ -228,7 +254,7 @@ impl Native {
 
     /// Every contact that received a normal impulse in the last step, with
     /// its impulse on disk `i`.
-    fn acting(&self) -> Vec<((usize, u8, usize), Vec2, Vec2)> {
+    fn acting(&self) -> Vec<(Key, Vec2, Vec2)> {
         let mut out = Vec::new();
         for pair in self.narrow.contact_pairs() {
             let (Some(c1), Some(c2)) = (
@@ -253,18 +279,26 @@ impl Native {
                 continue;
             }
             let (d1, d2) = (c1.user_data, c2.user_data);
-            let idx = |d: u128| (d & u128::from(u64::MAX)) as usize;
-            let entry = match (d1 & WALL_BIT != 0, d2 & WALL_BIT != 0) {
-                (false, false) => {
+            let idx = |d: u128| (d & INDEX) as usize;
+            // 0: a disk, 1: a wall, 2: a wall disk.
+            let kind = |d: u128| (d >> 64) as u8;
+            let entry = match (kind(d1), kind(d2)) {
+                (0, 0) => {
                     let (a, b) = (idx(d1), idx(d2));
                     let imp_a = imp1;
                     let (i, j, imp) = if a < b { (a, b, imp_a) } else { (b, a, -imp_a) };
                     let p = self.prev_pos(i) - self.prev_pos(j);
                     ((i, 0u8, j), p.normalize_or_zero(), imp)
                 }
-                (false, true) => ((idx(d1), 1u8, idx(d2)), self.wall_geom[idx(d2)].1, imp1),
-                (true, false) => ((idx(d2), 1u8, idx(d1)), self.wall_geom[idx(d1)].1, -imp1),
-                (true, true) => continue,
+                (0, f) => {
+                    let (i, k) = (idx(d1), idx(d2));
+                    ((i, f, k), self.fixed_normal(f, k, i), imp1)
+                }
+                (f, 0) => {
+                    let (i, k) = (idx(d2), idx(d1));
+                    ((i, f, k), self.fixed_normal(f, k, i), -imp1)
+                }
+                _ => continue,
             };
             out.push(entry);
         }
@@ -276,14 +310,27 @@ impl Native {
         self.prev[k].0
     }
 
-    fn finish(
-        &self,
-        key: (usize, u8, usize),
-        l: &Live,
-        now: &[(Vec2, Vec2, f64)],
-        t_end: f64,
-    ) -> ContactSummary {
-        let (i, partner) = (key.0, partner_of(key));
+    /// The normal towards disk `i` of wall (`kind` 1) or wall disk
+    /// (`kind` 2) `k`.
+    fn fixed_normal(&self, kind: u8, k: usize, i: usize) -> Vec2 {
+        if kind == 1 {
+            self.wall_geom[k].1
+        } else {
+            (self.prev_pos(i) - self.wall_disks[k].1).normalize_or_zero()
+        }
+    }
+
+    /// The partner as records name it: a wall disk is its wall.
+    fn partner_of(&self, k: Key) -> Partner {
+        match k.1 {
+            0 => Partner::Disk(k.2),
+            1 => Partner::Wall(k.2),
+            _ => Partner::Wall(self.hooks.wall_of[k.2]),
+        }
+    }
+
+    fn finish(&self, key: Key, l: &Live, now: &[(Vec2, Vec2, f64)], t_end: f64) -> ContactSummary {
+        let (i, partner) = (key.0, self.partner_of(key));
         let mut e_end = self.energy(i, now);
         if let Partner::Disk(j) = partner {
             e_end += self.energy(j, now);
@@ -447,26 +494,40 @@ impl Native {
             .map(|(k, normal, imp)| {
                 let i = k.0;
                 let pi = self.prev[i].0;
-                let (branch, overlap) = match partner_of(k) {
-                    Partner::Disk(j) => {
-                        let d = pi - self.prev[j].0;
-                        (d, self.radius[i] + self.radius[j] - d.length())
+                let (branch, overlap) = match k.1 {
+                    0 => {
+                        let d = pi - self.prev[k.2].0;
+                        (d, self.radius[i] + self.radius[k.2] - d.length())
                     }
-                    Partner::Wall(w) => {
-                        let (pt, n) = self.wall_geom[w];
+                    1 => {
+                        let (pt, n) = self.wall_geom[k.2];
                         let dist = n.dot(pi - pt);
                         (n * dist, self.radius[i] - dist)
+                    }
+                    _ => {
+                        // From the contact point on the wall disk's rim.
+                        let (_, c, r) = self.wall_disks[k.2];
+                        let d = pi - c;
+                        let dist = d.length();
+                        (d * ((dist - r) / dist), self.radius[i] + r - dist)
                     }
                 };
                 ContactForce {
                     i,
-                    partner: partner_of(k),
+                    partner: self.partner_of(k),
                     normal,
                     overlap,
                     force: imp / dt,
                     branch,
                 }
             })
+            .collect()
+    }
+
+    pub(crate) fn wall_disk_positions(&self) -> Vec<Vec2> {
+        self.wall_disks
+            .iter()
+            .map(|&(h, p, _)| h.map_or(p, |h| self.bodies[h].translation()))
             .collect()
     }
 
@@ -477,11 +538,28 @@ impl Native {
         };
         self.colliders
             .remove(h, &mut self.islands, &mut self.bodies, true);
+        // The wall's rough lining goes with it.
+        for k in 0..self.wall_disks.len() {
+            if self.hooks.wall_of[k] != w {
+                continue;
+            }
+            if let Some(b) = self.wall_disks[k].0.take() {
+                self.bodies.remove(
+                    b,
+                    &mut self.islands,
+                    &mut self.colliders,
+                    &mut self.joints,
+                    &mut self.multibody,
+                    true,
+                );
+            }
+        }
+        let wall_of = &self.hooks.wall_of;
         let keys: Vec<_> = self
             .live
             .keys()
             .copied()
-            .filter(|k| k.1 == 1 && k.2 == w)
+            .filter(|k| (k.1 == 1 && k.2 == w) || (k.1 == 2 && wall_of[k.2] == w))
             .collect();
         for key in keys {
             let l = self.live.remove(&key).expect("key taken from the map");

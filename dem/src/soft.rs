@@ -27,9 +27,14 @@
 //! the part of the step still in contact). Both make that step's impulse
 //! exact to `O(dt^2)`, which restores second order for impacts
 //! (docs/dem.md, "Integrator").
+//!
+//! Partners: other disks (reduced mass `m_i m_j / (m_i + m_j)`), flat walls
+//! and wall disks (the immobile disks of rough walls), the last two of
+//! infinite mass and inertia (`m_ij = m_i`, physics.md section 3) with the
+//! wall's law; a wall disk has the geometry of a disk that never moves.
 
 use crate::checkpoint::{invalid, Reader, Writer};
-use crate::detect::{key, Detector, Layout};
+use crate::detect::{key, Detector, Layout, Other};
 use crate::law::ContactLaw;
 use crate::observer::{ContactForce, ContactSummary, Observer, Stats};
 use crate::{DemError, DemParams, TangentialRescale};
@@ -67,7 +72,7 @@ struct Contact {
 #[derive(Debug, Clone, Copy)]
 struct Pair {
     i: u32,
-    partner: Partner,
+    partner: Other,
     m_ij: f64,
     contact: Option<Contact>,
 }
@@ -77,6 +82,25 @@ struct WallGeom {
     point: Vec2,
     normal: Vec2,
     present: bool,
+}
+
+/// An immobile disk of a rough wall: a partner of infinite mass and
+/// inertia with its wall's law, present while its wall is.
+#[derive(Debug, Clone, Copy)]
+struct WallDiskGeom {
+    pos: Vec2,
+    radius: f64,
+    wall: usize,
+    present: bool,
+}
+
+/// The partner as records name it: a wall disk is its wall.
+fn report(wall_disks: &[WallDiskGeom], o: Other) -> Partner {
+    match o {
+        Other::Disk(j) => Partner::Disk(j),
+        Other::Wall(w) => Partner::Wall(w),
+        Other::WallDisk(k) => Partner::Wall(wall_disks[k].wall),
+    }
 }
 
 pub(crate) struct Soft {
@@ -102,10 +126,10 @@ pub(crate) struct Soft {
     vel_half_prev: Vec<Vec2>,
     spin_half_prev: Vec<f64>,
     /// Contacts that ended this step, waiting for their last kick's work.
-    finishing: Vec<(u32, Partner, Contact, f64)>,
+    finishing: Vec<(u32, Other, Contact, f64)>,
     disp: Vec<Vec2>,
     pairs: Vec<Pair>,
-    keys: Vec<(u32, Partner)>,
+    keys: Vec<(u32, Other)>,
     ended: Vec<ContactSummary>,
     pending: Vec<ContactSummary>,
     disk_law: ContactLaw,
@@ -114,6 +138,7 @@ pub(crate) struct Soft {
     disk_material: Material,
     wall_materials: Vec<Material>,
     walls: Vec<WallGeom>,
+    wall_disks: Vec<WallDiskGeom>,
     wall_names: Vec<String>,
     gravity: Vec2,
     periodic: [bool; 2],
@@ -182,14 +207,23 @@ impl Soft {
                 present: true,
             })
             .collect();
+        let wall_disks: Vec<WallDiskGeom> = scene
+            .wall_disks
+            .iter()
+            .map(|w| WallDiskGeom {
+                pos: w.pos,
+                radius: w.radius(),
+                wall: w.wall,
+                present: true,
+            })
+            .collect();
         let periodic = [scene.periodic.x, scene.periodic.y];
         let detector = detector(
             &pos,
             &radius,
             &walls,
-            scene.domain.min,
-            scene.domain.size(),
-            periodic,
+            &wall_disks,
+            (scene.domain.min, scene.domain.size(), periodic),
             skin,
         );
         let mut s = Self {
@@ -225,6 +259,7 @@ impl Soft {
             disk_material: scene.material,
             wall_materials: wall_mats,
             walls,
+            wall_disks,
             wall_names,
             gravity: scene.gravity,
             periodic,
@@ -318,15 +353,19 @@ impl Soft {
                     break;
                 }
             }
-            if let Partner::Wall(w) = partner {
-                if !self.walls[w].present {
-                    continue;
-                }
+            let present = match partner {
+                Other::Disk(_) => true,
+                Other::Wall(w) => self.walls[w].present,
+                Other::WallDisk(k) => self.wall_disks[k].present,
+            };
+            if !present {
+                continue;
             }
             let iu = i as usize;
+            // Walls and wall disks: a partner of infinite mass, m_ij = m_i.
             let m_ij = match partner {
-                Partner::Disk(j) => self.mass[iu] * self.mass[j] / (self.mass[iu] + self.mass[j]),
-                Partner::Wall(_) => self.mass[iu],
+                Other::Disk(j) => self.mass[iu] * self.mass[j] / (self.mass[iu] + self.mass[j]),
+                Other::Wall(_) | Other::WallDisk(_) => self.mass[iu],
             };
             pairs.push(Pair {
                 i,
@@ -382,7 +421,7 @@ impl Soft {
             let ri = self.radius[i];
             // Geometry: normal, overlap, partner velocity and spin term.
             let (n, delta, vj, rwj, law) = match p.partner {
-                Partner::Disk(j) => {
+                Other::Disk(j) => {
                     let d = self.separation(self.pos[i] - self.pos[j]);
                     let s = ri + self.radius[j];
                     let d2 = d.length_squared();
@@ -397,7 +436,7 @@ impl Soft {
                     };
                     (d / dist, s - dist, vj, self.radius[j] * wj, &self.disk_law)
                 }
-                Partner::Wall(w) => {
+                Other::Wall(w) => {
                     let g = &self.walls[w];
                     let dist = g.normal.dot(self.pos[i] - g.point);
                     if p.contact.is_none() && dist >= ri {
@@ -405,14 +444,26 @@ impl Soft {
                     }
                     (g.normal, ri - dist, Vec2::ZERO, 0.0, &self.wall_laws[w])
                 }
+                Other::WallDisk(k) => {
+                    // A disk that never moves nor spins, with its wall's law.
+                    let g = &self.wall_disks[k];
+                    let d = self.separation(self.pos[i] - g.pos);
+                    let s = ri + g.radius;
+                    let d2 = d.length_squared();
+                    if p.contact.is_none() && d2 >= s * s {
+                        continue;
+                    }
+                    let dist = d2.sqrt();
+                    (d / dist, s - dist, Vec2::ZERO, 0.0, &self.wall_laws[g.wall])
+                }
             };
             let t = Vec2::new(-n.y, n.x);
             let vc = vi - vj - (ri * wi + rwj) * t;
             let vn = vc.dot(n);
             let vt = vc.dot(t);
             let j = match p.partner {
-                Partner::Disk(j) => Some(j),
-                Partner::Wall(_) => None,
+                Other::Disk(j) => Some(j),
+                Other::Wall(_) | Other::WallDisk(_) => None,
             };
 
             if delta > 0.0 {
@@ -542,6 +593,7 @@ impl Soft {
                 partner,
                 &self.radius,
             );
+            let partner = report(&self.wall_disks, partner);
             self.ended.push(summary(i as usize, partner, &c, t_end));
         }
     }
@@ -554,6 +606,7 @@ impl Soft {
         let ended = &mut self.ended;
         let half = 0.5 * self.dt;
         let radius = &self.radius;
+        let wall_disks = &self.wall_disks;
         let before = Velocities {
             a: (&self.vel_half_prev, &self.spin_half_prev),
             b: (&self.vel_old, &self.spin_old),
@@ -563,14 +616,14 @@ impl Soft {
             b: (&self.vel_half, &self.spin_half),
         };
         self.pairs.retain(|p| {
-            let involved = p.i as usize == k || p.partner == Partner::Disk(k);
+            let involved = p.i as usize == k || p.partner == Other::Disk(k);
             if involved {
                 if let Some(c) = &p.contact {
                     let (i, partner) = (p.i as usize, p.partner);
                     let mut c = *c;
                     c.work += before.work(half, c.close_prev, i, partner, radius)
                         + opening.work(half, (c.f_prev, c.fnt_prev.1), i, partner, radius);
-                    ended.push(summary(i, partner, &c, time));
+                    ended.push(summary(i, report(wall_disks, partner), &c, time));
                 }
             }
             !involved
@@ -678,13 +731,15 @@ impl Soft {
         self.pairs.iter().filter_map(move |p| {
             let c = p.contact.as_ref()?;
             let i = p.i as usize;
+            // Disks: from the partner's centre; walls and wall disks: from
+            // the contact point on the wall's line or the wall disk's rim.
             let reach = match p.partner {
-                Partner::Disk(j) => self.radius[i] + self.radius[j] - c.overlap,
-                Partner::Wall(_) => self.radius[i] - c.overlap,
+                Other::Disk(j) => self.radius[i] + self.radius[j] - c.overlap,
+                Other::Wall(_) | Other::WallDisk(_) => self.radius[i] - c.overlap,
             };
             Some(ContactForce {
                 i,
-                partner: p.partner,
+                partner: report(&self.wall_disks, p.partner),
                 normal: c.normal,
                 overlap: c.overlap,
                 force: c.f_prev,
@@ -702,8 +757,16 @@ impl Soft {
         }
         self.walls[w].present = false;
         self.detector.remove_wall(w);
+        for (k, g) in self.wall_disks.iter_mut().enumerate() {
+            if g.wall == w {
+                g.present = false;
+                self.detector.remove_wall_disk(k);
+            }
+        }
+        let wall_disks = &self.wall_disks;
         let time = self.time;
         let half = 0.5 * self.dt;
+        let mut ended = 0u64;
         let (pending, force, torque, radius) = (
             &mut self.pending,
             &mut self.force,
@@ -717,7 +780,12 @@ impl Soft {
             b: (&self.vel, &self.spin),
         };
         self.pairs.retain(|p| {
-            if p.partner != Partner::Wall(w) {
+            let of_wall = match p.partner {
+                Other::Disk(_) => false,
+                Other::Wall(v) => v == w,
+                Other::WallDisk(k) => wall_disks[k].wall == w,
+            };
+            if !of_wall {
                 return true;
             }
             if let Some(c) = &p.contact {
@@ -728,11 +796,12 @@ impl Soft {
                 torque[i] += radius[i] * c.f_prev.dot(t);
                 let mut c = *c;
                 c.work += closing.work(half, c.close_prev, i, p.partner, radius);
-                pending.push(summary(i, p.partner, &c, time));
+                pending.push(summary(i, report(wall_disks, p.partner), &c, time));
+                ended += 1;
             }
             false
         });
-        self.stats.contacts_ended += self.pending.len() as u64;
+        self.stats.contacts_ended += ended;
         Ok(())
     }
 
@@ -762,6 +831,10 @@ impl Soft {
         Ok(())
     }
 
+    pub(crate) fn wall_disk_positions(&self) -> Vec<Vec2> {
+        self.wall_disks.iter().map(|w| w.pos).collect()
+    }
+
     /// Normal stiffness `k_n` of disk `i` against wall `w`, N/m.
     pub(crate) fn wall_stiffness(&self, i: usize, w: usize) -> Option<f64> {
         Some(self.wall_laws.get(w)?.k_n(*self.mass.get(i)?))
@@ -784,12 +857,12 @@ impl Velocities<'_> {
         half: f64,
         (f, ft): (Vec2, f64),
         i: usize,
-        partner: Partner,
+        partner: Other,
         radius: &[f64],
     ) -> f64 {
         let ((va, wa), (vb, wb)) = (self.a, self.b);
         let mut p = f.dot(va[i] + vb[i]) - radius[i] * ft * (wa[i] + wb[i]);
-        if let Partner::Disk(j) = partner {
+        if let Other::Disk(j) = partner {
             p += -f.dot(va[j] + vb[j]) - radius[j] * ft * (wa[j] + wb[j]);
         }
         0.5 * p * half
@@ -810,24 +883,26 @@ fn summary(i: usize, partner: Partner, c: &Contact, t_end: f64) -> ContactSummar
     }
 }
 
-/// The rapier detection world for disks at `pos` and the walls still
-/// present (removed walls get a collider that is taken out at once, so the
-/// indices stay those of the scene).
+/// The rapier detection world for disks at `pos` and the walls and wall
+/// disks still present (removed ones get a collider that is taken out at
+/// once, so the indices stay those of the scene). `cell`: the domain's
+/// corner, size and periodic directions.
 fn detector(
     pos: &[Vec2],
     radius: &[f64],
     walls: &[WallGeom],
-    min: Vec2,
-    size: Vec2,
-    periodic: [bool; 2],
+    wall_disks: &[WallDiskGeom],
+    (min, size, periodic): (Vec2, Vec2, [bool; 2]),
     skin: f64,
 ) -> Detector {
     let lines: Vec<(Vec2, Vec2)> = walls.iter().map(|w| (w.point, w.normal)).collect();
+    let rims: Vec<(Vec2, f64)> = wall_disks.iter().map(|w| (w.pos, w.radius)).collect();
     let mut d = Detector::new(
         &Layout {
             pos,
             radius,
             walls: &lines,
+            wall_disks: &rims,
             min,
             size,
             periodic,
@@ -839,7 +914,46 @@ fn detector(
             d.remove_wall(k);
         }
     }
+    for (k, w) in wall_disks.iter().enumerate() {
+        if !w.present {
+            d.remove_wall_disk(k);
+        }
+    }
     d
+}
+
+fn put_other(w: &mut Writer, o: Other) {
+    let (tag, k) = match o {
+        Other::Disk(j) => (0, j),
+        Other::Wall(v) => (1, v),
+        Other::WallDisk(k) => (2, k),
+    };
+    w.u8(tag);
+    w.usize(k);
+}
+
+/// Reads a pair's partner; `counts`: disks, walls, wall disks.
+fn get_other(r: &mut Reader, i: usize, counts: [usize; 3]) -> Result<Other, DemError> {
+    match r.u8("a pair's partner kind")? {
+        0 => {
+            let j = r.index(counts[0], "a pair's partner disk")?;
+            if j <= i {
+                return Err(invalid(
+                    format!("a pair ({i}, {j}) is not ordered"),
+                    "pairs (i, j) of two disks with i < j",
+                ));
+            }
+            Ok(Other::Disk(j))
+        }
+        1 => Ok(Other::Wall(r.index(counts[1], "a pair's partner wall")?)),
+        2 => Ok(Other::WallDisk(
+            r.index(counts[2], "a pair's partner wall disk")?,
+        )),
+        b => Err(invalid(
+            format!("a pair's partner kind is {b}"),
+            "0 (a disk), 1 (a wall) or 2 (a wall disk)",
+        )),
+    }
 }
 
 fn put_partner(w: &mut Writer, p: Partner) {
@@ -1006,6 +1120,13 @@ impl Soft {
             w.bool(g.present);
             put_material(w, &self.wall_materials[k]);
         }
+        w.usize(self.wall_disks.len());
+        for g in &self.wall_disks {
+            w.vec2(g.pos);
+            w.f64(g.radius);
+            w.usize(g.wall);
+            w.bool(g.present);
+        }
         put_material(w, &self.disk_material);
         w.vec2(self.gravity);
         w.bool(self.periodic[0]);
@@ -1031,7 +1152,7 @@ impl Soft {
         w.usize(self.pairs.len());
         for p in &self.pairs {
             w.u32(p.i);
-            put_partner(w, p.partner);
+            put_other(w, p.partner);
             w.f64(p.m_ij);
             w.bool(p.contact.is_some());
             if let Some(c) = &p.contact {
@@ -1107,6 +1228,32 @@ impl Soft {
             });
             wall_materials.push(get_material(r)?);
         }
+        let nwd = r.len(16 + 8 + 8 + 1, "the wall disk count")?;
+        let mut wall_disks = Vec::with_capacity(nwd);
+        for k in 0..nwd {
+            let pos = r.vec2("a wall disk's centre")?;
+            let radius = r.f64("a wall disk's radius")?;
+            if !(pos.is_finite() && radius.is_finite() && radius > 0.0) {
+                return Err(invalid(
+                    format!("wall disk {k} has centre {pos}, radius {radius}"),
+                    "a finite centre and a finite, positive radius",
+                ));
+            }
+            let wall = r.index(nw, "a wall disk's wall")?;
+            let present = r.bool("a wall disk's presence")?;
+            if present && !walls[wall].present {
+                return Err(invalid(
+                    format!("wall disk {k} is present but its wall {wall} was removed"),
+                    "wall disks removed with their wall",
+                ));
+            }
+            wall_disks.push(WallDiskGeom {
+                pos,
+                radius,
+                wall,
+                present,
+            });
+        }
         let disk_material = get_material(r)?;
         let (disk_law, wall_laws) = laws(
             &disk_material,
@@ -1159,12 +1306,12 @@ impl Soft {
                     "pairs of disks still in the simulation",
                 ));
             }
-            let partner = get_partner(r, i as usize, n, nw)?;
-            if let Partner::Disk(j) = partner {
-                if !alive[j] || j < i as usize {
+            let partner = get_other(r, i as usize, [n, nw, nwd])?;
+            if let Other::Disk(j) = partner {
+                if !alive[j] {
                     return Err(invalid(
-                        format!("a pair ({i}, {j}) is out of order or names a disk gone"),
-                        "pairs (i, j) with i < j, both still in the simulation",
+                        format!("a pair ({i}, {j}) names a disk gone"),
+                        "pairs of disks still in the simulation",
                     ));
                 }
             }
@@ -1193,7 +1340,14 @@ impl Soft {
         let pending = (0..npend)
             .map(|_| get_summary(r, n, nw))
             .collect::<Result<Vec<_>, _>>()?;
-        let mut detector = detector(&pos, &radius, &walls, min, size, periodic, skin);
+        let mut detector = detector(
+            &pos,
+            &radius,
+            &walls,
+            &wall_disks,
+            (min, size, periodic),
+            skin,
+        );
         for (k, &a) in alive.iter().enumerate() {
             if !a {
                 detector.remove_disk(k);
@@ -1234,6 +1388,7 @@ impl Soft {
             disk_material,
             wall_materials,
             walls,
+            wall_disks,
             wall_names,
             gravity,
             periodic,
