@@ -15,10 +15,18 @@
 //!    at the five Fig. 1 panel times `(2k + 1) t_end / 9`): activity,
 //!    energies, packing-fraction profile, velocity profile and layers,
 //!    centre of mass, cracks and spin order (the observables of
-//!    [`crate::observables`]), written to CSV as they are sampled.
-//!    Optionally, every sample also goes to frame exporters
-//!    ([`run_exporting`]: VTK for ParaView, extended XYZ for OVITO,
+//!    [`crate::observables`]), into CSV tables kept in memory and written
+//!    whole, atomically, at each checkpoint and at the end. Optionally,
+//!    every sample also goes to frame exporters ([`run_exporting`],
+//!    [`run_with`]: VTK for ParaView, extended XYZ for OVITO,
 //!    [`crate::export`]).
+//!
+//!    Checkpoints ([`run_with`] with [`RunOptions`], docs/checkpoints.md):
+//!    at sample times, the engine's exact checkpoint and the run's
+//!    accumulated state ([`RunState`]) go into `checkpoint.bin`
+//!    ([`crate::checkpoint`]); a run asked to stop (Ctrl-C) stops at the
+//!    next sample with one; [`resume`] goes on from it and writes the same
+//!    bytes as an uninterrupted run.
 //! 4. Draw Fig. 1 (`fig1.png`) and the space-time packing fraction
 //!    (`packing.png`), write the crack tracks and the summary.
 //!
