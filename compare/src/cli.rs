@@ -162,8 +162,9 @@ pub enum Command {
 /// A progress bar on stderr: simulated time and events per second.
 struct Bar {
     bar: ProgressBar,
-    /// Wall time of the first report (the run's t = 0, after set-up).
-    start: OnceLock<Instant>,
+    /// Wall time and event count of the first report (the run's t = 0
+    /// after set-up, or the checkpoint of a resumed run).
+    start: OnceLock<(Instant, u64)>,
 }
 
 impl Bar {
@@ -190,8 +191,8 @@ impl Bar {
 
 impl Progress for Bar {
     fn update(&self, t_s: f64, t_end_s: f64, events: u64) {
-        let start = self.start.get_or_init(Instant::now);
-        let rate = events as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        let (start, events0) = *self.start.get_or_init(|| (Instant::now(), events));
+        let rate = events.saturating_sub(events0) as f64 / start.elapsed().as_secs_f64().max(1e-9);
         self.bar
             .set_position((1000.0 * t_s / t_end_s).round() as u64);
         self.bar.set_message(format!(
