@@ -295,7 +295,7 @@ fn dense_dissipative_pile_never_crosses_a_rough_wall() {
 }
 
 #[test]
-#[ignore = "long: 400 disks for 0.5 s"]
+#[ignore = "long: 400 disks for 0.5 s, about 3.5 minutes of CPU time"]
 fn dense_dissipative_pile_never_crosses_a_rough_wall_long() {
     dense_lined_pipe_run(16, 25, 0.5, 500);
 }
