@@ -397,19 +397,8 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
     let radii: Vec<f64> = (0..p.n)
         .map(|_| 0.5 * (p.d0_m - p.w0_m + 2.0 * p.w0_m * rng.random::<f64>()))
         .collect();
-    let left = Wall::vertical("left", 0.0, true, p.wall_material);
-    let right = Wall::vertical("right", p.width_m, false, p.wall_material);
-    // The rows of rough walls start at the outflow level; a row built
-    // higher starts with the same disks (crate::rough_wall).
-    let y_start = -p.outflow_depth_m;
-    let rows = |y_end: f64| -> Result<Vec<WallDisk>, PackingError> {
-        let mut out = Vec::new();
-        if let Some(r) = &p.rough {
-            out.extend(r.row(&left, 0, y_start, y_end)?);
-            out.extend(r.row(&right, 1, y_start, y_end)?);
-        }
-        Ok(out)
-    };
+    let (left, right) = side_walls(p);
+    let rows = |y_end: f64| wall_rows(p, y_end);
     let mut relaxation = None;
     let mut positions = if p.w0_m == 0.0 {
         // Against rough walls the lattice fills the pipe between the inner
@@ -520,8 +509,8 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
     let mut scene = Scene::new(domain);
     scene.material = p.disk_material;
     scene.outflow_y = Some(-p.outflow_depth_m);
-    scene.add_wall(left.clone());
-    scene.add_wall(right.clone());
+    scene.add_wall(left);
+    scene.add_wall(right);
     scene.add_wall(Wall::floor("bottom", 0.0, p.bottom_material));
     scene.wall_disks = rows(top_m + p.headroom_m)?;
     scene.disks = disks;
@@ -537,6 +526,32 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
         relaxed_bulk_fraction,
         dilation,
     })
+}
+
+/// The side walls of the pipe of `p`: `left` at `x = 0` (wall 0) and
+/// `right` at `x = L` (wall 1), with the wall material.
+fn side_walls(p: &PipePacking) -> (Wall, Wall) {
+    (
+        Wall::vertical("left", 0.0, true, p.wall_material),
+        Wall::vertical("right", p.width_m, false, p.wall_material),
+    )
+}
+
+/// The wall disks of the rough walls of `p` (none for flat walls): the rows
+/// along the left (wall 0) and the right (wall 1) wall, from the outflow
+/// level `-outflow_depth_m` up to the first centre at or above `y_end`
+/// (m). The scene of [`pipe_packing`] holds exactly these rows up to the top
+/// of its domain; a row built to another height starts with the same disks
+/// (`crate::rough_wall`), so a figure can redraw them from the parameters.
+pub fn wall_rows(p: &PipePacking, y_end: f64) -> Result<Vec<WallDisk>, PackingError> {
+    let mut out = Vec::new();
+    if let Some(r) = &p.rough {
+        let (left, right) = side_walls(p);
+        let y_start = -p.outflow_depth_m;
+        out.extend(r.row(&left, 0, y_start, y_end.max(y_start))?);
+        out.extend(r.row(&right, 1, y_start, y_end.max(y_start))?);
+    }
+    Ok(out)
 }
 
 /// The most adjustments of the dilation factor [`dilate`] makes.

@@ -4,8 +4,8 @@
 //! errors of bad parameters.
 
 use scene::packing::{
-    band_fraction, pipe_packing, Packing, PackingError, PipePacking, CONTACT_GAP, MAX_DISKS,
-    PHI0_MAX, PHI0_MIN, PHI0_TOL,
+    band_fraction, pipe_packing, wall_rows, Packing, PackingError, PipePacking, CONTACT_GAP,
+    MAX_DISKS, PHI0_MAX, PHI0_MIN, PHI0_TOL,
 };
 use scene::rough_wall::closest_approach;
 use scene::{Disk, Material, RoughWall, Vec2, Wall, WallRole};
@@ -900,4 +900,23 @@ fn report_rough_fractions() {
             );
         }
     }
+}
+
+#[test]
+fn wall_rows_redraw_the_scenes_wall_disks() {
+    let p = PipePacking {
+        rough: Some(RoughWall::default()),
+        ..PipePacking::default()
+    };
+    let k = rough_packing();
+    let again = wall_rows(&p, k.scene.domain.max.y).unwrap();
+    assert_eq!(again, k.scene.wall_disks);
+    // Lower rows are a prefix of each wall's row.
+    let low = wall_rows(&p, 0.0).unwrap();
+    for wall in [0, 1] {
+        let a: Vec<_> = low.iter().filter(|w| w.wall == wall).collect();
+        let b: Vec<_> = again.iter().filter(|w| w.wall == wall).collect();
+        assert_eq!(&b[..a.len()], &a[..]);
+    }
+    assert!(wall_rows(&PipePacking::default(), 1.0).unwrap().is_empty());
 }
