@@ -58,7 +58,7 @@ use crate::observables::velocity::{
 use crate::observables::Pipe;
 use crate::output::{create_dir, num, write_text, CsvOut};
 use crate::params::{apply_all, Access};
-use crate::render::fig1::{render_fig1, ActivityScale, Fig1Layout, Panel};
+use crate::render::fig1::{render_fig1_with_wall_disks, ActivityScale, Fig1Layout, Panel};
 use crate::render::spacetime::{render_spacetime, SpaceTime, SpaceTimeStyle};
 use scene::{CollisionRecord, Snapshot, WallRole};
 use serde::{Deserialize, Serialize};
@@ -108,6 +108,7 @@ impl Scenario for PipeFall {
                     Access::Choice(..) => match q.key {
                         "grey" => d.grey.to_string(),
                         "queue" => params::queue_name(d.queue),
+                        "wall" => d.wall.to_string(),
                         _ => String::new(),
                     },
                 };
@@ -335,10 +336,22 @@ impl PipeFallResult {
                 rate / 1e6
             ),
             format!(
-                "initial packing fraction: bulk {}, whole pile {:.4}",
+                "initial packing fraction: bulk {}, whole pile {:.4}{}",
                 self.phi_bulk.map_or("n/a".into(), |f| format!("{f:.4}")),
-                self.phi_whole
+                self.phi_whole,
+                if p.phi0 > 0.0 {
+                    format!(" (target phi0 = {})", p.phi0)
+                } else {
+                    String::new()
+                }
             ),
+            match p.wall {
+                params::WallKind::Flat => "walls: flat".to_string(),
+                params::WallKind::Rough => format!(
+                    "walls: rough, wall disks of {} +- {} mm on {} mm centres, {} mm behind the wall line (wall seed {}); distances from the wall are from the wall disks' tips",
+                    p.wall_d_mm, p.wall_w0_mm, p.wall_spacing_mm, p.wall_recess_mm, p.wall_seed
+                ),
+            },
         ];
         text.push(match self.widest_crack {
             Some((y, w, t, life)) => format!(
@@ -710,7 +723,10 @@ struct Setup {
 
 impl Setup {
     fn new(p: &PipeFallParams, geo: &Geometry) -> Result<Self, CompareError> {
-        let pipe = Pipe::new(geo.x_left, geo.x_right);
+        // Rough walls: the observables' pipe ends at the wall disks' tips
+        // (docs/rough-walls.md), where disks touch the wall.
+        let inset = p.wall_inset_mm() * 1e-3;
+        let pipe = Pipe::new(geo.x_left + inset, geo.x_right - inset);
         let g = scene::Vec2::new(geo.gravity[0], geo.gravity[1]);
         let d0 = p.d0_mm * 1e-3;
         // Fixed frames for the profiles: from below the deepest free fall to
@@ -1366,7 +1382,12 @@ impl<'a> Run<'a> {
                     label: format!("{} ms", (s.time * 1e3 * 100.0).round() / 100.0),
                 })
                 .collect();
-            render_fig1(&fig_panels, pipe, &layout, &scale).write_png(&out.join("fig1.png"))?;
+            // The picture spans the flat walls, with the wall disks.
+            let inset = p.wall_inset_mm() * 1e-3;
+            let walls = Pipe::new(pipe.x_left - inset, pipe.x_right + inset);
+            let wall_disks = scene::packing::wall_rows(&p.packing(), layout.y_hi)?;
+            render_fig1_with_wall_disks(&fig_panels, &walls, &wall_disks, &layout, &scale)
+                .write_png(&out.join("fig1.png"))?;
         }
         let style = SpaceTimeStyle {
             // Dense packings sit between 0.7 and 0.9: white at 0.5 shows their
