@@ -230,6 +230,19 @@ impl Engine {
         }
     }
 
+    /// Elastic energy held by the live contacts' springs, J (per unit
+    /// length, as the masses): `sum_c m_ij (kn delta^2 + kt xi^2) / 2` over
+    /// the normal and tangential springs (spring-dashpot mode only; the
+    /// rapier-native mode has no springs). In a gas of soft disks a share of
+    /// the energy always sits here: kinetic plus spring energy is what an
+    /// elastic, smooth DEM gas conserves (docs/dem.md, "Elastic gases").
+    pub fn spring_energy(&self) -> Option<f64> {
+        match &self.inner {
+            Inner::Soft(s) => Some(s.spring_energy()),
+            Inner::Native(_) => None,
+        }
+    }
+
     /// Counters of the run.
     pub fn stats(&self) -> Stats {
         match &self.inner {

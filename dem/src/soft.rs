@@ -831,6 +831,22 @@ impl Soft {
         Ok(())
     }
 
+    /// Energy in the live contacts' normal and tangential springs, J.
+    pub(crate) fn spring_energy(&self) -> f64 {
+        self.pairs
+            .iter()
+            .filter_map(|p| {
+                let c = p.contact.as_ref()?;
+                let law = match p.partner {
+                    Other::Disk(_) => &self.disk_law,
+                    Other::Wall(w) => &self.wall_laws[w],
+                    Other::WallDisk(k) => &self.wall_laws[self.wall_disks[k].wall],
+                };
+                Some(0.5 * p.m_ij * (law.kn * c.overlap * c.overlap + law.kt * c.xi * c.xi))
+            })
+            .sum()
+    }
+
     pub(crate) fn wall_disk_positions(&self) -> Vec<Vec2> {
         self.wall_disks.iter().map(|w| w.pos).collect()
     }
