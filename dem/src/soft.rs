@@ -27,8 +27,14 @@
 //! the part of the step still in contact). Both make that step's impulse
 //! exact to `O(dt^2)`, which restores second order for impacts
 //! (docs/dem.md, "Integrator").
+//!
+//! Partners: other disks (reduced mass `m_i m_j / (m_i + m_j)`), flat walls
+//! and wall disks (the immobile disks of rough walls), the last two of
+//! infinite mass and inertia (`m_ij = m_i`, physics.md section 3) with the
+//! wall's law; a wall disk has the geometry of a disk that never moves.
 
-use crate::detect::{key, Detector};
+use crate::checkpoint::{invalid, Reader, Writer};
+use crate::detect::{key, Detector, Layout, Other};
 use crate::law::ContactLaw;
 use crate::observer::{ContactForce, ContactSummary, Observer, Stats};
 use crate::{DemError, DemParams, TangentialRescale};
@@ -66,7 +72,7 @@ struct Contact {
 #[derive(Debug, Clone, Copy)]
 struct Pair {
     i: u32,
-    partner: Partner,
+    partner: Other,
     m_ij: f64,
     contact: Option<Contact>,
 }
@@ -76,6 +82,25 @@ struct WallGeom {
     point: Vec2,
     normal: Vec2,
     present: bool,
+}
+
+/// An immobile disk of a rough wall: a partner of infinite mass and
+/// inertia with its wall's law, present while its wall is.
+#[derive(Debug, Clone, Copy)]
+struct WallDiskGeom {
+    pos: Vec2,
+    radius: f64,
+    wall: usize,
+    present: bool,
+}
+
+/// The partner as records name it: a wall disk is its wall.
+fn report(wall_disks: &[WallDiskGeom], o: Other) -> Partner {
+    match o {
+        Other::Disk(j) => Partner::Disk(j),
+        Other::Wall(w) => Partner::Wall(w),
+        Other::WallDisk(k) => Partner::Wall(wall_disks[k].wall),
+    }
 }
 
 pub(crate) struct Soft {
@@ -101,15 +126,19 @@ pub(crate) struct Soft {
     vel_half_prev: Vec<Vec2>,
     spin_half_prev: Vec<f64>,
     /// Contacts that ended this step, waiting for their last kick's work.
-    finishing: Vec<(u32, Partner, Contact, f64)>,
+    finishing: Vec<(u32, Other, Contact, f64)>,
     disp: Vec<Vec2>,
     pairs: Vec<Pair>,
-    keys: Vec<(u32, Partner)>,
+    keys: Vec<(u32, Other)>,
     ended: Vec<ContactSummary>,
     pending: Vec<ContactSummary>,
     disk_law: ContactLaw,
     wall_laws: Vec<ContactLaw>,
+    /// The materials the laws were built from (saved in checkpoints).
+    disk_material: Material,
+    wall_materials: Vec<Material>,
     walls: Vec<WallGeom>,
+    wall_disks: Vec<WallDiskGeom>,
     wall_names: Vec<String>,
     gravity: Vec2,
     periodic: [bool; 2],
@@ -167,12 +196,41 @@ impl Soft {
         } else {
             params.skin_fraction * min_radius
         };
-        let detector = Detector::new(scene, skin);
+        let pos: Vec<Vec2> = scene.disks.iter().map(|d| d.pos).collect();
+        let radius: Vec<f64> = scene.disks.iter().map(|d| d.radius()).collect();
+        let walls: Vec<WallGeom> = scene
+            .walls
+            .iter()
+            .map(|w| WallGeom {
+                point: w.point(),
+                normal: w.normal(),
+                present: true,
+            })
+            .collect();
+        let wall_disks: Vec<WallDiskGeom> = scene
+            .wall_disks
+            .iter()
+            .map(|w| WallDiskGeom {
+                pos: w.pos,
+                radius: w.radius(),
+                wall: w.wall,
+                present: true,
+            })
+            .collect();
+        let periodic = [scene.periodic.x, scene.periodic.y];
+        let detector = detector(
+            &pos,
+            &radius,
+            &walls,
+            &wall_disks,
+            (scene.domain.min, scene.domain.size(), periodic),
+            skin,
+        );
         let mut s = Self {
-            pos: scene.disks.iter().map(|d| d.pos).collect(),
+            pos,
             vel: scene.disks.iter().map(|d| d.vel).collect(),
             spin: scene.disks.iter().map(|d| d.spin).collect(),
-            radius: scene.disks.iter().map(|d| d.radius()).collect(),
+            radius,
             mass: scene.disks.iter().map(|d| d.mass).collect(),
             inv_mass: scene.disks.iter().map(|d| 1.0 / d.mass).collect(),
             inv_inertia: scene.disks.iter().map(|d| 1.0 / d.inertia()).collect(),
@@ -198,18 +256,13 @@ impl Soft {
             pending: Vec::new(),
             disk_law,
             wall_laws,
-            walls: scene
-                .walls
-                .iter()
-                .map(|w| WallGeom {
-                    point: w.point(),
-                    normal: w.normal(),
-                    present: true,
-                })
-                .collect(),
+            disk_material: scene.material,
+            wall_materials: wall_mats,
+            walls,
+            wall_disks,
             wall_names,
             gravity: scene.gravity,
-            periodic: [scene.periodic.x, scene.periodic.y],
+            periodic,
             min: scene.domain.min,
             size: scene.domain.size(),
             outflow: scene.outflow_y,
@@ -300,15 +353,19 @@ impl Soft {
                     break;
                 }
             }
-            if let Partner::Wall(w) = partner {
-                if !self.walls[w].present {
-                    continue;
-                }
+            let present = match partner {
+                Other::Disk(_) => true,
+                Other::Wall(w) => self.walls[w].present,
+                Other::WallDisk(k) => self.wall_disks[k].present,
+            };
+            if !present {
+                continue;
             }
             let iu = i as usize;
+            // Walls and wall disks: a partner of infinite mass, m_ij = m_i.
             let m_ij = match partner {
-                Partner::Disk(j) => self.mass[iu] * self.mass[j] / (self.mass[iu] + self.mass[j]),
-                Partner::Wall(_) => self.mass[iu],
+                Other::Disk(j) => self.mass[iu] * self.mass[j] / (self.mass[iu] + self.mass[j]),
+                Other::Wall(_) | Other::WallDisk(_) => self.mass[iu],
             };
             pairs.push(Pair {
                 i,
@@ -364,7 +421,7 @@ impl Soft {
             let ri = self.radius[i];
             // Geometry: normal, overlap, partner velocity and spin term.
             let (n, delta, vj, rwj, law) = match p.partner {
-                Partner::Disk(j) => {
+                Other::Disk(j) => {
                     let d = self.separation(self.pos[i] - self.pos[j]);
                     let s = ri + self.radius[j];
                     let d2 = d.length_squared();
@@ -379,7 +436,7 @@ impl Soft {
                     };
                     (d / dist, s - dist, vj, self.radius[j] * wj, &self.disk_law)
                 }
-                Partner::Wall(w) => {
+                Other::Wall(w) => {
                     let g = &self.walls[w];
                     let dist = g.normal.dot(self.pos[i] - g.point);
                     if p.contact.is_none() && dist >= ri {
@@ -387,14 +444,26 @@ impl Soft {
                     }
                     (g.normal, ri - dist, Vec2::ZERO, 0.0, &self.wall_laws[w])
                 }
+                Other::WallDisk(k) => {
+                    // A disk that never moves nor spins, with its wall's law.
+                    let g = &self.wall_disks[k];
+                    let d = self.separation(self.pos[i] - g.pos);
+                    let s = ri + g.radius;
+                    let d2 = d.length_squared();
+                    if p.contact.is_none() && d2 >= s * s {
+                        continue;
+                    }
+                    let dist = d2.sqrt();
+                    (d / dist, s - dist, Vec2::ZERO, 0.0, &self.wall_laws[g.wall])
+                }
             };
             let t = Vec2::new(-n.y, n.x);
             let vc = vi - vj - (ri * wi + rwj) * t;
             let vn = vc.dot(n);
             let vt = vc.dot(t);
             let j = match p.partner {
-                Partner::Disk(j) => Some(j),
-                Partner::Wall(_) => None,
+                Other::Disk(j) => Some(j),
+                Other::Wall(_) | Other::WallDisk(_) => None,
             };
 
             if delta > 0.0 {
@@ -524,6 +593,7 @@ impl Soft {
                 partner,
                 &self.radius,
             );
+            let partner = report(&self.wall_disks, partner);
             self.ended.push(summary(i as usize, partner, &c, t_end));
         }
     }
@@ -536,6 +606,7 @@ impl Soft {
         let ended = &mut self.ended;
         let half = 0.5 * self.dt;
         let radius = &self.radius;
+        let wall_disks = &self.wall_disks;
         let before = Velocities {
             a: (&self.vel_half_prev, &self.spin_half_prev),
             b: (&self.vel_old, &self.spin_old),
@@ -545,14 +616,14 @@ impl Soft {
             b: (&self.vel_half, &self.spin_half),
         };
         self.pairs.retain(|p| {
-            let involved = p.i as usize == k || p.partner == Partner::Disk(k);
+            let involved = p.i as usize == k || p.partner == Other::Disk(k);
             if involved {
                 if let Some(c) = &p.contact {
                     let (i, partner) = (p.i as usize, p.partner);
                     let mut c = *c;
                     c.work += before.work(half, c.close_prev, i, partner, radius)
                         + opening.work(half, (c.f_prev, c.fnt_prev.1), i, partner, radius);
-                    ended.push(summary(i, partner, &c, time));
+                    ended.push(summary(i, report(wall_disks, partner), &c, time));
                 }
             }
             !involved
@@ -660,13 +731,15 @@ impl Soft {
         self.pairs.iter().filter_map(move |p| {
             let c = p.contact.as_ref()?;
             let i = p.i as usize;
+            // Disks: from the partner's centre; walls and wall disks: from
+            // the contact point on the wall's line or the wall disk's rim.
             let reach = match p.partner {
-                Partner::Disk(j) => self.radius[i] + self.radius[j] - c.overlap,
-                Partner::Wall(_) => self.radius[i] - c.overlap,
+                Other::Disk(j) => self.radius[i] + self.radius[j] - c.overlap,
+                Other::Wall(_) | Other::WallDisk(_) => self.radius[i] - c.overlap,
             };
             Some(ContactForce {
                 i,
-                partner: p.partner,
+                partner: report(&self.wall_disks, p.partner),
                 normal: c.normal,
                 overlap: c.overlap,
                 force: c.f_prev,
@@ -684,8 +757,16 @@ impl Soft {
         }
         self.walls[w].present = false;
         self.detector.remove_wall(w);
+        for (k, g) in self.wall_disks.iter_mut().enumerate() {
+            if g.wall == w {
+                g.present = false;
+                self.detector.remove_wall_disk(k);
+            }
+        }
+        let wall_disks = &self.wall_disks;
         let time = self.time;
         let half = 0.5 * self.dt;
+        let mut ended = 0u64;
         let (pending, force, torque, radius) = (
             &mut self.pending,
             &mut self.force,
@@ -699,7 +780,12 @@ impl Soft {
             b: (&self.vel, &self.spin),
         };
         self.pairs.retain(|p| {
-            if p.partner != Partner::Wall(w) {
+            let of_wall = match p.partner {
+                Other::Disk(_) => false,
+                Other::Wall(v) => v == w,
+                Other::WallDisk(k) => wall_disks[k].wall == w,
+            };
+            if !of_wall {
                 return true;
             }
             if let Some(c) = &p.contact {
@@ -710,11 +796,12 @@ impl Soft {
                 torque[i] += radius[i] * c.f_prev.dot(t);
                 let mut c = *c;
                 c.work += closing.work(half, c.close_prev, i, p.partner, radius);
-                pending.push(summary(i, p.partner, &c, time));
+                pending.push(summary(i, report(wall_disks, p.partner), &c, time));
+                ended += 1;
             }
             false
         });
-        self.stats.contacts_ended += self.pending.len() as u64;
+        self.stats.contacts_ended += ended;
         Ok(())
     }
 
@@ -739,7 +826,29 @@ impl Soft {
         )?;
         self.disk_law = d;
         self.wall_laws = w;
+        self.disk_material = disk;
+        self.wall_materials = walls.to_vec();
         Ok(())
+    }
+
+    /// Energy in the live contacts' normal and tangential springs, J.
+    pub(crate) fn spring_energy(&self) -> f64 {
+        self.pairs
+            .iter()
+            .filter_map(|p| {
+                let c = p.contact.as_ref()?;
+                let law = match p.partner {
+                    Other::Disk(_) => &self.disk_law,
+                    Other::Wall(w) => &self.wall_laws[w],
+                    Other::WallDisk(k) => &self.wall_laws[self.wall_disks[k].wall],
+                };
+                Some(0.5 * p.m_ij * (law.kn * c.overlap * c.overlap + law.kt * c.xi * c.xi))
+            })
+            .sum()
+    }
+
+    pub(crate) fn wall_disk_positions(&self) -> Vec<Vec2> {
+        self.wall_disks.iter().map(|w| w.pos).collect()
     }
 
     /// Normal stiffness `k_n` of disk `i` against wall `w`, N/m.
@@ -764,12 +873,12 @@ impl Velocities<'_> {
         half: f64,
         (f, ft): (Vec2, f64),
         i: usize,
-        partner: Partner,
+        partner: Other,
         radius: &[f64],
     ) -> f64 {
         let ((va, wa), (vb, wb)) = (self.a, self.b);
         let mut p = f.dot(va[i] + vb[i]) - radius[i] * ft * (wa[i] + wb[i]);
-        if let Partner::Disk(j) = partner {
+        if let Other::Disk(j) = partner {
             p += -f.dot(va[j] + vb[j]) - radius[j] * ft * (wa[j] + wb[j]);
         }
         0.5 * p * half
@@ -787,5 +896,537 @@ fn summary(i: usize, partner: Partner, c: &Contact, t_end: f64) -> ContactSummar
         energy_lost: -c.work,
         max_overlap: c.max_overlap,
         steps: c.steps,
+    }
+}
+
+/// The rapier detection world for disks at `pos` and the walls and wall
+/// disks still present (removed ones get a collider that is taken out at
+/// once, so the indices stay those of the scene). `cell`: the domain's
+/// corner, size and periodic directions.
+fn detector(
+    pos: &[Vec2],
+    radius: &[f64],
+    walls: &[WallGeom],
+    wall_disks: &[WallDiskGeom],
+    (min, size, periodic): (Vec2, Vec2, [bool; 2]),
+    skin: f64,
+) -> Detector {
+    let lines: Vec<(Vec2, Vec2)> = walls.iter().map(|w| (w.point, w.normal)).collect();
+    let rims: Vec<(Vec2, f64)> = wall_disks.iter().map(|w| (w.pos, w.radius)).collect();
+    let mut d = Detector::new(
+        &Layout {
+            pos,
+            radius,
+            walls: &lines,
+            wall_disks: &rims,
+            min,
+            size,
+            periodic,
+        },
+        skin,
+    );
+    for (k, w) in walls.iter().enumerate() {
+        if !w.present {
+            d.remove_wall(k);
+        }
+    }
+    for (k, w) in wall_disks.iter().enumerate() {
+        if !w.present {
+            d.remove_wall_disk(k);
+        }
+    }
+    d
+}
+
+fn put_other(w: &mut Writer, o: Other) {
+    let (tag, k) = match o {
+        Other::Disk(j) => (0, j),
+        Other::Wall(v) => (1, v),
+        Other::WallDisk(k) => (2, k),
+    };
+    w.u8(tag);
+    w.usize(k);
+}
+
+/// Reads a pair's partner; `counts`: disks, walls, wall disks.
+fn get_other(r: &mut Reader, i: usize, counts: [usize; 3]) -> Result<Other, DemError> {
+    match r.u8("a pair's partner kind")? {
+        0 => {
+            let j = r.index(counts[0], "a pair's partner disk")?;
+            if j <= i {
+                return Err(invalid(
+                    format!("a pair ({i}, {j}) is not ordered"),
+                    "pairs (i, j) of two disks with i < j",
+                ));
+            }
+            Ok(Other::Disk(j))
+        }
+        1 => Ok(Other::Wall(r.index(counts[1], "a pair's partner wall")?)),
+        2 => Ok(Other::WallDisk(
+            r.index(counts[2], "a pair's partner wall disk")?,
+        )),
+        b => Err(invalid(
+            format!("a pair's partner kind is {b}"),
+            "0 (a disk), 1 (a wall) or 2 (a wall disk)",
+        )),
+    }
+}
+
+fn put_partner(w: &mut Writer, p: Partner) {
+    match p {
+        Partner::Disk(j) => {
+            w.u8(0);
+            w.usize(j);
+        }
+        Partner::Wall(k) => {
+            w.u8(1);
+            w.usize(k);
+        }
+    }
+}
+
+fn get_partner(r: &mut Reader, i: usize, disks: usize, walls: usize) -> Result<Partner, DemError> {
+    match r.u8("a partner's kind")? {
+        0 => {
+            let j = r.index(disks, "a partner disk")?;
+            if j == i {
+                return Err(invalid(
+                    format!("disk {i} is paired with itself"),
+                    "a pair of two different disks",
+                ));
+            }
+            Ok(Partner::Disk(j))
+        }
+        1 => Ok(Partner::Wall(r.index(walls, "a partner wall")?)),
+        b => Err(invalid(
+            format!("a partner's kind is {b}"),
+            "0 (a disk) or 1 (a wall)",
+        )),
+    }
+}
+
+fn put_material(w: &mut Writer, m: &Material) {
+    w.f64(m.eps);
+    w.f64(m.mu);
+    w.f64(m.beta0);
+}
+
+fn get_material(r: &mut Reader) -> Result<Material, DemError> {
+    Ok(Material {
+        eps: r.f64("a material's eps")?,
+        mu: r.f64("a material's mu")?,
+        beta0: r.f64("a material's beta0")?,
+    })
+}
+
+fn put_summary(w: &mut Writer, s: &ContactSummary) {
+    w.usize(s.i);
+    put_partner(w, s.partner);
+    w.f64(s.t_start);
+    w.f64(s.t_end);
+    w.vec2(s.normal_start);
+    w.vec2(s.impulse);
+    w.f64(s.energy_lost);
+    w.f64(s.max_overlap);
+    w.u64(s.steps);
+}
+
+fn get_summary(r: &mut Reader, disks: usize, walls: usize) -> Result<ContactSummary, DemError> {
+    let i = r.index(disks, "a reported contact's disk")?;
+    Ok(ContactSummary {
+        i,
+        partner: get_partner(r, i, disks, walls)?,
+        t_start: r.f64("a contact's start")?,
+        t_end: r.f64("a contact's end")?,
+        normal_start: r.vec2("a contact's normal")?,
+        impulse: r.vec2("a contact's impulse")?,
+        energy_lost: r.f64("a contact's energy")?,
+        max_overlap: r.f64("a contact's overlap")?,
+        steps: r.u64("a contact's steps")?,
+    })
+}
+
+fn put_contact(w: &mut Writer, c: &Contact) {
+    w.f64(c.t_start);
+    w.vec2(c.normal_start);
+    w.vec2(c.normal);
+    w.f64(c.overlap);
+    w.f64(c.max_overlap);
+    w.f64(c.xi);
+    w.f64(c.vt_prev);
+    w.vec2(c.f_prev);
+    w.f64(c.edge_prev.0);
+    w.f64(c.edge_prev.1);
+    w.vec2(c.close_prev.0);
+    w.f64(c.close_prev.1);
+    w.f64(c.fnt_prev.0);
+    w.f64(c.fnt_prev.1);
+    w.f64(c.margin_prev);
+    w.vec2(c.impulse);
+    w.f64(c.work);
+    w.u64(c.steps);
+}
+
+fn get_contact(r: &mut Reader) -> Result<Contact, DemError> {
+    let what = "a contact's history";
+    Ok(Contact {
+        t_start: r.f64(what)?,
+        normal_start: r.vec2(what)?,
+        normal: r.vec2(what)?,
+        overlap: r.f64(what)?,
+        max_overlap: r.f64(what)?,
+        xi: r.f64(what)?,
+        vt_prev: r.f64(what)?,
+        f_prev: r.vec2(what)?,
+        edge_prev: (r.f64(what)?, r.f64(what)?),
+        close_prev: (r.vec2(what)?, r.f64(what)?),
+        fnt_prev: (r.f64(what)?, r.f64(what)?),
+        margin_prev: r.f64(what)?,
+        impulse: r.vec2(what)?,
+        work: r.f64(what)?,
+        steps: r.u64(what)?,
+    })
+}
+
+fn positive(v: &[f64], what: &str) -> Result<(), DemError> {
+    match v.iter().position(|x| !(x.is_finite() && *x > 0.0)) {
+        Some(k) => Err(invalid(
+            format!("{what} of disk {k} is {}", v[k]),
+            "finite and positive",
+        )),
+        None => Ok(()),
+    }
+}
+
+impl Soft {
+    /// Writes the whole state (see [`crate::checkpoint`]). Called between
+    /// steps, when no contact is waiting for its last kick.
+    pub(crate) fn save(&self, w: &mut Writer) {
+        debug_assert!(self.finishing.is_empty() && self.ended.is_empty());
+        let n = self.pos.len();
+        w.usize(n);
+        for v in [&self.radius, &self.mass, &self.inv_mass, &self.inv_inertia] {
+            w.f64s(v);
+        }
+        w.usize(n);
+        for &a in &self.alive {
+            w.bool(a);
+        }
+        w.vec2s(&self.pos);
+        w.vec2s(&self.vel);
+        w.f64s(&self.spin);
+        w.vec2s(&self.force);
+        w.f64s(&self.torque);
+        w.vec2s(&self.force_c);
+        w.f64s(&self.torque_c);
+        w.vec2s(&self.vel_p);
+        w.f64s(&self.spin_p);
+        w.vec2s(&self.vel_old);
+        w.f64s(&self.spin_old);
+        w.vec2s(&self.vel_half);
+        w.f64s(&self.spin_half);
+        w.vec2s(&self.vel_half_prev);
+        w.f64s(&self.spin_half_prev);
+        w.vec2s(&self.disp);
+        w.usize(self.walls.len());
+        for (k, g) in self.walls.iter().enumerate() {
+            w.str(&self.wall_names[k]);
+            w.vec2(g.point);
+            w.vec2(g.normal);
+            w.bool(g.present);
+            put_material(w, &self.wall_materials[k]);
+        }
+        w.usize(self.wall_disks.len());
+        for g in &self.wall_disks {
+            w.vec2(g.pos);
+            w.f64(g.radius);
+            w.usize(g.wall);
+            w.bool(g.present);
+        }
+        put_material(w, &self.disk_material);
+        w.vec2(self.gravity);
+        w.bool(self.periodic[0]);
+        w.bool(self.periodic[1]);
+        w.vec2(self.min);
+        w.vec2(self.size);
+        w.bool(self.outflow.is_some());
+        w.f64(self.outflow.unwrap_or(0.0));
+        w.f64(self.skin);
+        w.f64(self.dt);
+        w.f64(self.time);
+        let st = self.stats();
+        for c in [
+            st.steps,
+            st.contacts_begun,
+            st.contacts_ended,
+            st.exits,
+            st.detections,
+            st.broad_phase_pairs,
+        ] {
+            w.u64(c);
+        }
+        w.usize(self.pairs.len());
+        for p in &self.pairs {
+            w.u32(p.i);
+            put_other(w, p.partner);
+            w.f64(p.m_ij);
+            w.bool(p.contact.is_some());
+            if let Some(c) = &p.contact {
+                put_contact(w, c);
+            }
+        }
+        w.usize(self.pending.len());
+        for s in &self.pending {
+            put_summary(w, s);
+        }
+    }
+
+    /// Reads a state written by [`Soft::save`] with parameters `params`
+    /// (already read and validated), checking every length and index.
+    pub(crate) fn load(r: &mut Reader, params: &DemParams) -> Result<Self, DemError> {
+        let n = r.len(8 * 4, "the disk count")?;
+        let radius = r.f64s(n, "the radii")?;
+        let mass = r.f64s(n, "the masses")?;
+        let inv_mass = r.f64s(n, "the inverse masses")?;
+        let inv_inertia = r.f64s(n, "the inverse moments of inertia")?;
+        positive(&radius, "the radius")?;
+        positive(&mass, "the mass")?;
+        positive(&inv_mass, "the inverse mass")?;
+        positive(&inv_inertia, "the inverse moment of inertia")?;
+        r.len_eq(n, 1, "the alive flags")?;
+        let alive = (0..n)
+            .map(|_| r.bool("an alive flag"))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pos = r.vec2s(n, "the positions")?;
+        if let Some(k) = pos.iter().position(|p| !p.is_finite()) {
+            return Err(invalid(
+                format!("the position of disk {k} is {}", pos[k]),
+                "finite positions",
+            ));
+        }
+        let vel = r.vec2s(n, "the velocities")?;
+        let spin = r.f64s(n, "the spins")?;
+        let force = r.vec2s(n, "the forces")?;
+        let torque = r.f64s(n, "the torques")?;
+        let force_c = r.vec2s(n, "the closing forces")?;
+        let torque_c = r.f64s(n, "the closing torques")?;
+        let vel_p = r.vec2s(n, "the predicted velocities")?;
+        let spin_p = r.f64s(n, "the predicted spins")?;
+        let vel_old = r.vec2s(n, "the previous velocities")?;
+        let spin_old = r.f64s(n, "the previous spins")?;
+        let vel_half = r.vec2s(n, "the half-step velocities")?;
+        let spin_half = r.f64s(n, "the half-step spins")?;
+        let vel_half_prev = r.vec2s(n, "the previous half-step velocities")?;
+        let spin_half_prev = r.f64s(n, "the previous half-step spins")?;
+        let disp = r.vec2s(n, "the displacements since the last detection")?;
+        let nw = r.len(8 + 16 + 16 + 1 + 24, "the wall count")?;
+        let mut walls = Vec::with_capacity(nw);
+        let mut wall_names = Vec::with_capacity(nw);
+        let mut wall_materials = Vec::with_capacity(nw);
+        for _ in 0..nw {
+            wall_names.push(r.str("a wall's name")?);
+            let point = r.vec2("a wall's point")?;
+            let normal = r.vec2("a wall's normal")?;
+            if !(point.is_finite() && normal.is_finite()) {
+                return Err(invalid(
+                    format!(
+                        "wall '{}' has point {point}, normal {normal}",
+                        wall_names[walls.len()]
+                    ),
+                    "a finite point and normal",
+                ));
+            }
+            let present = r.bool("a wall's presence")?;
+            walls.push(WallGeom {
+                point,
+                normal,
+                present,
+            });
+            wall_materials.push(get_material(r)?);
+        }
+        let nwd = r.len(16 + 8 + 8 + 1, "the wall disk count")?;
+        let mut wall_disks = Vec::with_capacity(nwd);
+        for k in 0..nwd {
+            let pos = r.vec2("a wall disk's centre")?;
+            let radius = r.f64("a wall disk's radius")?;
+            if !(pos.is_finite() && radius.is_finite() && radius > 0.0) {
+                return Err(invalid(
+                    format!("wall disk {k} has centre {pos}, radius {radius}"),
+                    "a finite centre and a finite, positive radius",
+                ));
+            }
+            let wall = r.index(nw, "a wall disk's wall")?;
+            let present = r.bool("a wall disk's presence")?;
+            if present && !walls[wall].present {
+                return Err(invalid(
+                    format!("wall disk {k} is present but its wall {wall} was removed"),
+                    "wall disks removed with their wall",
+                ));
+            }
+            wall_disks.push(WallDiskGeom {
+                pos,
+                radius,
+                wall,
+                present,
+            });
+        }
+        let disk_material = get_material(r)?;
+        let (disk_law, wall_laws) = laws(
+            &disk_material,
+            &wall_materials,
+            &wall_names,
+            params.t_c,
+            params.clip_attractive,
+            params.tangential_rescale,
+        )?;
+        let gravity = r.vec2("the gravity")?;
+        let periodic = [r.bool("periodic x")?, r.bool("periodic y")?];
+        let min = r.vec2("the domain's corner")?;
+        let size = r.vec2("the domain's size")?;
+        if !(min.is_finite() && size.is_finite() && size.x > 0.0 && size.y > 0.0) {
+            return Err(invalid(
+                format!("the domain is {min} + {size}"),
+                "a finite domain of positive size",
+            ));
+        }
+        let has_outflow = r.bool("the outflow flag")?;
+        let outflow_y = r.f64("the outflow level")?;
+        let outflow = has_outflow.then_some(outflow_y);
+        let skin = r.f64("the skin")?;
+        if !(skin.is_finite() && skin >= 0.0) {
+            return Err(invalid(format!("the skin is {skin}"), "a finite skin >= 0"));
+        }
+        let dt = r.f64("the time step")?;
+        if dt.to_bits() != params.dt().to_bits() {
+            return Err(invalid(
+                format!(
+                    "the time step is {dt} s, the parameters give {} s",
+                    params.dt()
+                ),
+                "the time step of the saved parameters",
+            ));
+        }
+        let time = r.f64("the time")?;
+        let mut counters = [0u64; 6];
+        for c in counters.iter_mut() {
+            *c = r.u64("a counter")?;
+        }
+        let [steps, contacts_begun, contacts_ended, exits, runs, broad_pairs] = counters;
+        let np = r.len(4 + 9 + 8 + 1, "the pair count")?;
+        let mut pairs: Vec<Pair> = Vec::with_capacity(np);
+        for _ in 0..np {
+            let i = r.u32("a pair's disk")?;
+            if i as usize >= n || !alive[i as usize] {
+                return Err(invalid(
+                    format!("a pair names disk {i}, which is absent or gone"),
+                    "pairs of disks still in the simulation",
+                ));
+            }
+            let partner = get_other(r, i as usize, [n, nw, nwd])?;
+            if let Other::Disk(j) = partner {
+                if !alive[j] {
+                    return Err(invalid(
+                        format!("a pair ({i}, {j}) names a disk gone"),
+                        "pairs of disks still in the simulation",
+                    ));
+                }
+            }
+            if let Some(last) = pairs.last() {
+                if key(last.i, last.partner) >= key(i, partner) {
+                    return Err(invalid(
+                        "the pairs are not in their canonical order",
+                        "pairs sorted by disk, then partner",
+                    ));
+                }
+            }
+            let m_ij = r.f64("a pair's reduced mass")?;
+            let contact = if r.bool("a pair's contact flag")? {
+                Some(get_contact(r)?)
+            } else {
+                None
+            };
+            pairs.push(Pair {
+                i,
+                partner,
+                m_ij,
+                contact,
+            });
+        }
+        let npend = r.len(8 + 9, "the pending reports")?;
+        let pending = (0..npend)
+            .map(|_| get_summary(r, n, nw))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut detector = detector(
+            &pos,
+            &radius,
+            &walls,
+            &wall_disks,
+            (min, size, periodic),
+            skin,
+        );
+        for (k, &a) in alive.iter().enumerate() {
+            if !a {
+                detector.remove_disk(k);
+            }
+        }
+        detector.runs = runs;
+        detector.broad_pairs = broad_pairs;
+        Ok(Self {
+            alive_ids: (0..n).filter(|&k| alive[k]).collect(),
+            pos,
+            vel,
+            spin,
+            radius,
+            mass,
+            inv_mass,
+            inv_inertia,
+            alive,
+            force,
+            torque,
+            force_c,
+            torque_c,
+            vel_p,
+            spin_p,
+            vel_old,
+            spin_old,
+            vel_half,
+            spin_half,
+            vel_half_prev,
+            spin_half_prev,
+            finishing: Vec::new(),
+            disp,
+            pairs,
+            keys: Vec::new(),
+            ended: Vec::new(),
+            pending,
+            disk_law,
+            wall_laws,
+            disk_material,
+            wall_materials,
+            walls,
+            wall_disks,
+            wall_names,
+            gravity,
+            periodic,
+            min,
+            size,
+            outflow,
+            detector,
+            skin,
+            dt,
+            t_c: params.t_c,
+            time,
+            edge: params.edge_correction,
+            clip: params.clip_attractive,
+            rescale: params.tangential_rescale,
+            stats: Stats {
+                steps,
+                contacts_begun,
+                contacts_ended,
+                exits,
+                detections: runs,
+                broad_phase_pairs: broad_pairs,
+            },
+        })
     }
 }

@@ -23,6 +23,12 @@
 
 use scene::{CollisionRecord, Material, Partner, Scene, Snapshot, Vec2};
 
+mod checkpoint;
+mod rescale;
+mod wall_disks;
+pub use checkpoint::Checkpoint;
+use wall_disks::WallDisks;
+
 use crate::cells::{Grid, Lists, NONE};
 use crate::mem::{huge_vec, huge_with_capacity};
 use crate::predict;
@@ -56,9 +62,14 @@ struct Kin {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Pend {
     None,
-    Pair { j: u32, version: u32 },
+    Pair {
+        j: u32,
+        version: u32,
+    },
     Wall(u32),
     Outflow,
+    /// A wall disk (index into the engine's wall disks).
+    WallDisk(u32),
 }
 
 /// The kind of a [`Pending`] event.
@@ -69,6 +80,7 @@ enum PendKind {
     Pair,
     Wall,
     Outflow,
+    WallDisk,
 }
 
 /// A particle's best trajectory event, stored as plain fields so the
@@ -96,6 +108,7 @@ impl Pending {
             Pend::Pair { j, version } => (PendKind::Pair, j, version),
             Pend::Wall(w) => (PendKind::Wall, w, 0),
             Pend::Outflow => (PendKind::Outflow, 0, 0),
+            Pend::WallDisk(k) => (PendKind::WallDisk, k, 0),
         };
         Self { time, kind, a, b }
     }
@@ -109,6 +122,7 @@ impl Pending {
             },
             PendKind::Wall => Pend::Wall(self.a),
             PendKind::Outflow => Pend::Outflow,
+            PendKind::WallDisk => Pend::WallDisk(self.a),
         }
     }
 }
@@ -234,21 +248,20 @@ impl Fresh {
     }
 }
 
+/// The image shift of each code of [`shift_code`] on `grid`.
+fn image_shifts(grid: &Grid) -> [Vec2; 9] {
+    let mut shifts = [Vec2::ZERO; 9];
+    for (code, s) in shifts.iter_mut().enumerate() {
+        let (sx, sy) = ((code % 3) as f64 - 1.0, (code / 3) as f64 - 1.0);
+        *s = Vec2::new(sx * grid.period(0), sy * grid.period(1));
+    }
+    shifts
+}
+
 /// One cache line of neighbour entries.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
 struct Line([u32; 16]);
-
-/// A disk's shell: its centre (the position at its last rebuild, in the
-/// particle's own frame) and its link in the shell-centre grid.
-#[derive(Debug, Clone, Copy)]
-#[repr(C, align(32))]
-struct Shell {
-    c: Vec2,
-    radius: f64,
-    next: u32,
-    cell: u32,
-}
 
 /// Neighbour lists with a shell (Smallenburg 2022), [`Neighbours::List`].
 ///
@@ -270,7 +283,9 @@ struct NbLists {
     /// Entries per list.
     cap: usize,
     data: Vec<Line>,
-    shell: Vec<Shell>,
+    /// Each disk's shell centre: its position at its last rebuild, in its
+    /// own frame. (Its link in the shell-centre grid is `Kin::next`.)
+    centre: Vec<Vec2>,
     /// Image shift per code.
     shifts: [Vec2; 9],
 }
@@ -371,8 +386,10 @@ pub struct Stats {
     pub events: u64,
     /// Disk-disk collisions.
     pub pair_collisions: u64,
-    /// Disk-wall collisions.
+    /// Disk-wall collisions (flat walls and wall disks).
     pub wall_collisions: u64,
+    /// Of the wall collisions, those with a wall disk.
+    pub wall_disk_collisions: u64,
     /// Cell crossings.
     pub cell_crossings: u64,
     /// Shell exits (neighbour-list rebuilds, [`crate::Neighbours::List`]).
@@ -395,11 +412,13 @@ impl Stats {
 pub struct Overlap {
     /// The disk (for pairs, the lower index).
     pub i: usize,
-    /// The other disk or the wall.
+    /// The other disk or the wall (a wall disk is reported as the wall it
+    /// lines, with `contact` the sum of the two radii).
     pub partner: Partner,
     /// Interpenetration depth, m (`> 0`).
     pub depth: f64,
-    /// Contact distance: sum of radii, or the radius for a wall, m.
+    /// Contact distance: sum of radii (disk or wall disk), or the radius
+    /// for a flat wall, m.
     pub contact: f64,
 }
 
@@ -420,6 +439,8 @@ pub struct Engine {
     /// monomorphised, same results).
     has_gravity: bool,
     walls: Vec<WallState>,
+    /// The immobile disks of rough walls, with their per-cell lists.
+    wall_disks: WallDisks,
     disk_material: Material,
     outflow_y: Option<f64>,
     grid: Grid,
@@ -433,8 +454,8 @@ pub struct Engine {
     ghost: u32,
     kin: Vec<Kin>,
     /// Neighbour lists ([`Neighbours::List`]); then `grid`, `head` and the
-    /// shells' links form the shell-centre grid, and `Sched::coords` and
-    /// `Sched::prev` refer to it.
+    /// cell links (`Kin::next`, `Kin::cell`, `Sched::prev`,
+    /// `Sched::coords`) form the grid of shell centres instead of positions.
     lists: bool,
     nb: NbLists,
     /// Largest radius, m.
@@ -494,8 +515,16 @@ impl Engine {
             scene.domain.min,
             scene.domain.max,
             periodic,
-            // Cell lists: one diameter; shell centres: the criterion's range.
-            (2.0 * a_max + reach) * if lists { 1.0 + 1e-9 } else { 1.0 },
+            // Cell lists: one diameter (or a disk and a wall disk); shell
+            // centres: the criterion's range, and a wall disk's contact
+            // distance plus the sqrt(2) delta a disk may be off its centre.
+            if lists {
+                (2.0 * a_max + reach)
+                    .max(wall_disks::min_cell(scene) + std::f64::consts::SQRT_2 * 0.5 * reach)
+                    * (1.0 + 1e-9)
+            } else {
+                wall_disks::min_cell(scene)
+            },
             4 * n + 4096,
         );
         let nb = if lists {
@@ -518,32 +547,20 @@ impl Engine {
                 ((big_r / a_min).powi(2).floor() as usize + 1).min(n.saturating_mul(9))
             };
             let lines = (cap + 1).div_ceil(16);
-            let mut shifts = [Vec2::ZERO; 9];
-            for (code, s) in shifts.iter_mut().enumerate() {
-                let (sx, sy) = ((code % 3) as f64 - 1.0, (code / 3) as f64 - 1.0);
-                *s = Vec2::new(sx * grid.period(0), sy * grid.period(1));
-            }
+            let shifts = image_shifts(&grid);
             NbLists {
                 delta,
                 reach,
                 lines,
                 cap: lines * 16 - 1,
                 data: huge_vec(n * lines, Line([0; 16])),
-                shell: huge_vec(
-                    n,
-                    Shell {
-                        c: Vec2::ZERO,
-                        radius: 0.0,
-                        next: NONE,
-                        cell: NONE,
-                    },
-                ),
+                centre: huge_vec(n, Vec2::ZERO),
                 shifts,
             }
         } else {
             NbLists::default()
         };
-        let walls = scene
+        let walls: Vec<WallState> = scene
             .walls
             .iter()
             .map(|w| WallState {
@@ -553,8 +570,10 @@ impl Engine {
                 active: true,
             })
             .collect();
+        let wall_disks = WallDisks::new(&scene.wall_disks, &grid, &walls);
         let mut e = Engine {
             params,
+            wall_disks,
             g: scene.gravity,
             half_g: 0.5 * scene.gravity,
             has_gravity: scene.gravity != Vec2::ZERO,
@@ -562,7 +581,7 @@ impl Engine {
             disk_material: scene.material,
             outflow_y: scene.outflow_y,
             queue: Queue::new(params.queue, n),
-            head: huge_vec(grid.len(), if lists { NONE } else { n as u32 }),
+            head: huge_vec(grid.len(), n as u32),
             ghost: n as u32,
             grid,
             kin: huge_with_capacity(n + 1),
@@ -614,12 +633,9 @@ impl Engine {
                 cell: cell as u32,
             });
             if lists {
-                e.nb.shell[i].c = pos;
-                e.nb.shell[i].radius = d.radius();
-                e.shell_insert(cell, i);
-            } else {
-                e.cell_insert(cell, i);
+                e.nb.centre[i] = pos;
             }
+            e.cell_insert(cell, i);
         }
         e.kin.push(Kin {
             pos: Vec2::NAN,
@@ -632,7 +648,7 @@ impl Engine {
         });
         if lists {
             for i in 0..n {
-                let c = e.nb.shell[i].c;
+                let c = e.nb.centre[i];
                 e.link(i, c, e.coords(i), i + 1, None)?;
             }
         }
@@ -773,6 +789,7 @@ impl Engine {
                 }
             }
         }
+        self.check_wall_disks(&pos, &coords, &mut out);
         out
     }
 
@@ -802,8 +819,9 @@ impl Engine {
         self.n_active
     }
 
-    /// Removes wall `wall` (e.g. the bottom of the pipe at t = 0) and
-    /// re-predicts the disks whose next event was with it.
+    /// Removes wall `wall` (e.g. the bottom of the pipe at t = 0), and
+    /// with it the wall disks that line it, and re-predicts the disks whose
+    /// next event was with either.
     pub fn remove_wall(&mut self, wall: usize) -> Result<(), EdError> {
         let n_walls = self.walls.len();
         let w = self
@@ -811,8 +829,17 @@ impl Engine {
             .get_mut(wall)
             .ok_or(EdError::WallIndex { wall, n_walls })?;
         w.active = false;
+        let had_disks = self.wall_disks.disks.iter().any(|d| d.wall == wall);
+        if had_disks {
+            self.wall_disks.rebuild(&self.grid, &self.walls);
+        }
         for i in 0..self.props.len() {
-            if self.active[i] && self.sched[i].pend.what() == Pend::Wall(wall as u32) {
+            let with_it = match self.sched[i].pend.what() {
+                Pend::Wall(w) => w as usize == wall,
+                Pend::WallDisk(k) => self.wall_disks.disks[k as usize].wall == wall,
+                _ => false,
+            };
+            if self.active[i] && with_it {
                 self.predict(i)?;
             }
         }
@@ -875,6 +902,14 @@ impl Engine {
                 Pend::Outflow => {
                     self.exit(i, obs);
                     return Ok(Some(self.event(i, EventKind::Outflow)));
+                }
+                Pend::WallDisk(k) => {
+                    let k = k as usize;
+                    let w = self.wall_disks.disks[k].wall;
+                    if self.walls[w].active {
+                        self.collide_wall_disk(i, k, obs)?;
+                        return Ok(Some(self.event(i, EventKind::Wall { wall: w })));
+                    }
                 }
                 Pend::None => {}
             }
@@ -1137,10 +1172,8 @@ impl Engine {
     fn exit(&mut self, i: usize, obs: &mut impl Observer) {
         if self.lists {
             self.unlink(i);
-            self.shell_remove(i);
-        } else {
-            self.cell_remove(i);
         }
+        self.cell_remove(i);
         self.active[i] = false;
         self.kin[i].version = self.kin[i].version.wrapping_add(1);
         self.n_active -= 1;
@@ -1192,6 +1225,14 @@ impl Engine {
                 } else {
                     self.scan::<false>(i, r, v, cell, s, &mut best);
                 }
+                if self.wall_disks.any() {
+                    let a = self.kin[i].radius;
+                    if self.has_gravity {
+                        self.scan_wall_disks::<true>(r, v, a, cell, s, &mut best);
+                    } else {
+                        self.scan_wall_disks::<false>(r, v, a, cell, s, &mut best);
+                    }
+                }
             }
         }
         self.schedule(i, r, v, &best)
@@ -1223,11 +1264,11 @@ impl Engine {
         let (r, v) = self.state_at(i);
         let c = self.grid.coords_of(r);
         let cell = self.grid.index(c);
-        if cell != self.nb.shell[i].cell as usize {
-            self.shell_remove(i);
-            self.shell_insert(cell, i);
+        if cell != self.kin[i].cell as usize {
+            self.cell_remove(i);
+            self.cell_insert(cell, i);
         }
-        self.nb.shell[i].c = r;
+        self.nb.centre[i] = r;
         self.sched[i].coords = c.map(|x| x as u32);
         if !keep {
             self.link(i, r, c, 0, None)?;
@@ -1249,10 +1290,13 @@ impl Engine {
             nan: false,
         };
         let entries = &fresh.new[..fresh.n_new];
+        let a = self.kin[i].radius;
         if self.has_gravity {
             self.scan_entries::<true>(i, r, v, entries, &mut best);
+            self.scan_wall_disks_around::<true>(r, v, a, c, &mut best);
         } else {
             self.scan_entries::<false>(i, r, v, entries, &mut best);
+            self.scan_wall_disks_around::<false>(r, v, a, c, &mut best);
         }
         self.schedule(i, r, v, &best)
     }
@@ -1276,13 +1320,14 @@ impl Engine {
         for &(cell, s) in &stencil[..m] {
             let code = shift_code(s);
             let mut j = self.head[cell];
-            while j != NONE {
+            while j != self.ghost {
                 let ju = j as usize;
-                let sh = self.nb.shell[ju];
+                let k = &self.kin[ju];
+                let next = k.next;
                 if ju != i && ju >= min_j {
-                    let d = r - (sh.c + s);
+                    let d = r - (self.nb.centre[ju] + s);
                     let out = (d.abs() - reach).max(Vec2::ZERO);
-                    let contact = ai + sh.radius;
+                    let contact = ai + k.radius;
                     if out.length_squared() < contact * contact {
                         let e = j | code << NB_BITS;
                         if let Some(f) = fresh.as_deref_mut() {
@@ -1299,7 +1344,7 @@ impl Engine {
                         }
                     }
                 }
-                j = sh.next;
+                j = next;
             }
         }
         Ok(())
@@ -1331,34 +1376,6 @@ impl Engine {
             }
         }
         (out, m)
-    }
-
-    /// Puts `i` at the front of shell-grid cell `c`'s list.
-    fn shell_insert(&mut self, c: usize, i: usize) {
-        let h = self.head[c];
-        self.nb.shell[i].next = h;
-        self.nb.shell[i].cell = c as u32;
-        self.sched[i].prev = NONE;
-        if h != NONE {
-            self.sched[h as usize].prev = i as u32;
-        }
-        self.head[c] = i as u32;
-    }
-
-    /// Takes `i` out of its shell-grid cell's list.
-    fn shell_remove(&mut self, i: usize) {
-        let (p, n) = (self.sched[i].prev, self.nb.shell[i].next);
-        if p == NONE {
-            self.head[self.nb.shell[i].cell as usize] = n;
-        } else {
-            self.nb.shell[p as usize].next = n;
-        }
-        if n != NONE {
-            self.sched[n as usize].prev = p;
-        }
-        self.nb.shell[i].next = NONE;
-        self.nb.shell[i].cell = NONE;
-        self.sched[i].prev = NONE;
     }
 
     // -------------------------------------------------------- prediction
@@ -1405,7 +1422,32 @@ impl Engine {
         let a = self.kin[i].radius;
         let mut best = self.best_trajectory(r, v, a);
         self.scan_entries::<G>(i, r, v, self.nb.list(i), &mut best);
+        self.scan_wall_disks_around::<G>(r, v, a, self.coords(i), &mut best);
         self.schedule(i, r, v, &best)
+    }
+
+    /// Wall-disk candidates of `i` (at `r`, `v` now, radius `a`) in the
+    /// 3 x 3 shell-grid cells around its shell's cell `c`
+    /// ([`Neighbours::List`]): the disk stays within `sqrt(2) delta` of its
+    /// centre, and the cells are wide enough for that plus the contact
+    /// distance, so every wall disk it can touch before its shell exit is
+    /// there. Nothing for a scene without wall disks.
+    #[inline(always)]
+    fn scan_wall_disks_around<const G: bool>(
+        &self,
+        r: Vec2,
+        v: Vec2,
+        a: f64,
+        c: [usize; 2],
+        best: &mut Best,
+    ) {
+        if !self.wall_disks.any() {
+            return;
+        }
+        let (stencil, m) = self.stencil(c);
+        for &(cell, s) in &stencil[..m] {
+            self.scan_wall_disks::<G>(r, v, a, cell, s, best);
+        }
     }
 
     /// Pair candidates of `i` (at `r`, `v` now) among neighbour `entries`.
@@ -1449,6 +1491,11 @@ impl Engine {
             for cell in cells {
                 self.scan::<G>(i, r, v, cell, Vec2::ZERO, &mut best);
             }
+            if self.wall_disks.any() {
+                for cell in cells {
+                    self.scan_wall_disks::<G>(r, v, a, cell, Vec2::ZERO, &mut best);
+                }
+            }
         } else {
             let cols = [-1, 0, 1].map(|d| self.grid.offset(0, c[0], d));
             for dy in [-1, 0, 1] {
@@ -1458,6 +1505,10 @@ impl Engine {
                 for &(cx, sx) in cols.iter().flatten() {
                     let cell = self.grid.index([cx, cy]);
                     self.scan::<G>(i, r, v, cell, Vec2::new(sx, sy), &mut best);
+                    if self.wall_disks.any() {
+                        let s = Vec2::new(sx, sy);
+                        self.scan_wall_disks::<G>(r, v, a, cell, s, &mut best);
+                    }
                 }
             }
         }
@@ -1513,7 +1564,7 @@ impl Engine {
         let c = self.coords(i);
         let exit = |a: usize| -> (f64, bool) {
             let (lo, hi) = if self.lists {
-                let (x, d) = (self.nb.shell[i].c[a], self.nb.delta);
+                let (x, d) = (self.nb.centre[i][a], self.nb.delta);
                 (x - d, x + d)
             } else {
                 self.grid.bounds(a, c[a])
