@@ -80,6 +80,7 @@ fn equilibrated_with(side: usize, phi: f64, equil: u64, neighbours: Neighbours) 
         ..EdParams::default()
     };
     let mut engine = Engine::new(&gas(side, phi, 42), params).expect("valid gas");
+    // (The engine numbers the disks in Morton order inside, `EdParams::renumber`.)
     while engine.stats().pair_collisions < equil * n {
         engine.step(&mut ()).expect("elastic gas runs");
     }
@@ -228,6 +229,15 @@ fn bench_pipe_with(c: &mut Criterion, group: &str, name: &str, neighbours: Neigh
         })
     });
     group.finish();
+}
+
+/// CPU time this thread has run, s (`/proc/thread-self/schedstat`; NaN
+/// elsewhere).
+fn cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
 }
 
 /// The particle records of the layout prototype (as the engine's `Kin`).
@@ -462,6 +472,32 @@ fn bench_layout(c: &mut Criterion) {
             "layout n{n}: {} cells of {:.3}",
             l.n_side * l.n_side,
             l.cell
+        );
+        // CPU time of the thread (steadier than criterion's wall clock on a
+        // loaded machine): best of five alternating passes of each layout.
+        let mut best = [f64::INFINITY; 3];
+        let scans: [fn(&Layouts) -> f64; 3] = [
+            Layouts::scan_aos,
+            Layouts::scan_soa,
+            Layouts::scan_soa_sorted,
+        ];
+        // Passes per timing: about 2 * 10^6 predictions (the clock ticks in
+        // milliseconds).
+        let reps = (2_000_000 / n).max(1);
+        for _ in 0..5 {
+            for (k, f) in scans.iter().enumerate() {
+                let t0 = cpu_s();
+                for _ in 0..reps {
+                    std::hint::black_box(f(&l));
+                }
+                best[k] = best[k].min((cpu_s() - t0) / reps as f64);
+            }
+        }
+        eprintln!(
+            "layout n{n}, CPU time, M predictions/s: aos {:.2}, soa {:.2}, soa_sorted {:.2}",
+            n as f64 / best[0] / 1e6,
+            n as f64 / best[1] / 1e6,
+            n as f64 / best[2] / 1e6
         );
         let mut group = c.benchmark_group("ed::layout");
         group.sample_size(if side > 100 { 10 } else { 30 });

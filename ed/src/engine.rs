@@ -56,6 +56,9 @@ struct Kin {
     next: u32,
     /// Linear index of its cell.
     cell: u32,
+    /// Its index in the scene (the engine numbers disks in spatial order,
+    /// see [`EdParams::renumber`]; every id the API shows is this one).
+    id: u32,
 }
 
 /// A particle's best trajectory event, as the loop reads it.
@@ -187,6 +190,36 @@ fn shift_code(s: Vec2) -> u32 {
         }
     };
     sign(s.x) + 3 * sign(s.y)
+}
+
+/// The order in which the engine numbers the scene's disks: by the Morton
+/// (Z-order) index of their cells, so that disks near in space sit near in
+/// memory (their records share pages and hardware-prefetched lines), ties
+/// and everything with `renumber` off in scene order.
+fn spatial_order(scene: &Scene, grid: &Grid, renumber: bool) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..scene.disks.len() as u32).collect();
+    if renumber {
+        let key = |k: u32| {
+            let c = grid.coords_of(grid.wrap(scene.disks[k as usize].pos));
+            morton(c[0] as u32, c[1] as u32)
+        };
+        order.sort_by_cached_key(|&k| (key(k), k));
+    }
+    order
+}
+
+/// Interleaves the bits of `x` (even) and `y` (odd): the Morton index.
+fn morton(x: u32, y: u32) -> u64 {
+    let spread = |v: u32| -> u64 {
+        let mut v = u64::from(v);
+        v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
+        v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
+        v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
+        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+        v = (v | (v << 1)) & 0x5555_5555_5555_5555;
+        v
+    };
+    spread(x) | (spread(y) << 1)
 }
 
 /// The neighbour search [`Neighbours::Auto`] stands for in `scene`: lists
@@ -460,6 +493,8 @@ pub struct Engine {
     nb: NbLists,
     /// Largest radius, m.
     a_max: f64,
+    /// The engine's index of each scene disk (the inverse of `Kin::id`).
+    slot_of: Vec<u32>,
     props: Vec<Props>,
     active: Vec<bool>,
     sched: Vec<Sched>,
@@ -527,6 +562,7 @@ impl Engine {
             },
             4 * n + 4096,
         );
+        let order = spatial_order(scene, &grid, params.renumber);
         let nb = if lists {
             // Capacity: a neighbour k of j has |c_k - c_j| < 2 a_max +
             // sqrt(2) reach and its centre within sqrt(2) delta of c_k, so
@@ -588,14 +624,20 @@ impl Engine {
             lists,
             nb,
             a_max,
+            slot_of: vec![0; n],
             props: {
                 let mut p = huge_with_capacity(n);
-                p.extend(scene.disks.iter().map(|d| Props {
-                    mass: d.mass,
-                    spin: d.spin,
-                    last: f64::NEG_INFINITY,
-                    collisions: 0,
-                }));
+                p.extend(
+                    order
+                        .iter()
+                        .map(|&k| &scene.disks[k as usize])
+                        .map(|d| Props {
+                            mass: d.mass,
+                            spin: d.spin,
+                            last: f64::NEG_INFINITY,
+                            collisions: 0,
+                        }),
+                );
                 p
             },
             active: vec![true; n],
@@ -618,7 +660,9 @@ impl Engine {
             },
         };
         e.guard.window = e.guard_window();
-        for (i, d) in scene.disks.iter().enumerate() {
+        for (i, &k) in order.iter().enumerate() {
+            let d = &scene.disks[k as usize];
+            e.slot_of[k as usize] = i as u32;
             let pos = e.grid.wrap(d.pos);
             let c = e.grid.coords_of(pos);
             let cell = e.grid.index(c);
@@ -631,6 +675,7 @@ impl Engine {
                 version: 0,
                 next: n as u32,
                 cell: cell as u32,
+                id: k,
             });
             if lists {
                 e.nb.centre[i] = pos;
@@ -645,6 +690,7 @@ impl Engine {
             version: 0,
             next: n as u32,
             cell: u32::MAX,
+            id: u32::MAX,
         });
         if lists {
             for i in 0..n {
@@ -721,9 +767,13 @@ impl Engine {
             time: self.now,
             ..Snapshot::default()
         };
-        for i in (0..self.props.len()).filter(|&i| self.active[i]) {
+        for id in 0..self.slot_of.len() {
+            let i = self.slot_of[id] as usize;
+            if !self.active[i] {
+                continue;
+            }
             let (p, v) = self.state_at(i);
-            s.id.push(i);
+            s.id.push(id);
             s.pos.push(self.grid.wrap(p));
             s.vel.push(v);
             s.spin.push(self.props[i].spin);
@@ -790,23 +840,45 @@ impl Engine {
             }
         }
         self.check_wall_disks(&pos, &coords, &mut out);
+        // Scene ids, the lower first for pairs, in order of the first disk.
+        for o in &mut out {
+            o.i = self.id(o.i);
+            if let Partner::Disk(j) = o.partner {
+                let j = self.id(j);
+                (o.i, o.partner) = (o.i.min(j), Partner::Disk(o.i.max(j)));
+            }
+        }
+        out.sort_by_key(|o| o.i);
         out
     }
 
     /// Collisions (pair and wall) disk `id` has had; 0 for an unknown id.
     pub fn collision_count(&self, id: usize) -> u64 {
-        self.props.get(id).map_or(0, |p| p.collisions)
+        self.slot(id).map_or(0, |i| self.props[i].collisions)
     }
 
     /// Time of disk `id`'s last collision, s; `None` if it has had none (or
     /// the id is unknown).
     pub fn last_collision_time(&self, id: usize) -> Option<f64> {
-        self.props.get(id).map(|p| p.last).filter(|t| t.is_finite())
+        self.slot(id)
+            .map(|i| self.props[i].last)
+            .filter(|t| t.is_finite())
     }
 
     /// Whether disk `id` is still in the simulation (not exited).
     pub fn is_active(&self, id: usize) -> bool {
-        self.active.get(id).copied().unwrap_or(false)
+        self.slot(id).is_some_and(|i| self.active[i])
+    }
+
+    /// The engine's index of scene disk `id`, if there is one.
+    fn slot(&self, id: usize) -> Option<usize> {
+        self.slot_of.get(id).map(|&i| i as usize)
+    }
+
+    /// The scene index of the engine's disk `i`.
+    #[inline]
+    fn id(&self, i: usize) -> usize {
+        self.kin[i].id as usize
     }
 
     /// What the engine has done so far.
@@ -934,11 +1006,18 @@ impl Engine {
         }
     }
 
-    fn event(&mut self, particle: usize, kind: EventKind) -> Event {
+    /// The event of the engine's disk `i`, in scene ids.
+    fn event(&mut self, i: usize, kind: EventKind) -> Event {
         self.stats.events += 1;
+        let kind = match kind {
+            EventKind::Pair { partner } => EventKind::Pair {
+                partner: self.id(partner),
+            },
+            k => k,
+        };
         Event {
             time: self.now,
-            particle,
+            particle: self.id(i),
             kind,
         }
     }
@@ -1088,7 +1167,7 @@ impl Engine {
         } else {
             Err(EdError::NonFinite {
                 what: "state after a collision",
-                particle: i,
+                particle: self.id(i),
                 time: self.now,
             })
         }
@@ -1125,8 +1204,8 @@ impl Engine {
         self.check_finite(j)?;
         obs.on_collision(&CollisionRecord {
             time: self.now,
-            i,
-            partner: Partner::Disk(j),
+            i: self.id(i),
+            partner: Partner::Disk(self.id(j)),
             normal,
             impulse: o.impulse,
             energy_lost: o.energy_lost,
@@ -1160,7 +1239,7 @@ impl Engine {
         self.check_finite(i)?;
         obs.on_collision(&CollisionRecord {
             time: self.now,
-            i,
+            i: self.id(i),
             partner: Partner::Wall(w),
             normal,
             impulse: o.impulse,
@@ -1181,7 +1260,7 @@ impl Engine {
         self.sched[i].cross = Crossing::NONE;
         self.queue.set(i, f64::INFINITY);
         self.stats.exits += 1;
-        obs.on_exit(i, self.now);
+        obs.on_exit(self.id(i), self.now);
     }
 
     /// A cell crossing: move lists, shift into the new cell's frame, scan
@@ -1337,7 +1416,7 @@ impl Engine {
                             || !self.nb.push(ju, i as u32 | (8 - code) << NB_BITS);
                         if full {
                             return Err(EdError::NeighbourListFull {
-                                particle: i,
+                                particle: self.id(i),
                                 capacity: self.nb.cap,
                                 time: self.now,
                             });
@@ -1589,7 +1668,7 @@ impl Engine {
         if nan {
             return Err(EdError::NonFinite {
                 what: "predicted event time",
-                particle: i,
+                particle: self.id(i),
                 time: self.now,
             });
         }

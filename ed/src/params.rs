@@ -118,6 +118,12 @@ pub struct EdParams {
     pub collapse_guard: CollapseGuard,
     /// The neighbour search. Default [`Neighbours::Auto`].
     pub neighbours: Neighbours,
+    /// Number the disks inside the engine in spatial (Morton) order of
+    /// their cells at build time, so that neighbours sit near in memory
+    /// (docs/performance.md: faster at large N). The API speaks scene
+    /// indices either way; the event sequence differs only in the order
+    /// of exactly simultaneous events. Default `true`.
+    pub renumber: bool,
 }
 
 impl Default for EdParams {
@@ -127,6 +133,7 @@ impl Default for EdParams {
             queue: QueueKind::default(),
             collapse_guard: CollapseGuard::default(),
             neighbours: Neighbours::default(),
+            renumber: true,
         }
     }
 }

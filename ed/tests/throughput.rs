@@ -85,6 +85,8 @@ fn gas_probe(queue: QueueKind) {
         EdParams {
             queue,
             neighbours: neighbours(),
+            // `GAS_RENUMBER=0`: the engine keeps the scene's numbering.
+            renumber: std::env::var("GAS_RENUMBER").ok().as_deref() != Some("0"),
             ..EdParams::default()
         },
     )

@@ -123,6 +123,8 @@ struct ParticleRecord {
     last: f64,
     collisions: u64,
     active: bool,
+    /// Its index in the scene (records are in the engine's order).
+    id: u32,
 }
 
 impl Checkpoint {
@@ -229,6 +231,7 @@ impl Checkpoint {
         };
         w.u8(kind);
         w.f64(shell);
+        w.bool(p.renumber);
         w.f64(self.now);
         w.f64s(&self.gravity);
         w.bool(self.outflow_y.is_some());
@@ -285,6 +288,7 @@ impl Checkpoint {
             w.f64(q.last);
             w.u64(q.collisions);
             w.bool(q.active);
+            w.u32(q.id);
         }
         for s in self.stats {
             w.u64(s);
@@ -337,11 +341,13 @@ impl Checkpoint {
                 )))
             }
         };
+        let renumber = r.bool("renumbering switch")?;
         let params = EdParams {
             t_c,
             queue,
             collapse_guard,
             neighbours,
+            renumber,
         };
         let now = r.f64("time")?;
         let gravity = r.f64x2("gravity")?;
@@ -395,7 +401,7 @@ impl Checkpoint {
         let head = (0..n_cells)
             .map(|_| r.u32("cell head"))
             .collect::<Result<_, _>>()?;
-        let n_particles = r.len("particles", 132)?;
+        let n_particles = r.len("particles", 136)?;
         let mut particles = Vec::with_capacity(n_particles);
         for _ in 0..n_particles {
             particles.push(ParticleRecord {
@@ -420,6 +426,7 @@ impl Checkpoint {
                 last: r.f64("last collision time")?,
                 collisions: r.u64("collision count")?,
                 active: r.bool("activity")?,
+                id: r.u32("scene index")?,
             });
         }
         let mut stats = [0; 8];
@@ -505,6 +512,7 @@ impl Engine {
                     last: p.last,
                     collisions: p.collisions,
                     active: self.active[i],
+                    id: k.id,
                 }
             })
             .collect();
@@ -640,6 +648,7 @@ impl Engine {
                 version: q.version,
                 next: q.next,
                 cell: q.cell,
+                id: q.id,
             });
             let kind = match q.pend_kind {
                 0 => PendKind::None,
@@ -687,6 +696,7 @@ impl Engine {
             version: 0,
             next: ghost,
             cell: u32::MAX,
+            id: u32::MAX,
         });
         let [events, pair_collisions, wall_collisions, wall_disk_collisions, cell_crossings, stale_events, exits, shell_exits] =
             cp.stats;
@@ -695,6 +705,19 @@ impl Engine {
             None => NbLists::default(),
         };
         let a_max = cp.particles.iter().map(|q| q.radius).fold(0.0, f64::max);
+        // The scene indices must be a permutation of 0..n.
+        let mut slot_of = vec![NONE; n];
+        for (i, q) in cp.particles.iter().enumerate() {
+            match slot_of.get_mut(q.id as usize) {
+                Some(s) if *s == NONE => *s = i as u32,
+                _ => {
+                    return Err(bad(format!(
+                        "particle {i}: scene index {}, expected each index below {n} once",
+                        q.id
+                    )))
+                }
+            }
+        }
         Ok(Engine {
             params: cp.params,
             g,
@@ -711,6 +734,7 @@ impl Engine {
             lists: cp.lists.is_some(),
             nb,
             a_max,
+            slot_of,
             props,
             active,
             sched,

@@ -197,7 +197,7 @@ impl Engine {
         self.check_finite(i)?;
         obs.on_collision(&CollisionRecord {
             time: self.now,
-            i,
+            i: self.id(i),
             partner: Partner::Wall(w),
             normal,
             impulse: o.impulse,
