@@ -7,8 +7,9 @@
 //! pages, far beyond the TLB's reach). Asking the kernel to back the big
 //! arrays with 2 MiB pages (`madvise(MADV_HUGEPAGE)`, honoured when
 //! `/sys/kernel/mm/transparent_hugepage/enabled` is `madvise` or `always`)
-//! removes most of those walks: measured +28-38 % collisions per second at
-//! N = 10^6 (docs/performance.md). It is a hint: contents and results do
+//! removes most of those walks: measured +8 % and +59 % collisions per
+//! second of CPU time at N = 10^6 in two alternating pairs on a loaded
+//! machine (docs/performance.md). It is a hint: contents and results do
 //! not depend on it, and it is skipped for arrays under 4 MiB and on other
 //! systems.
 

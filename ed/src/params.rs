@@ -60,12 +60,13 @@ pub enum Neighbours {
 
 impl Neighbours {
     /// The shell of [`Neighbours::Auto`]'s lists (largest diameters): the
-    /// fastest of the measured values for the dense gas (docs/performance.md).
+    /// fastest of the measured values for the pipe (docs/performance.md).
     pub const DEFAULT_SHELL: f64 = 0.2;
     /// The packing fraction from which [`Neighbours::Auto`] takes lists:
-    /// between the gas at 0.5 (cell list 14 % fewer instructions per
-    /// collision than the best list) and at 0.7 (lists 8 % fewer).
-    pub const AUTO_PHI: f64 = 0.6;
+    /// above the gases at 0.5 and 0.7 (the cell list faster in CPU time by
+    /// about 20 % and 12 %) and below the pipe's pile at rest (about 0.8;
+    /// lists faster by 30 %), docs/performance.md.
+    pub const AUTO_PHI: f64 = 0.75;
 }
 
 /// The collapse guard: stops a run whose event rate runs away (inelastic
