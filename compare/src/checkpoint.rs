@@ -194,7 +194,7 @@ impl CheckpointData {
                     ),
                 ));
             }
-            Err(e) => return Err(CompareError::io(&path, e)),
+            Err(e) => return Err(bad(&path, format!("cannot read it ({e})"))),
         };
         Self::from_bytes(&bytes, &path)
     }
@@ -270,5 +270,9 @@ mod tests {
         assert!(e.to_string().contains("--checkpoint-every"), "{e}");
         sample().write(dir.path()).unwrap();
         assert_eq!(CheckpointData::read(dir.path()).unwrap(), sample());
+        // A file given as the folder: bad input too, not a failed run.
+        let e = CheckpointData::read(&path_in(dir.path())).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("cannot read it"), "{e}");
     }
 }

@@ -321,8 +321,10 @@ fn run_options(
             ("--vtk", "writes frames")
         } else if dump {
             ("--dump", "writes frames")
-        } else {
+        } else if checkpoint_every.is_some() {
             ("--checkpoint-every", "writes checkpoints")
+        } else {
+            ("--stop-after-checkpoint", "writes checkpoints")
         };
         return Err(CompareError::BadValue {
             key: key.into(),
