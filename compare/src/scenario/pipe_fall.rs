@@ -810,6 +810,9 @@ impl From<&SavedSnapshot> for Snapshot {
 /// Fig. 1 panels taken so far), the frames exported so far and the schedule
 /// position. Serializable, so that a checkpoint ([`crate::checkpoint`])
 /// carries it and a resumed run goes on exactly as an uninterrupted one.
+/// Its encoding is part of the checkpoint format: a change of its fields
+/// (or of the observers' state in it) goes with a new
+/// [`crate::checkpoint::FORMAT_VERSION`].
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunState {
     geometry: Geometry,
