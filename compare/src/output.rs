@@ -62,6 +62,26 @@ where
     })
 }
 
+/// Removes the temporary files ([`temporary_path`]: names ending in
+/// `.tmp`) that a process killed while writing left in `dir`; returns how
+/// many. A missing folder has none.
+pub fn remove_temporaries(dir: &Path) -> Result<usize, CompareError> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(CompareError::io(dir, e)),
+    };
+    let mut n = 0;
+    for e in entries {
+        let path = e.map_err(|e| CompareError::io(dir, e))?.path();
+        if path.is_file() && path.extension().is_some_and(|x| x == "tmp") {
+            std::fs::remove_file(&path).map_err(|e| CompareError::io(&path, e))?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
 /// Writes `bytes` to `path` atomically ([`write_atomic_with`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CompareError> {
     write_atomic_with(path, |w| w.write_all(bytes))
@@ -293,6 +313,17 @@ mod tests {
         .unwrap_err();
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         assert_eq!(names(dir.path()), vec!["table.csv"]);
+    }
+
+    #[test]
+    fn temporaries_left_behind_are_removed_and_nothing_else() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("energy.csv.tmp"), "half").unwrap();
+        std::fs::write(dir.path().join("energy.csv"), "whole").unwrap();
+        std::fs::create_dir(dir.path().join("vtk.tmp")).unwrap();
+        assert_eq!(remove_temporaries(dir.path()).unwrap(), 1);
+        assert_eq!(names(dir.path()), vec!["energy.csv", "vtk.tmp"]);
+        assert_eq!(remove_temporaries(&dir.path().join("none")).unwrap(), 0);
     }
 
     #[test]

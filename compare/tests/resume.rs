@@ -146,18 +146,12 @@ fn a_run_stopped_at_checkpoints_and_resumed_twice_writes_the_same_bytes() {
     assert_eq!(last_time(&parts.join("energy.csv")), 3.0);
 }
 
-#[test]
-fn ctrl_c_stops_at_a_sample_with_a_checkpoint_and_resume_completes_the_run() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (whole, parts) = (tmp.path().join("whole"), tmp.path().join("parts"));
-    // Long enough (several seconds) that the interrupt lands mid-run.
-    let t_end = "30";
-    ok(&compare().args(run_args(&whole, t_end)).output().unwrap());
-
-    // Checkpoints every 0.5 ms mark the run as under way; Ctrl-C comes
-    // after the first one.
+/// Starts `run_args(parts, t_end)` with checkpoints every 0.5 ms, waits for
+/// its first checkpoint (the run is under way), waits `after` more, sends it
+/// `signal` with `kill` and returns what it printed and its status.
+fn signalled(parts: &Path, t_end: &str, after: Duration, signal: &str) -> Output {
     let child = compare()
-        .args(run_args(&parts, t_end))
+        .args(run_args(parts, t_end))
         .args(["--checkpoint-every", "0.5"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -171,12 +165,26 @@ fn ctrl_c_stops_at_a_sample_with_a_checkpoint_and_resume_completes_the_run() {
         );
         std::thread::sleep(Duration::from_millis(2));
     }
+    std::thread::sleep(after);
     let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .unwrap();
     assert!(kill.success());
-    let o = child.wait_with_output().unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// Long enough (about a second, 61 samples) that a signal sent soon after
+/// the first checkpoint lands mid-run.
+const LONG_MS: &str = "30";
+
+#[test]
+fn ctrl_c_stops_at_a_sample_with_a_checkpoint_and_resume_completes_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (whole, parts) = (tmp.path().join("whole"), tmp.path().join("parts"));
+    ok(&compare().args(run_args(&whole, LONG_MS)).output().unwrap());
+
+    let o = signalled(&parts, LONG_MS, Duration::ZERO, "-INT");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
     assert!(
@@ -200,6 +208,31 @@ fn ctrl_c_stops_at_a_sample_with_a_checkpoint_and_resume_completes_the_run() {
         .args(["resume", parts.to_str().unwrap(), "--quiet"])
         .output()
         .unwrap());
+    assert_same_outputs(&whole, &parts);
+}
+
+#[test]
+fn a_killed_run_resumes_from_its_last_checkpoint_to_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (whole, parts) = (tmp.path().join("whole"), tmp.path().join("parts"));
+    ok(&compare().args(run_args(&whole, LONG_MS)).output().unwrap());
+
+    // SIGKILL: no handler, no final checkpoint. 100 ms after the first
+    // checkpoint the run has written frames, and probably checkpoints,
+    // past it; it may die in the middle of any write.
+    let o = signalled(&parts, LONG_MS, Duration::from_millis(100), "-KILL");
+    assert_eq!(o.status.code(), None, "it was killed, not ended: {o:?}");
+    assert!(parts.join("checkpoint.bin").exists());
+    assert!(
+        !parts.join("summary.csv").exists(),
+        "it ended before the kill"
+    );
+
+    ok(&compare()
+        .args(["resume", parts.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap());
+    // Same files (no temporary left), same bytes.
     assert_same_outputs(&whole, &parts);
 }
 

@@ -56,7 +56,7 @@ use crate::observables::velocity::{
     centre_of_mass, free_fall, layer_velocities, shear_lines, velocity_profile, ShearLine,
 };
 use crate::observables::Pipe;
-use crate::output::{create_dir, num, write_text, CsvOut};
+use crate::output::{create_dir, num, remove_temporaries, write_text, CsvOut};
 use crate::params::{apply_all, Access};
 use crate::render::fig1::{render_fig1_with_wall_disks, ActivityScale, Fig1Layout, Panel};
 use crate::render::spacetime::{render_spacetime, SpaceTime, SpaceTimeStyle};
@@ -1016,6 +1016,11 @@ impl<'a> Run<'a> {
             )));
         }
         create_dir(out)?;
+        // A run killed while writing may have left temporaries; what they
+        // were to hold is written again from the checkpoint on.
+        for d in [out.to_path_buf(), out.join("vtk"), out.join("xyz")] {
+            remove_temporaries(&d)?;
+        }
         write_text(&out.join("params.toml"), &setup.toml)?;
         let outs = Outputs::resume(out, csv).map_err(bad)?;
         Ok(Self {
