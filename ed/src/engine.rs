@@ -57,17 +57,14 @@ struct Kin {
     cell: u32,
 }
 
-/// A particle's best trajectory event, as the loop reads it.
+/// A particle's best trajectory event, as the loop reads it
+/// (`WallDisk(k)`: an index into the engine's wall disks).
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Pend {
     None,
-    Pair {
-        j: u32,
-        version: u32,
-    },
+    Pair { j: u32, version: u32 },
     Wall(u32),
     Outflow,
-    /// A wall disk (index into the engine's wall disks).
     WallDisk(u32),
 }
 
