@@ -49,6 +49,25 @@
 //!   height `sqrt(3)/2` spacing. With `L = 20.2 d0` the even rows hold 20
 //!   disks and the odd rows 19 (20 offset by `d0/2` would need `20.5 d0`).
 //!
+//! **Rough walls** ([`PipePacking::rough`], `crate::rough_wall`; the
+//! paper's open problem, physics.md section 3): both side walls are lined
+//! with rows of immobile wall disks from the outflow level to the top of
+//! the domain ([`wall_rows`]). They are fixed obstacles in every step: a
+//! support in the deposition (active once the pile is within reach of it),
+//! a repelling fixed disk in the relaxation (whose unloading then works on
+//! contacts inflated by `2 UNLOAD_OVERLAP`, so what it leaves are gaps), an
+//! obstacle that the lift projects disks out of (nearest free place along
+//! the lines of centres) and that the drop stops on. The monodisperse pile
+//! is the triangular lattice between the rows' tips (equal disks defeat the
+//! deposition's bookkeeping of free room).
+//!
+//! **Initial packing fraction** ([`PipePacking::phi0`]): the relaxed pile
+//! is dilated vertically, `y -> f y` about the floor, which moves no two
+//! disks closer (`dx^2 + f^2 dy^2 >= dx^2 + dy^2`); `f` is found by
+//! bisection until the bulk fraction is within [`PHI0_TOL`] of the target.
+//! Against rough walls the disks the dilation pushes into wall disks are
+//! cleared by the lift. Targets above the relaxed fraction are refused.
+//!
 //! No two disks come closer than `(a_i + a_j)(1 + CONTACT_GAP)` (touching
 //! disks sit at exactly that distance), so round-off can never make two of
 //! them overlap; a disk touching a wall has its centre at exactly `a` from
