@@ -250,8 +250,9 @@ fn resumed_pile_is_bit_identical() {
     );
 }
 
-/// The floor is removed right before the checkpoint: its contacts' reports
-/// are pending in the saved state, the pile then falls through the outflow.
+/// The floor is removed and the materials changed right before the
+/// checkpoint: the floor's contacts' reports are pending in the saved state,
+/// the pile then falls through the outflow with the new materials.
 #[test]
 fn resumed_fall_after_wall_removal_is_bit_identical() {
     let s = pile(60, 5);
@@ -259,7 +260,14 @@ fn resumed_fall_after_wall_removal_is_bit_identical() {
         t_c: 1e-4,
         ..Default::default()
     };
-    let remove_floor = |e: &mut Engine| e.remove_wall(2).expect("the floor exists");
+    // The pipe experiment's switch at t = 0: the floor goes and the
+    // materials change; the checkpoint must carry the new ones.
+    let remove_floor = |e: &mut Engine| {
+        e.remove_wall(2).expect("the floor exists");
+        let wall = Material::new(0.95, 2.0, 0.3);
+        e.set_materials(Material::new(0.9, 0.3, 0.2), &[wall; 3])
+            .expect("valid materials");
+    };
     let (log, e) = assert_resume_is_exact("fall", &s, params, 1500, 5000, &remove_floor);
     // 12: the tag of an exit in the log; the floor's pending reports come
     // first, at the first step after the checkpoint.
