@@ -65,8 +65,9 @@
 //! is dilated vertically, `y -> f y` about the floor, which moves no two
 //! disks closer (`dx^2 + f^2 dy^2 >= dx^2 + dy^2`); `f` is found by
 //! bisection until the bulk fraction is within [`PHI0_TOL`] of the target.
-//! Against rough walls the disks the dilation pushes into wall disks are
-//! cleared by the lift. Targets above the relaxed fraction are refused.
+//! Against rough walls the overlaps with wall disks the dilation makes are
+//! pushed apart by the soft unloading and the lift. Targets above the
+//! relaxed fraction are refused.
 //!
 //! No two disks come closer than `(a_i + a_j)(1 + CONTACT_GAP)` (touching
 //! disks sit at exactly that distance), so round-off can never make two of
@@ -581,14 +582,16 @@ const DILATE_MAX_ITER: usize = 50;
 /// uniform vertical dilation moves no two disks closer
 /// (`dx^2 + f^2 dy^2 >= dx^2 + dy^2` for `f >= 1`) and none across a flat
 /// wall, so it only opens contacts; against rough walls it moves disks
-/// along the immobile wall disks, and the disks it pushes into one are
-/// cleared by [`lift`] (pushed away from the wall, then lifted above the
-/// disks below), which makes the pile a little taller than `f` alone.
-/// The factor is found by bisection on `phi(f) - phi0` over `[1, f_hi]`,
-/// `f_hi` starting at `phi_relaxed / phi0` and doubled until `phi(f_hi) <
-/// phi0`, until the fraction is within [`PHI0_TOL`] (the lift makes
-/// `phi(f)` step by about 1e-5 where a disk changes pocket, far below the
-/// tolerance). Returns the positions, the factor and the fraction reached.
+/// along the immobile wall disks, and the overlaps with wall disks it makes
+/// (up to a seventh of a contact for a disk lifted out of its pocket) are
+/// pushed apart by [`push_apart`] (soft repulsion without gravity, then the
+/// lift), which spreads them over the gaps the dilation opened. (Clearing
+/// them with the lift alone shifts whole columns and makes `phi(f)` jump
+/// by more than the tolerance.) The factor is found by bisection on
+/// `phi(f) - phi0` over `[1, f_hi]`, `f_hi` starting at
+/// `phi_relaxed / phi0` and doubled until `phi(f_hi) < phi0`, until the
+/// fraction is within [`PHI0_TOL`]. Returns the positions, the factor and
+/// the fraction reached.
 fn dilate(
     radii: &[f64],
     relaxed_pos: &[Vec2],
@@ -610,7 +613,7 @@ fn dilate(
             .map(|x| Vec2::new(x.x, f * x.y))
             .collect();
         if !fixed.is_empty() {
-            lift(radii, &mut q, p.width_m, fixed)?;
+            push_apart(radii, &mut q, p.width_m, p.d0_m, fixed)?;
         }
         let phi = bulk(&q).ok_or_else(|| unreached(f64::NAN, 0))?;
         Ok((q, phi))
@@ -1183,35 +1186,7 @@ fn settle(
     d0: f64,
     fixed: &[WallDisk],
 ) -> Result<Relaxation, PackingError> {
-    let a: Vec<f64> = radii.iter().map(|r| r / d0).collect();
-    let a_max = a.iter().copied().fold(0.0, f64::max);
-    let mut sorted: Vec<&WallDisk> = fixed.iter().collect();
-    sorted.sort_by(|p, q| p.pos.y.total_cmp(&q.pos.y));
-    let w = width / d0;
-    let (mut left_reach, mut right_reach) = (f64::NEG_INFINITY, f64::INFINITY);
-    for f in &sorted {
-        let (x, r) = (f.pos.x / d0, f.radius() / d0);
-        if x < 0.5 * w {
-            left_reach = left_reach.max(x + r);
-        } else {
-            right_reach = right_reach.min(x - r);
-        }
-    }
-    let mut pile = SoftPile {
-        m: a.iter().map(|r| 4.0 * r * r).collect(),
-        a,
-        w,
-        k: 0.0,
-        pairs: NeighbourPairs::new(2.0 * a_max + SKIN),
-        fixed: sorted.iter().map(|f| f.pos / d0).collect(),
-        fixed_a: sorted.iter().map(|f| f.radius() / d0).collect(),
-        fixed_a_max: sorted.iter().map(|f| f.radius() / d0).fold(0.0, f64::max),
-        left_reach,
-        right_reach,
-        inflate: 1.0,
-    };
-    let column_weight = pile.m.iter().sum::<f64>() / pile.w;
-    pile.k = SETTLE_STIFFNESS * column_weight.max(1.0);
+    let mut pile = SoftPile::new(radii, width, d0, fixed);
     let mut x: Vec<Vec2> = pos.iter().map(|p| *p / d0).collect();
     pile.pairs.build(&x, &pile.a, pile.w);
     let load = pile.fire(&mut x, 1.0, Stop::Force(SETTLE_FORCE_TOL));
@@ -1239,6 +1214,67 @@ fn settle(
         max_lift_m,
         max_drop_m,
     })
+}
+
+/// Pushes apart what overlaps in `pos` without gravity (the unloading
+/// stage of [`settle`] alone, contacts inflated by `2 UNLOAD_OVERLAP`),
+/// then clears what is left with [`lift`]: for a dilated pile between
+/// rough walls, whose disks the dilation pushed into wall disks.
+fn push_apart(
+    radii: &[f64],
+    pos: &mut [Vec2],
+    width: f64,
+    d0: f64,
+    fixed: &[WallDisk],
+) -> Result<(), PackingError> {
+    let mut pile = SoftPile::new(radii, width, d0, fixed);
+    pile.inflate = 1.0 + 2.0 * UNLOAD_OVERLAP;
+    let mut x: Vec<Vec2> = pos.iter().map(|p| *p / d0).collect();
+    pile.pairs.build(&x, &pile.a, pile.w);
+    pile.fire(&mut x, 0.0, Stop::Overlap(UNLOAD_OVERLAP));
+    for (p, x) in pos.iter_mut().zip(&x) {
+        *p = *x * d0;
+    }
+    lift(radii, pos, width, fixed)?;
+    Ok(())
+}
+
+impl SoftPile {
+    /// The soft pile of disks of radii `radii` in a pipe of width `width`
+    /// with the wall disks `fixed`, in units of `d0`; stiffness
+    /// [`SETTLE_STIFFNESS`] times the column weight.
+    fn new(radii: &[f64], width: f64, d0: f64, fixed: &[WallDisk]) -> Self {
+        let a: Vec<f64> = radii.iter().map(|r| r / d0).collect();
+        let a_max = a.iter().copied().fold(0.0, f64::max);
+        let mut sorted: Vec<&WallDisk> = fixed.iter().collect();
+        sorted.sort_by(|p, q| p.pos.y.total_cmp(&q.pos.y));
+        let w = width / d0;
+        let (mut left_reach, mut right_reach) = (f64::NEG_INFINITY, f64::INFINITY);
+        for f in &sorted {
+            let (x, r) = (f.pos.x / d0, f.radius() / d0);
+            if x < 0.5 * w {
+                left_reach = left_reach.max(x + r);
+            } else {
+                right_reach = right_reach.min(x - r);
+            }
+        }
+        let mut pile = Self {
+            m: a.iter().map(|r| 4.0 * r * r).collect(),
+            a,
+            w,
+            k: 0.0,
+            pairs: NeighbourPairs::new(2.0 * a_max + SKIN),
+            fixed: sorted.iter().map(|f| f.pos / d0).collect(),
+            fixed_a: sorted.iter().map(|f| f.radius() / d0).collect(),
+            fixed_a_max: sorted.iter().map(|f| f.radius() / d0).fold(0.0, f64::max),
+            left_reach,
+            right_reach,
+            inflate: 1.0,
+        };
+        let column_weight = pile.m.iter().sum::<f64>() / pile.w;
+        pile.k = SETTLE_STIFFNESS * column_weight.max(1.0);
+        pile
+    }
 }
 
 /// How a FIRE stage ended.
