@@ -251,6 +251,10 @@ fn resolve_neighbours(scene: &Scene, n: Neighbours) -> Neighbours {
     }
 }
 
+/// The largest neighbour-list capacity the engine accepts (entries per
+/// disk; 64 cache lines): radii up to about 12 times apart at shell 0.1.
+const MAX_LIST_CAP: usize = 1023;
+
 /// Old entries a rebuild remembers to tell the new ones apart (larger
 /// lists are scanned whole).
 const OLD_MAX: usize = 32;
@@ -530,7 +534,7 @@ impl Engine {
         let n = scene.disks.len();
         let periodic = [scene.periodic.x, scene.periodic.y];
         let a_max = scene.max_radius();
-        let (lists, delta) = match resolve_neighbours(scene, params.neighbours) {
+        let (mut lists, mut delta) = match resolve_neighbours(scene, params.neighbours) {
             Neighbours::List { shell } => (true, shell * 2.0 * a_max),
             _ => (false, 0.0),
         };
@@ -542,7 +546,40 @@ impl Engine {
         }
         // The criterion's `2 delta`, with a margin for a disk found a
         // round-off beyond its shell at its exit event.
-        let reach = 2.0 * delta * (1.0 + 1e-6);
+        let mut reach = 2.0 * delta * (1.0 + 1e-6);
+        // Capacity: a neighbour k of j has |c_k - c_j| < 2 a_max +
+        // sqrt(2) reach and its centre within sqrt(2) delta of c_k, so
+        // it lies within R = 2 a_max + 3 sqrt(2) delta' of c_j; the
+        // concentric disks of radius a_min of those non-overlapping
+        // disks are disjoint and inside radius R + a_min: at most
+        // ((R + a_min) / a_min)^2 of them (one more for round-off).
+        let a_min = scene
+            .disks
+            .iter()
+            .map(|d| d.radius())
+            .fold(f64::INFINITY, f64::min)
+            .min(a_max);
+        let big_r = 2.0 * a_max + 1.5 * std::f64::consts::SQRT_2 * reach + a_min;
+        let bound = if n == 0 {
+            1
+        } else {
+            (big_r / a_min).powi(2).min(1e12).floor() as usize + 1
+        };
+        // (Never more entries than disk images in the 3 x 3 cells.)
+        let cap = bound.min(n.saturating_mul(9));
+        if lists && bound > MAX_LIST_CAP {
+            // Very unequal radii: lists would be long (and the 3 x 3 scan
+            // serves such scenes as well).
+            if params.neighbours != Neighbours::Auto {
+                return Err(EdError::ListCapacity {
+                    capacity: bound,
+                    max: MAX_LIST_CAP,
+                    a_min,
+                    a_max,
+                });
+            }
+            (lists, delta, reach) = (false, 0.0, 0.0);
+        }
         let grid = Grid::new(
             scene.domain.min,
             scene.domain.max,
@@ -561,24 +598,6 @@ impl Engine {
         );
         let order = spatial_order(scene, &grid, params.renumber);
         let nb = if lists {
-            // Capacity: a neighbour k of j has |c_k - c_j| < 2 a_max +
-            // sqrt(2) reach and its centre within sqrt(2) delta of c_k, so
-            // it lies within R = 2 a_max + 3 sqrt(2) delta' of c_j; the
-            // concentric disks of radius a_min of those non-overlapping
-            // disks are disjoint and inside radius R + a_min: at most
-            // ((R + a_min) / a_min)^2 of them (one more for round-off).
-            let a_min = scene
-                .disks
-                .iter()
-                .map(|d| d.radius())
-                .fold(f64::INFINITY, f64::min)
-                .min(a_max);
-            let big_r = 2.0 * a_max + 1.5 * std::f64::consts::SQRT_2 * reach + a_min;
-            let cap = if n == 0 {
-                1
-            } else {
-                ((big_r / a_min).powi(2).floor() as usize + 1).min(n.saturating_mul(9))
-            };
             let lines = (cap + 1).div_ceil(16);
             let shifts = image_shifts(&grid);
             NbLists {
@@ -939,7 +958,8 @@ impl Engine {
     // ---------------------------------------------------------- the loop
 
     /// Processes the event of `slot` at `time`: `Some` for a real event,
-    /// `None` for a stale one.
+    /// `None` for a stale one. (Inlined into both loops: it is the loop.)
+    #[inline(always)]
     fn process(
         &mut self,
         i: usize,
@@ -1199,12 +1219,22 @@ impl Engine {
         );
         self.check_finite(i)?;
         self.check_finite(j)?;
+        // The record names the lower scene index first (the partner got
+        // the opposite impulse, and the normal points the other way): the
+        // same record whichever of the two held the event, so it does not
+        // depend on the engine's own numbering.
+        let (a, b) = (self.id(i), self.id(j));
+        let (first, second, normal, impulse) = if a < b {
+            (a, b, normal, o.impulse)
+        } else {
+            (b, a, -normal, -o.impulse)
+        };
         obs.on_collision(&CollisionRecord {
             time: self.now,
-            i: self.id(i),
-            partner: Partner::Disk(self.id(j)),
+            i: first,
+            partner: Partner::Disk(second),
             normal,
-            impulse: o.impulse,
+            impulse,
             energy_lost: o.energy_lost,
         });
         self.predict(i)?;
@@ -1671,7 +1701,7 @@ impl Engine {
         }
         self.sched[i].pend = best.pend;
         self.sched[i].cross = cross;
-        self.queue.set(i, best.pend.time.min(cross.time));
+        self.queue.set_hot(i, best.pend.time.min(cross.time));
         self.prefetch_next();
         Ok(())
     }

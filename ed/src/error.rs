@@ -76,6 +76,19 @@ pub enum EdError {
         time: f64,
     },
 
+    /// The radii are too unequal for neighbour lists of bounded length.
+    #[error("neighbour lists would need {capacity} entries per disk (radii from {a_min:e} m to {a_max:e} m), expected at most {max}; use Neighbours::CellList (or Auto) for such unequal radii")]
+    ListCapacity {
+        /// The capacity the radii call for.
+        capacity: usize,
+        /// The largest accepted.
+        max: usize,
+        /// Smallest radius, m.
+        a_min: f64,
+        /// Largest radius, m.
+        a_max: f64,
+    },
+
     /// The scene has more disks than neighbour-list entries can index.
     #[error(
         "{n} disks, expected fewer than {max} with neighbour lists (use Neighbours::CellList)"

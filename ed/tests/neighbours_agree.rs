@@ -110,3 +110,26 @@ fn a_bad_shell_is_refused() {
         assert!(err.to_string().contains("neighbours.list.shell"), "{err}");
     }
 }
+
+#[test]
+fn very_unequal_radii_refuse_lists_and_auto_takes_the_cell_list() {
+    // Two disks of radius 1 and one of 0.01, open box: the bounding box is
+    // packed to 0.785, above Neighbours::AUTO_PHI, but the list capacity
+    // bound ((2 + 0.85 + 0.01) / 0.01)^2 is far above the 1023 accepted.
+    let mut s = scene::Scene::new(scene::Rect::new(
+        scene::Vec2::ZERO,
+        scene::Vec2::new(4.1, 2.1),
+    ));
+    s.gravity = scene::Vec2::ZERO;
+    for (x, y, a) in [(1.0, 1.0, 1.0), (3.001, 1.0, 1.0), (2.0, 1.9, 0.01)] {
+        s.add_disk(scene::Disk::new(scene::Vec2::new(x, y), a, 1.0));
+    }
+    let lists = EdParams {
+        neighbours: Neighbours::List { shell: 0.2 },
+        ..EdParams::default()
+    };
+    let err = Engine::new(&s, lists).unwrap_err();
+    assert!(err.to_string().contains("entries per disk"), "{err}");
+    let e = Engine::new(&s, EdParams::default()).unwrap();
+    assert_eq!(e.neighbours(), Neighbours::CellList);
+}

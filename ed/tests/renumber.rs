@@ -57,17 +57,12 @@ fn renumbering_changes_nothing_the_api_shows() {
                 "{nb:?}: event {k}: {x:?} vs {y:?}"
             );
         }
-        assert_eq!(ra.collisions.len(), rb.collisions.len());
-        for (k, (x, y)) in ra.collisions.iter().zip(&rb.collisions).enumerate() {
-            let same = x == y
-                || (x.partner == Partner::Disk(y.i)
-                    && y.partner == Partner::Disk(x.i)
-                    && x.time == y.time
-                    && x.normal == -y.normal
-                    && x.impulse == -y.impulse
-                    && x.energy_lost == y.energy_lost);
-            assert!(same, "{nb:?}: collision {k}: {x:?} vs {y:?}");
-        }
+        // Records name the lower scene index first: identical.
+        assert_eq!(ra.collisions, rb.collisions);
+        assert!(ra.collisions.iter().all(|c| match c.partner {
+            Partner::Disk(j) => c.i < j,
+            Partner::Wall(_) => true,
+        }));
         assert_eq!(ra.exits, rb.exits);
         assert_eq!(a.snapshot(), b.snapshot());
         assert_eq!(a.stats(), b.stats());

@@ -92,6 +92,18 @@ pub enum Queue {
 }
 
 impl Queue {
+    /// [`EventQueue::set`] with the default queue's update inlined at the
+    /// call site (the engine's hot path calls it once per prediction; the
+    /// generic dispatch is not always inlined).
+    #[inline(always)]
+    pub fn set_hot(&mut self, slot: usize, time: f64) {
+        if let Queue::Tournament(q) = self {
+            q.set(slot, time);
+        } else {
+            self.set(slot, time);
+        }
+    }
+
     /// An empty queue of `n` slots.
     pub fn new(kind: QueueKind, n: usize) -> Self {
         match kind {

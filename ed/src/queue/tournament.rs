@@ -51,7 +51,7 @@ impl TournamentQueue {
 }
 
 impl EventQueue for TournamentQueue {
-    #[inline]
+    #[inline(always)]
     fn set(&mut self, slot: usize, time: f64) {
         // time_key(+inf) would be one below EMPTY; normalise to EMPTY.
         let kk = if time == f64::INFINITY {
