@@ -286,7 +286,7 @@ fn wall_disks_never_move_in_the_soft_sphere_engine() {
 }
 
 /// The long dense run: the paper's 1600 polydisperse disks between
-/// rough walls, 45 ms, checked every 0.5 ms (about a minute in release).
+/// rough walls, 45 ms, checked every 0.5 ms (4.5 s in release).
 #[test]
 #[ignore]
 fn long_dense_rough_fall_keeps_every_disk_in_front_of_the_rows() {
