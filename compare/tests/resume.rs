@@ -146,10 +146,10 @@ fn a_run_stopped_at_checkpoints_and_resumed_twice_writes_the_same_bytes() {
     assert_eq!(last_time(&parts.join("energy.csv")), 3.0);
 }
 
-/// Starts `run_args(parts, t_end)` with checkpoints every 0.5 ms, waits for
-/// its first checkpoint (the run is under way), waits `after` more, sends it
+/// Starts `run_args(parts, t_end)` with checkpoints every 0.5 ms, waits
+/// until the file `parts/wait_for` exists (the run is that far), sends it
 /// `signal` with `kill` and returns what it printed and its status.
-fn signalled(parts: &Path, t_end: &str, after: Duration, signal: &str) -> Output {
+fn signalled(parts: &Path, t_end: &str, wait_for: &str, signal: &str) -> Output {
     let child = compare()
         .args(run_args(parts, t_end))
         .args(["--checkpoint-every", "0.5"])
@@ -158,14 +158,13 @@ fn signalled(parts: &Path, t_end: &str, after: Duration, signal: &str) -> Output
         .spawn()
         .unwrap();
     let started = Instant::now();
-    while !parts.join("checkpoint.bin").exists() {
+    while !parts.join(wait_for).exists() {
         assert!(
             started.elapsed() < Duration::from_secs(60),
-            "no checkpoint after 60 s"
+            "no {wait_for} after 60 s"
         );
-        std::thread::sleep(Duration::from_millis(2));
+        std::thread::sleep(Duration::from_millis(1));
     }
-    std::thread::sleep(after);
     let kill = Command::new("kill")
         .args([signal, &child.id().to_string()])
         .status()
@@ -174,8 +173,8 @@ fn signalled(parts: &Path, t_end: &str, after: Duration, signal: &str) -> Output
     child.wait_with_output().unwrap()
 }
 
-/// Long enough (about a second, 61 samples) that a signal sent soon after
-/// the first checkpoint lands mid-run.
+/// Long enough (61 samples and more, about a second here) that a signal
+/// sent within the first four samples lands mid-run.
 const LONG_MS: &str = "30";
 
 #[test]
@@ -184,7 +183,8 @@ fn ctrl_c_stops_at_a_sample_with_a_checkpoint_and_resume_completes_the_run() {
     let (whole, parts) = (tmp.path().join("whole"), tmp.path().join("parts"));
     ok(&compare().args(run_args(&whole, LONG_MS)).output().unwrap());
 
-    let o = signalled(&parts, LONG_MS, Duration::ZERO, "-INT");
+    // Ctrl-C once the first checkpoint (0.5 ms, the second sample) is there.
+    let o = signalled(&parts, LONG_MS, "checkpoint.bin", "-INT");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
     assert!(
@@ -217,10 +217,10 @@ fn a_killed_run_resumes_from_its_last_checkpoint_to_the_same_bytes() {
     let (whole, parts) = (tmp.path().join("whole"), tmp.path().join("parts"));
     ok(&compare().args(run_args(&whole, LONG_MS)).output().unwrap());
 
-    // SIGKILL: no handler, no final checkpoint. 100 ms after the first
-    // checkpoint the run has written frames, and probably checkpoints,
-    // past it; it may die in the middle of any write.
-    let o = signalled(&parts, LONG_MS, Duration::from_millis(100), "-KILL");
+    // SIGKILL: no handler, no final checkpoint. Once the fourth frame (1.5
+    // ms) is there, the run has written frames past its first checkpoint
+    // (0.5 ms); it may die in the middle of any write.
+    let o = signalled(&parts, LONG_MS, "vtk/disks_000003.vtp", "-KILL");
     assert_eq!(o.status.code(), None, "it was killed, not ended: {o:?}");
     assert!(parts.join("checkpoint.bin").exists());
     assert!(
