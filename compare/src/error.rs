@@ -70,7 +70,7 @@ pub enum CompareError {
     Packing(#[from] scene::packing::PackingError),
     /// The event-driven engine stopped because the event rate ran away
     /// (inelastic collapse, physics.md section 4).
-    #[error("the run collapsed (t_c = {t_c} s): {source}; rerun with --set t_c={suggest:e} to switch the TC model on")]
+    #[error("the run collapsed (t_c = {t_c} s): {source}; rerun with --set t_c={suggest:e} {}", collapse_hint(*.t_c))]
     Collapse {
         /// The TC-model contact duration the run had, s.
         t_c: f64,
@@ -179,5 +179,14 @@ impl CompareError {
             Self::InFile { source, .. } => source.exit_code(),
             _ => 1,
         }
+    }
+}
+
+/// The end of the collapse message: what the suggested `t_c` does.
+fn collapse_hint(t_c: f64) -> &'static str {
+    if t_c > 0.0 {
+        "for a longer TC contact time"
+    } else {
+        "to switch the TC model on"
     }
 }
