@@ -791,6 +791,39 @@ impl Engine {
         }
     }
 
+    /// The TC model's floor on the separation speed from an immobile
+    /// partner (flat wall or wall disk), applied after the collision rule:
+    /// with `t_c > 0` and a gravity component `g_n = g . n < 0` pressing
+    /// the disk into the partner, the normal velocity leaves at least
+    /// `v_min = |g_n| t_c`, so the disk comes back `2 v_min / |g_n| = 2 t_c`
+    /// later (longer on a convex wall disk), clear of the TC threshold `t_c`
+    /// by far more than round-off: a sustained contact becomes bounces of
+    /// period `2 t_c`, each one dissipative with Coulomb friction, whose
+    /// normal impulses (rule plus lift, `2 m v_min` per period) carry the
+    /// weight `m |g_n|` on average (docs/ed.md "Sustained contact with
+    /// immobile partners"). Sets the velocity of `i` and returns the extra
+    /// impulse on `i` and the kinetic energy it adds,
+    /// `m (v_min^2 - v_n^2) / 2 <= m v_min^2 / 2`; `(0, 0)` when nothing
+    /// changes (TC off, `g_n >= 0`, or `v_n >= v_min` already).
+    fn tc_lift(&mut self, i: usize, normal: Vec2) -> (Vec2, f64) {
+        let t_c = self.params.t_c;
+        let g_n = self.g.dot(normal);
+        if !(t_c > 0.0 && g_n < 0.0) {
+            return (Vec2::ZERO, 0.0);
+        }
+        let v_min = -g_n * t_c;
+        let v_n = self.kin[i].vel.dot(normal);
+        if v_n >= v_min {
+            return (Vec2::ZERO, 0.0);
+        }
+        let m = self.props[i].mass;
+        self.kin[i].vel += (v_min - v_n) * normal;
+        (
+            m * (v_min - v_n) * normal,
+            0.5 * m * (v_min * v_min - v_n * v_n),
+        )
+    }
+
     fn check_finite(&self, i: usize) -> Result<(), EdError> {
         let k = &self.kin[i];
         if k.pos.is_finite() && k.vel.is_finite() && self.props[i].spin.is_finite() {
@@ -854,6 +887,7 @@ impl Engine {
         let o = rules::wall(normal, &self.body(i), &m);
         self.kin[i].vel = o.i.vel;
         self.props[i].spin = o.i.spin;
+        let (lift, gained) = self.tc_lift(i, normal);
         self.kin[i].version = self.kin[i].version.wrapping_add(1);
         self.props[i].collisions += 1;
         self.props[i].last = self.now;
@@ -873,8 +907,8 @@ impl Engine {
             i,
             partner: Partner::Wall(w),
             normal,
-            impulse: o.impulse,
-            energy_lost: o.energy_lost,
+            impulse: o.impulse + lift,
+            energy_lost: o.energy_lost - gained,
         });
         self.predict(i)
     }

@@ -181,6 +181,7 @@ impl Engine {
         let o = rules::wall(normal, &self.body(i), &m);
         self.kin[i].vel = o.i.vel;
         self.props[i].spin = o.i.spin;
+        let (lift, gained) = self.tc_lift(i, normal);
         self.kin[i].version = self.kin[i].version.wrapping_add(1);
         self.props[i].collisions += 1;
         self.props[i].last = self.now;
@@ -200,8 +201,8 @@ impl Engine {
             i,
             partner: Partner::Wall(w),
             normal,
-            impulse: o.impulse,
-            energy_lost: o.energy_lost,
+            impulse: o.impulse + lift,
+            energy_lost: o.energy_lost - gained,
         });
         self.predict(i)
     }
