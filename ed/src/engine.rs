@@ -18,6 +18,15 @@
 //! crossing keeps the best trajectory event (still valid, or stale and
 //! caught when it comes up) and only scans the three newly adjacent cells.
 //!
+//! Sustained contact with an immobile partner (flat wall or wall disk):
+//! with the TC model on and gravity pressing the disk in (`g_n = g . n <
+//! 0`), a collision leaves the disk with a normal speed of at least
+//! `v_min = |g_n| t_c`, so it comes back `2 t_c` later instead of at the
+//! same instant (Walton's rule gives no impulse at `v_n = 0`); the energy
+//! this adds, at most `m v_min^2 / 2` per collision, is reported as
+//! negative `energy_lost` (docs/ed.md "Sustained contact with immobile
+//! partners").
+//!
 //! A collapse guard counts events per window and stops the run with
 //! [`EdError::InelasticCollapse`] when their rate runs away.
 
