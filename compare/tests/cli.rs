@@ -424,3 +424,52 @@ fn converge_fits_the_order_of_the_discrepancy() {
         stderr(&o)
     );
 }
+
+#[test]
+fn a_pipe_fall_params_toml_reruns_the_same_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a");
+    let o = compare(&[
+        "run",
+        "pipe-fall",
+        "--set",
+        "n=30",
+        "--set",
+        "width=5.2",
+        "--set",
+        "t_end=1",
+        "--set",
+        "sample=0.5",
+        "--set",
+        "seed=7",
+        "--set",
+        "wall=rough",
+        "--quiet",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let b = dir.path().join("b");
+    let again = compare(&[
+        "run",
+        a.join("params.toml").to_str().unwrap(),
+        "--quiet",
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    // The same parameters give the same bytes in every table and in the
+    // parameters file (timing.toml holds wall-clock times).
+    let mut compared = 0;
+    for entry in std::fs::read_dir(&a).unwrap() {
+        let name = entry.unwrap().file_name();
+        let name = name.to_str().unwrap();
+        if name.ends_with(".csv") || name == "params.toml" {
+            let x = std::fs::read(a.join(name)).unwrap();
+            let y = std::fs::read(b.join(name)).unwrap();
+            assert!(x == y, "{name} differs");
+            compared += 1;
+        }
+    }
+    assert!(compared >= 3, "only {compared} files compared");
+}

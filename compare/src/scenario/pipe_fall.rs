@@ -79,9 +79,18 @@ pub struct PipeFall;
 
 impl PipeFall {
     /// Parameters from `key=value` settings over the defaults, validated.
+    ///
+    /// A key may also be given by its name in `params.toml` (the `--set`
+    /// key with its unit appended: `d0_mm`, `t_c_s`, `v_rms_m_s`), so the
+    /// `params.toml` a run writes is a scenario file that reruns it.
     pub fn params_from(settings: &[(String, String)]) -> Result<PipeFallParams, CompareError> {
+        let table = params::table();
+        let settings: Vec<(String, String)> = settings
+            .iter()
+            .map(|(k, v)| (params::set_key(&table, k).to_string(), v.clone()))
+            .collect();
         let mut p = PipeFallParams::default();
-        apply_all(&params::table(), "pipe-fall", &mut p, settings)?;
+        apply_all(&table, "pipe-fall", &mut p, &settings)?;
         p.validate()?;
         Ok(p)
     }
@@ -894,7 +903,7 @@ impl<'a> Run<'a> {
         create_dir(out)?;
         remove_checkpoint(out)?;
         let toml = p.to_toml()?;
-        write_text(&out.join("params.toml"), &toml)?;
+        write_params(out, &toml)?;
 
         let packing = scene::packing::pipe_packing(&p.packing())?;
         let scene = &packing.scene;
@@ -1021,7 +1030,7 @@ impl<'a> Run<'a> {
         for d in [out.to_path_buf(), out.join("vtk"), out.join("xyz")] {
             remove_temporaries(&d)?;
         }
-        write_text(&out.join("params.toml"), &setup.toml)?;
+        write_params(out, &setup.toml)?;
         let outs = Outputs::resume(out, csv).map_err(bad)?;
         Ok(Self {
             p,
@@ -1483,6 +1492,15 @@ fn median(v: &[u32]) -> f64 {
     } else {
         0.5 * (s[n / 2 - 1] as f64 + s[n / 2] as f64)
     }
+}
+
+/// Writes the run's `params.toml`: the parameters' TOML under
+/// `scenario = "pipe-fall"`, a scenario file that reruns the run.
+fn write_params(out: &Path, toml: &str) -> Result<(), CompareError> {
+    write_text(
+        &out.join("params.toml"),
+        &format!("scenario = \"pipe-fall\"\n{toml}"),
+    )
 }
 
 /// Wraps an engine error; a collapse suggests the TC model.

@@ -210,6 +210,29 @@ pub fn queue_name(q: ed::QueueKind) -> String {
 
 const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
 
+/// The `--set` key of `key`: itself, or, for a parameter's name in
+/// `params.toml` (the key with its unit appended, `d0_mm`, `t_c_s`,
+/// `v_rms_m_s`), the key it names. Unknown keys come back unchanged, for
+/// the table to refuse.
+pub fn set_key<'a>(table: &[Param<PipeFallParams>], key: &'a str) -> &'a str {
+    if table.iter().any(|q| q.key == key) {
+        return key;
+    }
+    for q in table {
+        let suffix = match q.unit {
+            Unit::Mm => "_mm",
+            Unit::Ms => "_ms",
+            Unit::S => "_s",
+            Unit::MPerS => "_m_s",
+            _ => continue,
+        };
+        if key.strip_suffix(suffix) == Some(q.key) {
+            return &key[..q.key.len()];
+        }
+    }
+    key
+}
+
 /// The `--set` table of the pipe-fall scenario.
 pub fn table() -> Vec<Param<PipeFallParams>> {
     use Access::*;
@@ -438,9 +461,15 @@ impl PipeFallParams {
         toml::to_string(self).map_err(|e| CompareError::Toml(e.to_string()))
     }
 
-    /// Parameters from a TOML document written by [`Self::to_toml`].
+    /// Parameters from a TOML document written by [`Self::to_toml`], or
+    /// a run's `params.toml` (the same with `scenario = "pipe-fall"`).
     pub fn from_toml(text: &str) -> Result<Self, CompareError> {
-        toml::from_str(text).map_err(|e| CompareError::Toml(e.to_string()))
+        let err = |e: toml::de::Error| CompareError::Toml(e.to_string());
+        let mut table: toml::Table = text.parse().map_err(err)?;
+        if table.get("scenario").and_then(|v| v.as_str()) == Some("pipe-fall") {
+            table.remove("scenario");
+        }
+        table.try_into().map_err(err)
     }
 
     /// Checks what the `--set` ranges cannot: combinations.
