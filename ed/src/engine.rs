@@ -18,6 +18,17 @@
 //! crossing keeps the best trajectory event (still valid, or stale and
 //! caught when it comes up) and only scans the three newly adjacent cells.
 //!
+//! Neighbour search ([`crate::Neighbours`], docs/ed.md): the 3 x 3 cells
+//! of the cell list, or the disk's neighbour list (Smallenburg 2022): all
+//! disks that can touch it while both stay within square shells of
+//! half-width `delta` around their last rebuild positions (the distance
+//! from `c_i - c_j` to `[-2 delta, 2 delta]^2` below `a_i + a_j`). With
+//! lists the crossing is replaced by the shell exit (the same
+//! interval-exit problem, physics.md section 2), at which the list is
+//! rebuilt from a grid of shell centres and only the new entries are
+//! evaluated. Disks are numbered inside in Morton order of their cells
+//! ([`crate::EdParams::renumber`]); the API speaks scene indices.
+//!
 //! Sustained contact with an immobile partner (flat wall or wall disk):
 //! with the TC model on and gravity pressing the disk in (`g_n = g . n <
 //! 0`), a collision leaves the disk with a normal speed of at least
