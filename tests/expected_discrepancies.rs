@@ -133,27 +133,6 @@ fn rapier_native_loses_restitution_at_high_speed() {
     }
 }
 
-/// Hard disks have no sustained contact: on an incline the event-driven
-/// disk bounces ever faster until the TC model makes its collisions
-/// elastic and smooth (physics.md section 4), after which the wall is
-/// frictionless for it and it accelerates at g sin theta instead of
-/// rolling at (2/3) g sin theta.
-#[test]
-fn event_driven_disk_does_not_roll_down_an_incline() {
-    let c = wall_friction::compute(&wall_friction::WallFrictionParams {
-        native: false,
-        ..Default::default()
-    })
-    .unwrap();
-    let (t, v_ed) = curve(&c, "incline_roll", "v", Source::Ed).last().unwrap();
-    let v_roll = curve(&c, "incline_roll", "v", Source::Analytic)
-        .at(t)
-        .unwrap();
-    // Measured 0.159 m/s against 0.113 rolling after 20 ms (+40%); the
-    // frictionless limit is +50%. Floor +20%.
-    assert!(v_ed > 1.2 * v_roll, "ED now rolls: {v_ed} vs {v_roll}");
-}
-
 /// rapier integrates by symplectic Euler over four substeps: its free
 /// fall lags the parabola by g t dt / 8 (measured 0.12500 g t dt at 40 ms).
 #[test]

@@ -5,8 +5,10 @@
 //! the DEM's impacts stay within their soft-contact deviations, and the
 //! DEM follows the incline's closed form (rolling `a = (2/3) g sin theta`,
 //! sliding `a = g (sin theta - mu cos theta)`). Bounds carry their reason;
-//! measured values are quoted. The event-driven engine's incline, which
-//! legitimately fails, is in `tests/expected_discrepancies.rs`.
+//! measured values are quoted. The event-driven disk on the incline is a
+//! sustained contact: bounces of period `2 t_c` (the TC model's lift,
+//! docs/ed.md "Sustained contact with immobile partners"), which follow
+//! the closed form too.
 
 use compare::harness::{Comparison, Curve, MetricKind, Source};
 use compare::scenario::wall_friction::{compute, WallFrictionParams};
@@ -122,6 +124,34 @@ fn dem_rolls_and_slides_down_the_incline_as_the_closed_form() {
         // holds (an excess speed of order g sin theta t_c / 3 = 3e-5 m/s
         // for 1e-5 s), measured 3.2e-5 of the 1.13 mm rolled.
         assert!(m < 1e-4, "{series}/s: {m:e}");
+    }
+}
+
+#[test]
+fn event_driven_rolls_and_slides_down_the_incline_as_the_closed_form() {
+    let c = run();
+    for (series, obs) in [
+        ("incline_roll", "v"),
+        ("incline_roll", "spin"),
+        ("incline_slide", "v"),
+    ] {
+        let m = c
+            .metric(
+                series,
+                obs,
+                Source::Ed,
+                Source::Analytic,
+                MetricKind::FinalRelErr,
+            )
+            .unwrap();
+        // The disk bounces every 2 t_c with the weight carried on average;
+        // Walton's rule at each bounce (eps_w = 0.99) gives the Coulomb
+        // force (1 + eps_w) / 2 of its full value, so sliding is faster by
+        // mu g cos theta (1 - eps_w) / 2 t = 1e-4 m/s, 6.5e-4 of v after
+        // 20 ms (measured 5.3e-4); rolling needs less than the Coulomb
+        // bound (measured 2.6e-5 in v, 4e-5 in spin). Bound 1e-3: above
+        // the sliding estimate.
+        assert!(m < 1e-3, "{series}/{obs}: {m:e}");
     }
 }
 

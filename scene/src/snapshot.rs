@@ -61,6 +61,9 @@ pub struct CollisionRecord {
     /// Impulse (momentum change) received by disk `i`, kg m/s; the partner
     /// received its opposite.
     pub impulse: Vec2,
-    /// Kinetic energy dissipated by the collision, J (never negative).
+    /// Kinetic energy dissipated by the collision, J. Never negative,
+    /// except for the event-driven engine's TC lift on an immobile
+    /// partner under gravity (docs/ed.md), which may add at most
+    /// `m (|g_n| t_c)^2 / 2` and reports it here as a negative loss.
     pub energy_lost: f64,
 }

@@ -35,11 +35,10 @@
 //! The DEM carries the load by a sustained contact (its static overlap
 //! `m g cos theta / k_n`) and the tangential spring sticks or slides by
 //! Coulomb: it should follow the closed form. The event-driven engine has
-//! no sustained contacts: the disk bounces on the wall ever more often
-//! until the TC model (physics.md section 4, `ed_t_c`) makes the bounces
-//! elastic and smooth, and from then on the wall is frictionless for it;
-//! that is a limit of the hard-disk model, shown here, not hidden
-//! (docs/validation.md, and `tests/expected_discrepancies.rs`).
+//! no sustained contacts: the disk bounces on the wall, each bounce at
+//! least `2 ed_t_c` long (the engine's TC lift on immobile partners,
+//! docs/ed.md), with Walton's rule and friction at every bounce; it
+//! follows the closed form too (docs/validation.md, `tests/wall_friction.rs`).
 
 use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, EPS, MU};
 use super::{ComparisonScenario, Progress};
