@@ -473,3 +473,64 @@ fn a_pipe_fall_params_toml_reruns_the_same_run() {
     }
     assert!(compared >= 3, "only {compared} files compared");
 }
+
+/// The value of `column` in a pipe-fall run's summary.csv.
+fn pipe_summary(dir: &std::path::Path, column: &str) -> String {
+    let text = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
+    let mut rows = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let values: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == column).unwrap();
+    values[k].to_string()
+}
+
+#[test]
+fn the_neighbour_searches_give_the_same_pipe_fall() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut out = Vec::new();
+    for search in ["cells", "lists"] {
+        let d = dir.path().join(search);
+        let o = compare(&[
+            "run",
+            "pipe-fall",
+            "--set",
+            "n=200",
+            "--set",
+            "width=10.1",
+            "--set",
+            "t_end=5",
+            "--set",
+            &format!("search={search}"),
+            "--quiet",
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let params = std::fs::read_to_string(d.join("params.toml")).unwrap();
+        assert!(
+            params.contains(&format!("search = \"{search}\"")),
+            "{params}"
+        );
+        out.push(d);
+    }
+    // Cell crossings and shell exits differ (they are bookkeeping), the
+    // collisions do not: both searches find the same contacts, and the
+    // trajectories differ only by when a disk is brought up to date
+    // (round-off). Measured: 3947 collisions each, the same dissipated
+    // energy to all 17 digits.
+    assert_ne!(
+        pipe_summary(&out[0], "events"),
+        pipe_summary(&out[1], "events")
+    );
+    assert_eq!(
+        pipe_summary(&out[0], "collisions"),
+        pipe_summary(&out[1], "collisions")
+    );
+    let e: Vec<f64> = out
+        .iter()
+        .map(|d| pipe_summary(d, "e_diss_J_m").parse().unwrap())
+        .collect();
+    // Relative 1e-12: round-off accumulated over 4e3 collisions, far
+    // below any physical difference.
+    assert!((e[0] - e[1]).abs() < 1e-12 * e[0], "{e:?}");
+}

@@ -118,6 +118,7 @@ impl Scenario for PipeFall {
                         "grey" => d.grey.to_string(),
                         "queue" => params::queue_name(d.queue),
                         "wall" => d.wall.to_string(),
+                        "search" => d.search.to_string(),
                         _ => String::new(),
                     },
                 };
@@ -920,6 +921,7 @@ impl<'a> Run<'a> {
             ed::EdParams {
                 t_c: p.t_c_s,
                 queue: p.queue,
+                neighbours: p.search.neighbours(),
                 ..ed::EdParams::default()
             },
         )?;

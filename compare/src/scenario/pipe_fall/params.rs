@@ -49,6 +49,55 @@ impl fmt::Display for WallKind {
     }
 }
 
+/// The event-driven engine's neighbour search (`ed::Neighbours`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Search {
+    /// The engine's choice from the packing fraction (the default):
+    /// neighbour lists for the dense pile.
+    #[default]
+    Auto,
+    /// The cell list.
+    Cells,
+    /// Neighbour lists with the engine's default shell.
+    Lists,
+}
+
+impl Search {
+    /// The engine's setting.
+    pub fn neighbours(self) -> ed::Neighbours {
+        match self {
+            Self::Auto => ed::Neighbours::Auto,
+            Self::Cells => ed::Neighbours::CellList,
+            Self::Lists => ed::Neighbours::List {
+                shell: ed::Neighbours::DEFAULT_SHELL,
+            },
+        }
+    }
+}
+
+impl FromStr for Search {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Self::Auto),
+            "cells" => Ok(Self::Cells),
+            "lists" => Ok(Self::Lists),
+            _ => Err("one of auto, cells, lists".into()),
+        }
+    }
+}
+
+impl fmt::Display for Search {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Auto => "auto",
+            Self::Cells => "cells",
+            Self::Lists => "lists",
+        })
+    }
+}
+
 fn default_wall_d_mm() -> f64 {
     1.0
 }
@@ -151,6 +200,12 @@ pub struct PipeFallParams {
     /// relaxed pile. Default 0.
     #[serde(default)]
     pub phi0: f64,
+    /// The event-driven engine's neighbour search: `auto` (the engine's
+    /// choice: lists for the dense pile), `cells` or `lists`. All give the
+    /// same physics; the event order at exact ties may differ. Default
+    /// auto.
+    #[serde(default)]
+    pub search: Search,
 }
 
 impl Default for PipeFallParams {
@@ -187,6 +242,7 @@ impl Default for PipeFallParams {
             wall_recess_mm: 0.0,
             wall_seed: 1,
             phi0: 0.0,
+            search: Search::Auto,
         }
     }
 }
@@ -401,6 +457,18 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
                     .copied()
                     .filter(|w| parse_queue(w).is_some())
                     .collect(),
+            ),
+        ),
+        p(
+            "search",
+            Unit::None,
+            "neighbour search of the ED engine: auto (lists for dense piles), cells, lists",
+            Choice(
+                |p, v| {
+                    p.search = v.parse()?;
+                    Ok(())
+                },
+                vec!["auto", "cells", "lists"],
             ),
         ),
         p(
@@ -675,6 +743,7 @@ mod tests {
             "wall_recess=0.05",
             "wall_seed=4",
             "phi0=0.7",
+            "search=cells",
         ];
         let table = table();
         assert_eq!(sets.len(), table.len(), "one example per key");
@@ -713,6 +782,7 @@ mod tests {
             wall_recess_mm: 0.05,
             wall_seed: 4,
             phi0: 0.7,
+            search: Search::Cells,
         };
         assert_eq!(p, expect);
         p.validate().unwrap();
