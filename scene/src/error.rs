@@ -300,51 +300,19 @@ fn check_wall_disks(scene: &Scene, a_max: f64) -> Result<(), SceneError> {
         .iter()
         .map(|w| w.radius())
         .fold(0.0, f64::max);
-    let cell = a_max + aw_max;
-    let size = scene.domain.size();
-    let nper = |len: f64| ((len / cell).floor() as i64).max(1);
-    let (nx, ny) = (nper(size.x), nper(size.y));
-    let key = |p: Vec2| -> (i64, i64) {
-        let rel = p - scene.domain.min;
-        let mut cx = (rel.x / cell).floor() as i64;
-        let mut cy = (rel.y / cell).floor() as i64;
-        if scene.periodic.x {
-            cx = cx.rem_euclid(nx);
-        }
-        if scene.periodic.y {
-            cy = cy.rem_euclid(ny);
-        }
-        (cx, cy)
-    };
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    let mut grid = HashGrid::new(scene, a_max + aw_max);
     for (k, w) in scene.wall_disks.iter().enumerate() {
-        grid.entry(key(w.pos)).or_default().push(k);
+        grid.insert(w.pos, k);
     }
     for (i, d) in scene.disks.iter().enumerate() {
-        let (cx, cy) = key(d.pos);
         let mut worst: Option<(usize, f64, f64, f64)> = None;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                let (mut ox, mut oy) = (cx + dx, cy + dy);
-                if scene.periodic.x {
-                    ox = ox.rem_euclid(nx);
-                }
-                if scene.periodic.y {
-                    oy = oy.rem_euclid(ny);
-                }
-                let Some(members) = grid.get(&(ox, oy)) else {
-                    continue;
-                };
-                for &k in members {
-                    let w = &scene.wall_disks[k];
-                    let contact = d.radius() + w.radius();
-                    let distance = scene.separation(d.pos, w.pos).length();
-                    let overlap = contact - distance;
-                    if overlap > CONTACT_TOLERANCE * contact && worst.is_none_or(|(k0, ..)| k < k0)
-                    {
-                        worst = Some((k, overlap, distance, contact));
-                    }
-                }
+        for &k in grid.around(grid.key(d.pos)) {
+            let w = &scene.wall_disks[k];
+            let contact = d.radius() + w.radius();
+            let distance = scene.separation(d.pos, w.pos).length();
+            let overlap = contact - distance;
+            if overlap > CONTACT_TOLERANCE * contact && worst.is_none_or(|(k0, ..)| k < k0) {
+                worst = Some((k, overlap, distance, contact));
             }
         }
         // Disks in index order, the lowest wall disk for the first offender,
@@ -368,52 +336,21 @@ fn check_overlaps(scene: &Scene, a_max: f64) -> Result<(), SceneError> {
     if scene.disks.len() < 2 {
         return Ok(());
     }
-    let cell = 2.0 * a_max;
-    let size = scene.domain.size();
-    // Number of cells per periodic direction (so wrapping neighbours are found).
-    let nper = |len: f64| ((len / cell).floor() as i64).max(1);
-    let (nx, ny) = (nper(size.x), nper(size.y));
-    let key = |p: Vec2| -> (i64, i64) {
-        let rel = p - scene.domain.min;
-        let mut cx = (rel.x / cell).floor() as i64;
-        let mut cy = (rel.y / cell).floor() as i64;
-        if scene.periodic.x {
-            cx = cx.rem_euclid(nx);
-        }
-        if scene.periodic.y {
-            cy = cy.rem_euclid(ny);
-        }
-        (cx, cy)
-    };
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    let mut grid = HashGrid::new(scene, 2.0 * a_max);
     for (k, d) in scene.disks.iter().enumerate() {
-        grid.entry(key(d.pos)).or_default().push(k);
+        grid.insert(d.pos, k);
     }
     let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for (&(cx, cy), members) in &grid {
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                let (mut ox, mut oy) = (cx + dx, cy + dy);
-                if scene.periodic.x {
-                    ox = ox.rem_euclid(nx);
-                }
-                if scene.periodic.y {
-                    oy = oy.rem_euclid(ny);
-                }
-                let Some(others) = grid.get(&(ox, oy)) else {
-                    continue;
-                };
-                for &i in members {
-                    for &j in others {
-                        if i < j {
-                            let (a, b) = (&scene.disks[i], &scene.disks[j]);
-                            let contact = a.radius() + b.radius();
-                            let distance = scene.separation(a.pos, b.pos).length();
-                            let overlap = contact - distance;
-                            if overlap > CONTACT_TOLERANCE * contact {
-                                pairs.push((i, j));
-                            }
-                        }
+    for (&key, members) in &grid.cells {
+        for &j in grid.around(key) {
+            for &i in members {
+                if i < j {
+                    let (a, b) = (&scene.disks[i], &scene.disks[j]);
+                    let contact = a.radius() + b.radius();
+                    let distance = scene.separation(a.pos, b.pos).length();
+                    let overlap = contact - distance;
+                    if overlap > CONTACT_TOLERANCE * contact {
+                        pairs.push((i, j));
                     }
                 }
             }
@@ -433,4 +370,57 @@ fn check_overlaps(scene: &Scene, a_max: f64) -> Result<(), SceneError> {
         });
     }
     Ok(())
+}
+
+/// A hash grid of indices over the scene's domain, cells of side `cell`,
+/// wrapped in periodic directions, so that the 3 x 3 cells around a point
+/// hold everything within one cell side of it.
+struct HashGrid<'a> {
+    scene: &'a Scene,
+    cell: f64,
+    /// Cells per periodic direction (wrapping neighbours are found).
+    n: (i64, i64),
+    cells: HashMap<(i64, i64), Vec<usize>>,
+}
+
+impl<'a> HashGrid<'a> {
+    fn new(scene: &'a Scene, cell: f64) -> Self {
+        let size = scene.domain.size();
+        let nper = |len: f64| ((len / cell).floor() as i64).max(1);
+        Self {
+            scene,
+            cell,
+            n: (nper(size.x), nper(size.y)),
+            cells: HashMap::new(),
+        }
+    }
+
+    fn wrap(&self, (cx, cy): (i64, i64)) -> (i64, i64) {
+        let p = self.scene.periodic;
+        (
+            if p.x { cx.rem_euclid(self.n.0) } else { cx },
+            if p.y { cy.rem_euclid(self.n.1) } else { cy },
+        )
+    }
+
+    fn key(&self, p: Vec2) -> (i64, i64) {
+        let rel = p - self.scene.domain.min;
+        self.wrap((
+            (rel.x / self.cell).floor() as i64,
+            (rel.y / self.cell).floor() as i64,
+        ))
+    }
+
+    fn insert(&mut self, p: Vec2, index: usize) {
+        let k = self.key(p);
+        self.cells.entry(k).or_default().push(index);
+    }
+
+    /// The indices in the 3 x 3 cells around cell `(cx, cy)`.
+    fn around(&self, (cx, cy): (i64, i64)) -> impl Iterator<Item = &usize> + '_ {
+        (-1..=1)
+            .flat_map(move |dx| (-1..=1).map(move |dy| self.wrap((cx + dx, cy + dy))))
+            .filter_map(|k| self.cells.get(&k))
+            .flatten()
+    }
 }
