@@ -1299,6 +1299,30 @@ impl Engine {
     fn collide_wall(&mut self, i: usize, w: usize, obs: &mut impl Observer) -> Result<(), EdError> {
         self.advance(i);
         let normal = self.walls[w].normal;
+        debug_assert!(
+            {
+                let a = self.kin[i].radius;
+                let gap = normal.dot(self.kin[i].pos) - self.walls[w].offset - a;
+                -gap <= 1e-8 * a
+            },
+            "disk {i} crosses wall {w} by more than 1e-8 of its radius at a collision at t = {}",
+            self.now
+        );
+        self.collide_immobile(i, w, normal, obs)
+    }
+
+    /// Collision of disk `i`, brought up to date, with an immobile partner
+    /// of wall `w` (the wall itself or one of its wall disks) along
+    /// `normal` (from the partner to the disk): Walton's wall rule with
+    /// the wall's material and the TC model, the TC lift, the counters,
+    /// the record (as a collision with wall `w`), and `i`'s re-prediction.
+    fn collide_immobile(
+        &mut self,
+        i: usize,
+        w: usize,
+        normal: Vec2,
+        obs: &mut impl Observer,
+    ) -> Result<(), EdError> {
         let m = self.effective(self.walls[w].material, i, None);
         let o = rules::wall(normal, &self.body(i), &m);
         self.kin[i].vel = o.i.vel;
@@ -1308,15 +1332,6 @@ impl Engine {
         self.props[i].collisions += 1;
         self.props[i].last = self.now;
         self.stats.wall_collisions += 1;
-        debug_assert!(
-            {
-                let a = self.kin[i].radius;
-                let gap = normal.dot(self.kin[i].pos) - self.walls[w].offset - a;
-                -gap <= 1e-8 * a
-            },
-            "disk {i} crosses wall {w} by more than 1e-8 of its radius after a collision at t = {}",
-            self.now
-        );
         self.check_finite(i)?;
         obs.on_collision(&CollisionRecord {
             time: self.now,

@@ -177,34 +177,16 @@ impl Engine {
         let w = wd.wall;
         let dr = self.min_image(self.kin[i].pos - wd.pos);
         let normal = dr / dr.length();
-        let m = self.effective(self.walls[w].material, i, None);
-        let o = rules::wall(normal, &self.body(i), &m);
-        self.kin[i].vel = o.i.vel;
-        self.props[i].spin = o.i.spin;
-        let (lift, gained) = self.tc_lift(i, normal);
-        self.kin[i].version = self.kin[i].version.wrapping_add(1);
-        self.props[i].collisions += 1;
-        self.props[i].last = self.now;
-        self.stats.wall_collisions += 1;
-        self.stats.wall_disk_collisions += 1;
         debug_assert!(
             {
                 let s = self.kin[i].radius + wd.radius();
                 s - dr.length() <= 1e-8 * s
             },
-            "disk {i} overlaps wall disk {k} by more than 1e-8 of contact after a collision at t = {}",
+            "disk {i} overlaps wall disk {k} by more than 1e-8 of contact at a collision at t = {}",
             self.now
         );
-        self.check_finite(i)?;
-        obs.on_collision(&CollisionRecord {
-            time: self.now,
-            i: self.id(i),
-            partner: Partner::Wall(w),
-            normal,
-            impulse: o.impulse + lift,
-            energy_lost: o.energy_lost - gained,
-        });
-        self.predict(i)
+        self.stats.wall_disk_collisions += 1;
+        self.collide_immobile(i, w, normal, obs)
     }
 
     /// Adds every disk overlapping a wall disk of an active wall to `out`
