@@ -186,18 +186,11 @@ fn ed_fall(p: &PipeFallParams, every: f64) -> f64 {
     .unwrap();
     let bottom = scene.wall_with_role(WallRole::Bottom).unwrap();
     e.remove_wall(bottom).unwrap();
-    let walls: Vec<scene::Material> = scene
-        .walls
-        .iter()
-        .map(|w| {
-            if w.role == WallRole::Side {
-                p.wall_material()
-            } else {
-                w.material
-            }
-        })
-        .collect();
-    e.set_materials(p.disk_material(), &walls).unwrap();
+    e.set_materials(
+        p.disk_material(),
+        &scene.materials_with_sides(p.wall_material()),
+    )
+    .unwrap();
     let a_min = scene.disks.iter().map(|d| d.radius()).fold(1.0, f64::min);
     let bounds = row_bounds(&scene, a_min);
     let mut deepest = 0.0f64;

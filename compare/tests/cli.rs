@@ -476,12 +476,9 @@ fn a_pipe_fall_params_toml_reruns_the_same_run() {
 
 /// The value of `column` in a pipe-fall run's summary.csv.
 fn pipe_summary(dir: &std::path::Path, column: &str) -> String {
-    let text = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
-    let mut rows = text.lines().filter(|l| !l.starts_with('#'));
-    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
-    let values: Vec<&str> = rows.next().unwrap().split(',').collect();
-    let k = header.iter().position(|h| *h == column).unwrap();
-    values[k].to_string()
+    let t = compare::output::read_csv(&dir.join("summary.csv")).unwrap();
+    let k = t.header.iter().position(|h| h == column).unwrap();
+    t.rows[0][k].clone()
 }
 
 #[test]

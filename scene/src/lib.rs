@@ -134,6 +134,22 @@ impl Scene {
         self.wall_disks.len() - 1
     }
 
+    /// The materials of every wall, in wall order, with the side walls'
+    /// replaced by `side` (the other walls keep their own): what a pipe
+    /// run hands the engines when its walls' friction comes on.
+    pub fn materials_with_sides(&self, side: Material) -> Vec<Material> {
+        self.walls
+            .iter()
+            .map(|w| {
+                if w.role == WallRole::Side {
+                    side
+                } else {
+                    w.material
+                }
+            })
+            .collect()
+    }
+
     /// Index of the first wall with this role, if any.
     pub fn wall_with_role(&self, role: WallRole) -> Option<usize> {
         self.walls.iter().position(|w| w.role == role)

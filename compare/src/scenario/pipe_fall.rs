@@ -927,18 +927,10 @@ impl<'a> Run<'a> {
         )?;
         // t = 0: the bottom goes, dissipation and friction come on.
         engine.remove_wall(bottom)?;
-        let wall_materials: Vec<scene::Material> = scene
-            .walls
-            .iter()
-            .map(|w| {
-                if w.role == WallRole::Side {
-                    p.wall_material()
-                } else {
-                    w.material
-                }
-            })
-            .collect();
-        engine.set_materials(p.disk_material(), &wall_materials)?;
+        engine.set_materials(
+            p.disk_material(),
+            &scene.materials_with_sides(p.wall_material()),
+        )?;
 
         let geometry = Geometry {
             x_left: pipe.x_left,

@@ -56,7 +56,7 @@ use crate::observables::velocity::{centre_of_mass, free_fall, layer_velocities};
 use crate::observables::Pipe;
 use crate::output::{num, CsvOut};
 use rayon::prelude::*;
-use scene::{CollisionRecord, Scene, Snapshot, WallRole};
+use scene::{CollisionRecord, Snapshot, WallRole};
 use std::path::Path;
 use std::sync::atomic::AtomicU64;
 use std::time::Instant;
@@ -328,22 +328,6 @@ pub fn schedule(p: &ShortFallParams) -> Vec<f64> {
     t
 }
 
-/// The materials of every wall after the release: side walls get the
-/// run's wall material, the (removed) bottom keeps its own.
-fn wall_materials(scene: &Scene, p: &ShortFallParams) -> Vec<scene::Material> {
-    scene
-        .walls
-        .iter()
-        .map(|w| {
-            if w.role == WallRole::Side {
-                p.wall_material()
-            } else {
-                w.material
-            }
-        })
-        .collect()
-}
-
 /// Runs both engines on one packing (protocol steps 2 and 3).
 fn run_realization(
     p: &ShortFallParams,
@@ -357,7 +341,7 @@ fn run_realization(
         .wall_with_role(WallRole::Bottom)
         .ok_or_else(|| CompareError::Inconsistent("the packing has no bottom wall".into()))?;
     let times = schedule(p);
-    let walls = wall_materials(scene, p);
+    let walls = scene.materials_with_sides(p.wall_material());
     let n = scene.disks.len() as f64;
 
     // Event-driven run.
