@@ -4,29 +4,18 @@
 //! file, byte for byte, not only on a summary; the one file left out is
 //! `timing.toml` (wall-clock time).
 
+mod common;
+
 use compare::scenario::pipe_fall::{self, PipeFall, PipeFallParams, RunEnd, RunOptions};
 use compare::sweep::{parse_axis, run_sweep};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Every file under `dir` (relative path -> bytes), wall-clock timings
-/// left out.
+/// Every file under `dir` (relative path -> bytes), the wall-clock
+/// timings (`timing.toml`, in any folder) left out.
 fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<PathBuf, Vec<u8>>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(root, &p, out);
-            } else if p.file_name().unwrap() != "timing.toml" {
-                out.insert(
-                    p.strip_prefix(root).unwrap().to_path_buf(),
-                    std::fs::read(&p).unwrap(),
-                );
-            }
-        }
-    }
-    let mut m = BTreeMap::new();
-    walk(dir, dir, &mut m);
+    let mut m = common::files(dir);
+    m.retain(|p, _| p.file_name().unwrap() != "timing.toml");
     m
 }
 

@@ -5,6 +5,8 @@
 //! time); an unusable checkpoint is refused with exit status 2 and one
 //! line. Everything runs through the `compare` binary.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -50,33 +52,13 @@ fn ok(o: &Output) -> &Output {
     o
 }
 
-/// Every file under `dir` (relative path -> bytes).
-fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<PathBuf, Vec<u8>>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(root, &p, out);
-            } else {
-                out.insert(
-                    p.strip_prefix(root).unwrap().to_path_buf(),
-                    std::fs::read(&p).unwrap(),
-                );
-            }
-        }
-    }
-    let mut m = BTreeMap::new();
-    walk(dir, dir, &mut m);
-    m
-}
-
 /// The only file allowed to differ: the wall-clock timings.
 const WALL_CLOCK: &str = "timing.toml";
 
 /// Asserts that two output folders hold the same files with the same
 /// bytes, `timing.toml` excepted (it must exist in both).
 fn assert_same_outputs(a: &Path, b: &Path) {
-    let (mut fa, mut fb) = (files(a), files(b));
+    let (mut fa, mut fb) = (common::files(a), common::files(b));
     assert!(fa.remove(Path::new(WALL_CLOCK)).is_some());
     assert!(fb.remove(Path::new(WALL_CLOCK)).is_some());
     let names = |m: &BTreeMap<PathBuf, Vec<u8>>| m.keys().cloned().collect::<Vec<_>>();
