@@ -51,7 +51,7 @@ use wall_disks::WallDisks;
 
 use crate::cells::{Grid, Lists, NONE};
 use crate::mem::{huge_vec, huge_with_capacity};
-use crate::predict;
+use crate::predict::{self, PairScan};
 use crate::queue::{EventQueue, Queue};
 use crate::rules::{self, Body};
 use crate::{Axis, EdError, EdParams, Event, EventKind, Neighbours, Observer};
@@ -533,6 +533,23 @@ struct Best {
 }
 
 impl Best {
+    /// A pair candidate `j` (collision counter `version`) that passed the
+    /// scan's pre-test, with its contact time `t`: taken if it is earlier.
+    #[inline(always)]
+    fn pair(&mut self, scan: &mut PairScan, t: f64, j: u32, version: u32) {
+        if t < self.pend.time {
+            self.pend = Pending {
+                time: t,
+                kind: PendKind::Pair,
+                a: j,
+                b: version,
+            };
+            scan.improved(t);
+        } else if t.is_nan() {
+            self.nan = true;
+        }
+    }
+
     #[inline]
     fn consider(&mut self, time: f64, what: Pend) {
         if time < self.pend.time {
@@ -1636,21 +1653,14 @@ impl Engine {
         best: &mut Best,
     ) {
         let a = self.kin[i].radius;
+        let mut pairs = PairScan::new(self.now, best.pend.time);
         for &e in entries {
             let j = e & NB_MASK;
             let s = self.nb.shifts[(e >> NB_BITS) as usize];
             let k = &self.kin[j as usize];
             let (rj, vj) = self.extrapolate::<G>(k);
-            let t = self.now + predict::pair_time_or_inf(r - (rj + s), v - vj, a + k.radius);
-            if t < best.pend.time {
-                best.pend = Pending {
-                    time: t,
-                    kind: PendKind::Pair,
-                    a: j,
-                    b: k.version,
-                };
-            } else if t.is_nan() {
-                best.nan = true;
+            if let Some(t) = pairs.time(r - (rj + s), v - vj, a + k.radius) {
+                best.pair(&mut pairs, t, j, k.version);
             }
         }
     }
@@ -1695,9 +1705,10 @@ impl Engine {
     ///
     /// `i` itself may be in the cell: it has `dr = shift`, `dv = 0`, so
     /// `dr.dv = 0` and the pair test rejects it like any separating pair.
-    /// The contact time comes from the branch-free kernel
-    /// [`predict::pair_time_or_inf`]; the only branch left per neighbour,
-    /// "is it the best so far", is rarely taken, so it predicts well. Every
+    /// The contact time comes from [`PairScan`] (the root of
+    /// [`predict::pair_time_or_inf`], bit for bit, with the division only
+    /// for candidates that may win); the only branch left per neighbour,
+    /// "may it beat the best so far", is rarely taken, so it predicts well. Every
     /// list ends with the ghost, which is evaluated like a neighbour and
     /// never wins (empty cells cost one kernel call and no branch).
     #[inline(always)]
@@ -1711,20 +1722,13 @@ impl Engine {
         best: &mut Best,
     ) {
         let ai = self.kin[i].radius;
+        let mut pairs = PairScan::new(self.now, best.pend.time);
         let mut j = self.head[cell];
         loop {
             let k = &self.kin[j as usize];
             let (rj, vj) = self.extrapolate::<G>(k);
-            let t = self.now + predict::pair_time_or_inf(r - (rj + shift), v - vj, ai + k.radius);
-            if t < best.pend.time {
-                best.pend = Pending {
-                    time: t,
-                    kind: PendKind::Pair,
-                    a: j,
-                    b: k.version,
-                };
-            } else if t.is_nan() {
-                best.nan = true;
+            if let Some(t) = pairs.time(r - (rj + shift), v - vj, ai + k.radius) {
+                best.pair(&mut pairs, t, j, k.version);
             }
             j = k.next;
             if j == self.ghost {

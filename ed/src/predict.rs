@@ -91,6 +91,86 @@ pub fn pair_time_or_inf(dr: Vec2, dv: Vec2, s: f64) -> f64 {
     }
 }
 
+/// Relative margin of the division-free pre-test of [`PairScan`]: many
+/// rounding errors (each at most `2^-53`, about `1.1e-16`) wide, so the
+/// pre-test never rejects a contact that would win, and narrow enough that
+/// it lets through only candidates within `1e-12` of the best time.
+const PRETEST_MARGIN: f64 = 1e-12;
+
+/// The earliest pair contact among a scan's candidates, bit for bit what
+/// `now + pair_time_or_inf(dr, dv, s) < best` over each candidate gives,
+/// but with the division done only for the few candidates that can win.
+///
+/// With `q = sqrt(disc) - b > 0` the contact is `now + max(c / q, 0)`; it
+/// cannot beat the best time `T` unless `c <= q (T - now)`. The test runs
+/// with the reach `(T - now) (1 + 1e-12)`, which covers the rounding of
+/// the subtraction, the product and the quotient, so a rejected candidate
+/// always has `fl(now + c / q) >= T` (rounding is monotone and `T` is a
+/// float). Every other candidate (including every NaN or infinite case,
+/// for which the comparison is false) takes the exact path: the same
+/// expression as [`pair_time_or_inf`]. Per candidate that leaves one
+/// square root and no division on the usual path, and one branch that is
+/// rarely taken.
+#[derive(Debug, Clone, Copy)]
+pub struct PairScan {
+    now: f64,
+    reach: f64,
+}
+
+impl PairScan {
+    /// A scan at time `now` against the best time so far `best`.
+    #[inline(always)]
+    pub fn new(now: f64, best: f64) -> Self {
+        Self {
+            now,
+            reach: (best - now) * (1.0 + PRETEST_MARGIN),
+        }
+    }
+
+    /// The candidate's contact time if it may beat the best (`None` if it
+    /// certainly does not); the caller compares it with the best exactly
+    /// and, if it wins, calls [`PairScan::improved`].
+    #[inline(always)]
+    pub fn time(&self, dr: Vec2, dv: Vec2, s: f64) -> Option<f64> {
+        let b = dr.dot(dv);
+        let c = dr.length_squared() - s * s;
+        let disc = b * b - dv.length_squared() * c;
+        let q = disc.sqrt() - b;
+        // One branch, rarely taken, instead of three unpredictable ones:
+        // `u < 0` iff `b < 0` and `disc > 0`, `w < 0` iff `c < q reach`
+        // (the sign of a difference of two floats is exact). A NaN makes
+        // the test false only where the exact path would reject too.
+        let u = max_sel(b, -disc);
+        let w = c - q * self.reach;
+        if max_sel(u, w) < 0.0 {
+            let dt = if b < 0.0 && disc > 0.0 {
+                (c / q).max(0.0)
+            } else {
+                f64::INFINITY
+            };
+            Some(self.now + dt)
+        } else {
+            None
+        }
+    }
+
+    /// The best time is now `best`.
+    #[inline(always)]
+    pub fn improved(&mut self, best: f64) {
+        self.reach = (best - self.now) * (1.0 + PRETEST_MARGIN);
+    }
+}
+
+/// `max(a, b)` as one `maxsd` (`b` if either is NaN), unlike `f64::max`.
+#[inline(always)]
+fn max_sel(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// First time `t >= 0` at which `x(t) = v t + a t^2 / 2` reaches the level
 /// `h` moving upwards (`x' > 0` there), or `0` if the level is already
 /// passed (`h <= 0`) and `v > 0`. `None` if it never does.
@@ -272,6 +352,65 @@ mod tests {
             let a = pair_time(dr, dv, s).unwrap_or(f64::INFINITY);
             let b = pair_time_or_inf(dr, dv, s);
             assert_eq!(a.to_bits(), b.to_bits(), "dr {dr:?} dv {dv:?} s {s}");
+        }
+    }
+
+    /// The decision and the time the scan takes from [`PairScan`] against
+    /// the plain kernel: `Some(t)` with `t < best` exactly when
+    /// `now + pair_time_or_inf < best`, with the same bits.
+    fn scan_agrees(now: f64, best: f64, dr: Vec2, dv: Vec2, s: f64) {
+        let plain = now + pair_time_or_inf(dr, dv, s);
+        let wins = plain < best;
+        let scanned = PairScan::new(now, best).time(dr, dv, s);
+        let scan_wins = scanned.is_some_and(|t| t < best);
+        assert_eq!(
+            wins, scan_wins,
+            "now {now:e} best {best:e} dr {dr:?} dv {dv:?} s {s}: plain {plain:e}, scan {scanned:?}"
+        );
+        if wins {
+            assert_eq!(scanned.unwrap().to_bits(), plain.to_bits());
+        }
+    }
+
+    #[test]
+    fn pretest_never_drops_a_winner() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let ulp = |t: f64, k: i64| f64::from_bits((t.to_bits() as i64 + k) as u64);
+        for _ in 0..200_000 {
+            let now = if rng.random_bool(0.5) {
+                0.0
+            } else {
+                rng.random_range(0.0..1e4)
+            };
+            let s = rng.random_range(0.5..2.0);
+            let dr = Vec2::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+            let dv = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+            let plain = now + pair_time_or_inf(dr, dv, s);
+            // Best times at and around this contact (the ties and the
+            // neighbouring floats are where a pre-test could go wrong),
+            // far off, at `now`, and none yet.
+            let mut bests = vec![now, f64::INFINITY, now + rng.random_range(0.0..5.0)];
+            if plain.is_finite() {
+                bests.extend((-3..=3).map(|k| ulp(plain, k)));
+                bests.push(plain * (1.0 + 1e-13));
+                bests.push(plain * (1.0 - 1e-13));
+            }
+            for best in bests.into_iter().filter(|&b| b >= now) {
+                scan_agrees(now, best, dr, dv, s);
+            }
+        }
+        // Overlaps (approaching: contact at once) and the just-collided
+        // pair (overlapping by round-off, separating: never).
+        for (dr, dv) in [
+            (Vec2::new(2.0 - 1e-15, 0.0), Vec2::new(-1.0, 0.0)),
+            (Vec2::new(2.0 - 1e-15, 0.0), Vec2::new(1.0, 0.0)),
+            (Vec2::ZERO, Vec2::ZERO),
+            (Vec2::new(3.0, 0.0), Vec2::ZERO),
+        ] {
+            for best in [1.0, 1.0 + 1e-15, f64::INFINITY] {
+                scan_agrees(1.0, best, dr, dv, 2.0);
+            }
         }
     }
 
