@@ -83,6 +83,12 @@ impl Grid {
         }
     }
 
+    /// The width of a cell along x and y, m (edge cells of an open side
+    /// reach to infinity beyond it).
+    pub fn cell_width(&self) -> Vec2 {
+        self.width
+    }
+
     /// Total number of cells.
     pub fn len(&self) -> usize {
         self.n[0] * self.n[1]

@@ -45,8 +45,11 @@ use scene::{CollisionRecord, Material, Partner, Scene, Snapshot, Vec2};
 
 mod checkpoint;
 mod rescale;
+mod slots;
 mod wall_disks;
+
 pub use checkpoint::Checkpoint;
+use slots::CellSlots;
 use wall_disks::WallDisks;
 
 use crate::cells::{Grid, Lists, NONE};
@@ -71,9 +74,6 @@ struct Kin {
     /// Collision counter for invalidation: bumped whenever the trajectory
     /// changes (collision, exit).
     version: u32,
-    /// Next particle in the same cell (the ghost at the end): kept here so
-    /// a neighbour scan touches one cache line per neighbour.
-    next: u32,
     /// Linear index of its cell.
     cell: u32,
     /// Its index in the scene (the engine numbers disks in spatial order,
@@ -162,15 +162,13 @@ impl Crossing {
     };
 }
 
-/// A particle's scheduling state, kept together (56 bytes): its best
-/// trajectory event, its next crossing, its cell and its list link.
+/// A particle's scheduling state, kept together (48 bytes): its best
+/// trajectory event, its next crossing and its cell.
 #[derive(Debug, Clone, Copy)]
 struct Sched {
     pend: Pending,
     cross: Crossing,
     coords: [u32; 2],
-    /// Previous particle in the same cell (for O(1) removal).
-    prev: u32,
 }
 
 /// What only collisions need: kept apart from the hot free-flight data,
@@ -498,18 +496,17 @@ pub struct Engine {
     disk_material: Material,
     outflow_y: Option<f64>,
     grid: Grid,
-    /// First particle of each cell's list (the ghost if empty).
-    head: Vec<u32>,
-    /// Index of the ghost record, `N`: one extra `Kin` with a NaN position
-    /// that ends every cell list. A scan evaluates each cell's head without
-    /// asking whether the cell is empty (a coin flip for the branch
-    /// predictor at the densities of interest); against the ghost the pair
-    /// kernel's comparisons are false and it returns "no contact".
+    /// The members of each cell.
+    cells: CellSlots,
+    /// The gather buffer of the scans (9 cells' slots).
+    scratch: Vec<u32>,
+    /// Index of the ghost record, `N`: one extra `Kin` with a NaN position,
+    /// the value of the cells' unused slots (a valid record to read).
     ghost: u32,
     kin: Vec<Kin>,
-    /// Neighbour lists ([`Neighbours::List`]); then `grid`, `head` and the
-    /// cell links (`Kin::next`, `Kin::cell`, `Sched::prev`,
-    /// `Sched::coords`) form the grid of shell centres instead of positions.
+    /// Neighbour lists ([`Neighbours::List`]); then `grid`, `cells`,
+    /// `Kin::cell` and `Sched::coords` form the grid of shell centres
+    /// instead of positions.
     lists: bool,
     nb: NbLists,
     /// Largest radius, m.
@@ -634,6 +631,17 @@ impl Engine {
             4 * n + 4096,
         );
         let order = spatial_order(scene, &grid, params.renumber);
+        // The slots a cell starts with: Oler's bound for the members'
+        // reference points, which are at least a contact distance apart
+        // (less a round-off margin), shell centres up to 2 sqrt(2) delta
+        // less (see `slots`).
+        let gap = 2.0 * a_min * (1.0 - 1e-6) - 2.0 * std::f64::consts::SQRT_2 * delta;
+        let w = grid.cell_width();
+        let slots = if n == 0 {
+            1
+        } else {
+            slots::oler_bound(w.x, w.y, gap).min(n)
+        };
         let nb = if lists {
             let lines = (cap + 1).div_ceil(16);
             let shifts = image_shifts(&grid);
@@ -670,7 +678,8 @@ impl Engine {
             disk_material: scene.material,
             outflow_y: scene.outflow_y,
             queue: Queue::new(params.queue, n),
-            head: huge_vec(grid.len(), n as u32),
+            cells: CellSlots::new(grid.len(), slots, n as u32),
+            scratch: Vec::new(),
             ghost: n as u32,
             grid,
             kin: huge_with_capacity(n + 1),
@@ -700,7 +709,6 @@ impl Engine {
                     pend: Pending::NONE,
                     cross: Crossing::NONE,
                     coords: [0, 0],
-                    prev: NONE,
                 },
             ),
             now: 0.0,
@@ -726,14 +734,13 @@ impl Engine {
                 t: 0.0,
                 radius: d.radius(),
                 version: 0,
-                next: n as u32,
                 cell: cell as u32,
                 id: k,
             });
             if lists {
                 e.nb.centre[i] = pos;
             }
-            e.cell_insert(cell, i);
+            e.cell_insert(cell, i)?;
         }
         e.kin.push(Kin {
             pos: Vec2::NAN,
@@ -741,7 +748,6 @@ impl Engine {
             t: 0.0,
             radius: 0.0,
             version: 0,
-            next: n as u32,
             cell: u32::MAX,
             id: u32::MAX,
         });
@@ -1175,31 +1181,24 @@ impl Engine {
         self.sched[i].coords.map(|x| x as usize)
     }
 
-    /// Puts `i` at the front of cell `c`'s list.
-    fn cell_insert(&mut self, c: usize, i: usize) {
-        let h = self.head[c];
-        self.kin[i].next = h;
-        self.kin[i].cell = c as u32;
-        self.sched[i].prev = NONE;
-        if h != self.ghost {
-            self.sched[h as usize].prev = i as u32;
+    /// Puts `i` last in cell `c`.
+    fn cell_insert(&mut self, c: usize, i: usize) -> Result<(), EdError> {
+        if !self.cells.insert(c, i as u32) {
+            return Err(EdError::CellFull {
+                cell: c,
+                max: slots::MAX_MEMBERS,
+                particle: self.id(i),
+                time: self.now,
+            });
         }
-        self.head[c] = i as u32;
+        self.kin[i].cell = c as u32;
+        Ok(())
     }
 
-    /// Takes `i` out of its cell's list.
+    /// Takes `i` out of its cell.
     fn cell_remove(&mut self, i: usize) {
-        let (p, n) = (self.sched[i].prev, self.kin[i].next);
-        if p == NONE {
-            self.head[self.kin[i].cell as usize] = n;
-        } else {
-            self.kin[p as usize].next = n;
-        }
-        if n != self.ghost {
-            self.sched[n as usize].prev = p;
-        }
-        self.kin[i].next = self.ghost;
-        self.sched[i].prev = NONE;
+        let found = self.cells.remove(self.kin[i].cell as usize, i as u32);
+        debug_assert!(found, "disk {i} missing from its cell {}", self.kin[i].cell);
     }
 
     /// The TC model: elastic and smooth if `i` (or `j`) collided less than
@@ -1392,7 +1391,7 @@ impl Engine {
         coords[a] = k;
         let cell = self.grid.index(coords);
         self.cell_remove(i);
-        self.cell_insert(cell, i);
+        self.cell_insert(cell, i)?;
         self.sched[i].coords = coords.map(|x| x as u32);
 
         let (r, v) = self.state_at(i);
@@ -1400,7 +1399,11 @@ impl Engine {
             pend: self.sched[i].pend,
             nan: false,
         };
+        let mut pairs = PairScan::new(self.now, best.pend.time);
         if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
+            // The newly adjacent row (or column) of up to three cells.
+            let mut row = [(0, Vec2::ZERO); 3];
+            let mut m = 0;
             for d in [-1, 0, 1] {
                 let Some((kb, sb)) = self.grid.offset(b, coords[b], d) else {
                     continue;
@@ -1411,12 +1414,35 @@ impl Engine {
                 let mut s = Vec2::ZERO;
                 s[a] = sa;
                 s[b] = sb;
-                let cell = self.grid.index(cc);
-                if self.has_gravity {
-                    self.scan::<true>(i, r, v, cell, s, &mut best);
-                } else {
-                    self.scan::<false>(i, r, v, cell, s, &mut best);
+                row[m] = (self.grid.index(cc), s);
+                m += 1;
+            }
+            let row = &row[..m];
+            if row.iter().all(|&(_, s)| s == row[0].1) {
+                // One image shift (away from periodic corners): gathered.
+                self.fit_scratch(row.len());
+                let mut cells = [0; 3];
+                for (k, &(cell, _)) in row.iter().enumerate() {
+                    cells[k] = cell;
                 }
+                let n = self.cells.gather(&cells[..m], &mut self.scratch);
+                let (members, s) = (&self.scratch[..n], row[0].1);
+                if self.has_gravity {
+                    self.scan::<true>(i, r, v, members, s, &mut pairs, &mut best);
+                } else {
+                    self.scan::<false>(i, r, v, members, s, &mut pairs, &mut best);
+                }
+            } else {
+                for &(cell, s) in row {
+                    let members = self.cells.members(cell);
+                    if self.has_gravity {
+                        self.scan::<true>(i, r, v, members, s, &mut pairs, &mut best);
+                    } else {
+                        self.scan::<false>(i, r, v, members, s, &mut pairs, &mut best);
+                    }
+                }
+            }
+            for &(cell, s) in row {
                 if self.wall_disks.any() {
                     let a = self.kin[i].radius;
                     if self.has_gravity {
@@ -1458,7 +1484,7 @@ impl Engine {
         let cell = self.grid.index(c);
         if cell != self.kin[i].cell as usize {
             self.cell_remove(i);
-            self.cell_insert(cell, i);
+            self.cell_insert(cell, i)?;
         }
         self.nb.centre[i] = r;
         self.sched[i].coords = c.map(|x| x as u32);
@@ -1511,11 +1537,9 @@ impl Engine {
         let (stencil, m) = self.stencil(c);
         for &(cell, s) in &stencil[..m] {
             let code = shift_code(s);
-            let mut j = self.head[cell];
-            while j != self.ghost {
+            for &j in self.cells.members(cell) {
                 let ju = j as usize;
                 let k = &self.kin[ju];
-                let next = k.next;
                 if ju != i && ju >= min_j {
                     let d = r - (self.nb.centre[ju] + s);
                     let out = (d.abs() - reach).max(Vec2::ZERO);
@@ -1536,7 +1560,6 @@ impl Engine {
                         }
                     }
                 }
-                j = next;
             }
         }
         Ok(())
@@ -1666,16 +1689,22 @@ impl Engine {
     }
 
     /// Full prediction over the 3 x 3 cells ([`Neighbours::CellList`]).
+    ///
+    /// Away from periodic edges the cells' slots are gathered into one
+    /// buffer first ([`CellSlots::gather`]), so the scan is one loop over
+    /// exactly the members, whatever the cells' occupancies.
     #[inline(always)]
     fn predict_with<const G: bool>(&mut self, i: usize) -> Result<(), EdError> {
         let (r, v) = self.extrapolate::<G>(&self.kin[i]);
         let a = self.kin[i].radius;
         let mut best = self.best_trajectory(r, v, a);
+        let mut pairs = PairScan::new(self.now, best.pend.time);
         let c = self.coords(i);
         if let Some(cells) = self.grid.interior_stencil(c) {
-            for cell in cells {
-                self.scan::<G>(i, r, v, cell, Vec2::ZERO, &mut best);
-            }
+            self.fit_scratch(cells.len());
+            let n = self.cells.gather(&cells, &mut self.scratch);
+            let members = &self.scratch[..n];
+            self.scan::<G>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
             if self.wall_disks.any() {
                 for cell in cells {
                     self.scan_wall_disks::<G>(r, v, a, cell, Vec2::ZERO, &mut best);
@@ -1689,9 +1718,10 @@ impl Engine {
                 };
                 for &(cx, sx) in cols.iter().flatten() {
                     let cell = self.grid.index([cx, cy]);
-                    self.scan::<G>(i, r, v, cell, Vec2::new(sx, sy), &mut best);
+                    let s = Vec2::new(sx, sy);
+                    let members = self.cells.members(cell);
+                    self.scan::<G>(i, r, v, members, s, &mut pairs, &mut best);
                     if self.wall_disks.any() {
-                        let s = Vec2::new(sx, sy);
                         self.scan_wall_disks::<G>(r, v, a, cell, s, &mut best);
                     }
                 }
@@ -1700,39 +1730,43 @@ impl Engine {
         self.schedule(i, r, v, &best)
     }
 
-    /// Pair candidates of `i` (at `r`, `v` now) in cell `cell`, whose
-    /// members appear shifted by `shift` (periodic images).
+    /// Makes the gather buffer hold the slots of `cells` cells (it grows
+    /// only when the cells' capacity does).
+    #[inline(always)]
+    fn fit_scratch(&mut self, cells: usize) {
+        let need = cells * self.cells.capacity();
+        if self.scratch.len() < need {
+            self.scratch.resize(need, self.ghost);
+        }
+    }
+
+    /// Pair candidates of `i` (at `r`, `v` now) among `members`, which
+    /// appear shifted by `shift` (periodic images).
     ///
-    /// `i` itself may be in the cell: it has `dr = shift`, `dv = 0`, so
+    /// `i` itself may be among them: it has `dr = shift`, `dv = 0`, so
     /// `dr.dv = 0` and the pair test rejects it like any separating pair.
     /// The contact time comes from [`PairScan`] (the root of
     /// [`predict::pair_time_or_inf`], bit for bit, with the division only
-    /// for candidates that may win); the only branch left per neighbour,
-    /// "may it beat the best so far", is rarely taken, so it predicts well. Every
-    /// list ends with the ghost, which is evaluated like a neighbour and
-    /// never wins (empty cells cost one kernel call and no branch).
+    /// for candidates that may win); the only branch per candidate, "may
+    /// it beat the best so far", is rarely taken, so it predicts well.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn scan<const G: bool>(
         &self,
         i: usize,
         r: Vec2,
         v: Vec2,
-        cell: usize,
+        members: &[u32],
         shift: Vec2,
+        pairs: &mut PairScan,
         best: &mut Best,
     ) {
         let ai = self.kin[i].radius;
-        let mut pairs = PairScan::new(self.now, best.pend.time);
-        let mut j = self.head[cell];
-        loop {
+        for &j in members {
             let k = &self.kin[j as usize];
             let (rj, vj) = self.extrapolate::<G>(k);
             if let Some(t) = pairs.time(r - (rj + shift), v - vj, ai + k.radius) {
-                best.pair(&mut pairs, t, j, k.version);
-            }
-            j = k.next;
-            if j == self.ghost {
-                break;
+                best.pair(pairs, t, j, k.version);
             }
         }
     }
@@ -1819,15 +1853,13 @@ impl Engine {
                 if self.lists {
                     return;
                 }
-                // The heads of the next particle's 3 x 3 stencil, one line
-                // per row (wrapped rows; at an open edge a wrong row is a
-                // wasted hint, nothing more).
+                // The slots of the next particle's 3 x 3 stencil, the
+                // middle cell of each row (wrapped rows; at an open edge a
+                // wrong row is a wasted hint, nothing more).
                 let [nx, ny] = self.grid.n;
                 let [cx, cy] = sc.coords.map(|x| x as usize);
                 for dy in [ny - 1, 0, 1] {
-                    if let Some(h) = self.head.get(((cy + dy) % ny) * nx + cx) {
-                        prefetch(h);
-                    }
+                    self.cells.prefetch(((cy + dy) % ny) * nx + cx);
                 }
             }
         }

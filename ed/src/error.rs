@@ -76,6 +76,21 @@ pub enum EdError {
         time: f64,
     },
 
+    /// A cell of the engine's grid would hold more disks than a cell can
+    /// count (only in a very dilute scene on a grid capped at a few cells
+    /// per disk, with the disks crowding into one wide cell).
+    #[error("cell {cell} of the engine's grid would hold more than {max} disks when disk {particle} enters at t = {time:e} s, expected at most {max} per cell (a very dilute scene whose disks crowd into one of its wide cells: give it a smaller domain)")]
+    CellFull {
+        /// The cell's index (row-major).
+        cell: usize,
+        /// The most a cell can hold.
+        max: usize,
+        /// The disk that could not enter (scene index).
+        particle: usize,
+        /// Simulated time, s.
+        time: f64,
+    },
+
     /// The radii are too unequal for neighbour lists of bounded length.
     #[error("neighbour lists would need {capacity} entries per disk (radii from {a_min:e} m to {a_max:e} m), expected at most {max}; use Neighbours::CellList (or Auto) for such unequal radii")]
     ListCapacity {

@@ -7,12 +7,13 @@
 //! [`Checkpoint`] stores each particle's own time, position, velocity, spin,
 //! collision counter, collision count, last-collision time (the TC model,
 //! physics.md section 4), its pending trajectory event and its next cell
-//! crossing, the wall disks, the cell lists in their exact order (the order in which a
-//! neighbour scan meets candidates decides ties), the walls with their
+//! crossing, the wall disks, every cell's members in their exact order
+//! (the order in which a neighbour scan meets candidates decides ties),
+//! the walls with their
 //! current state (a removed bottom, changed materials), the stats, the
 //! collapse guard's window and the parameters; with neighbour lists
 //! ([`crate::Neighbours::List`]) also every list in its exact order and
-//! every shell centre (the shell-centre grid is held in the cell links).
+//! every shell centre (the shell-centre grid is held in the cells).
 //! [`Engine::from_checkpoint`]
 //! rebuilds the queue by setting every slot to the earlier of its pending
 //! event and its crossing, exactly what the engine had set; any queue
@@ -30,8 +31,8 @@
 //! A truncated, foreign, corrupted or inconsistent file is an
 //! [`EdError::Checkpoint`] naming what was wrong, never a panic: lengths
 //! are checked against the bytes left before anything is allocated, and
-//! [`Engine::from_checkpoint`] checks every index and the cell lists'
-//! links before it trusts them.
+//! [`Engine::from_checkpoint`] checks every index and every cell's members
+//! before it trusts them.
 
 use serde::{Deserialize, Serialize};
 
@@ -42,7 +43,7 @@ use crate::{CollapseGuard, Neighbours, QueueKind};
 /// The first bytes of every checkpoint.
 const MAGIC: &[u8; 8] = b"EDCKPT\r\n";
 /// The format version this build writes and reads.
-const VERSION: u32 = 3;
+const VERSION: u32 = 4;
 /// Bytes before the body: magic, version, length, checksum.
 const HEADER: usize = 8 + 4 + 8 + 8;
 
@@ -60,7 +61,8 @@ pub struct Checkpoint {
     walls: Vec<WallRecord>,
     wall_disks: Vec<WallDiskRecord>,
     grid: GridParts,
-    head: Vec<u32>,
+    /// Every cell's members, in order.
+    cells: Vec<Vec<u32>>,
     particles: Vec<ParticleRecord>,
     /// The neighbour lists, if the engine ran with them.
     lists: Option<ListsRecord>,
@@ -106,7 +108,6 @@ struct ParticleRecord {
     t: f64,
     radius: f64,
     version: u32,
-    next: u32,
     cell: u32,
     pend_time: f64,
     /// 0 none, 1 pair, 2 wall, 3 outflow, 4 wall disk.
@@ -117,7 +118,6 @@ struct ParticleRecord {
     cross_axis: u8,
     cross_forward: bool,
     coords: [u32; 2],
-    prev: u32,
     mass: f64,
     spin: f64,
     last: f64,
@@ -260,9 +260,12 @@ impl Checkpoint {
             w.len(g.edges[a].len());
             w.f64s(&g.edges[a]);
         }
-        w.len(self.head.len());
-        for &h in &self.head {
-            w.u32(h);
+        w.len(self.cells.len());
+        for members in &self.cells {
+            w.len(members.len());
+            for &i in members {
+                w.u32(i);
+            }
         }
         w.len(self.particles.len());
         for q in &self.particles {
@@ -271,7 +274,6 @@ impl Checkpoint {
             w.f64(q.t);
             w.f64(q.radius);
             w.u32(q.version);
-            w.u32(q.next);
             w.u32(q.cell);
             w.f64(q.pend_time);
             w.u8(q.pend_kind);
@@ -282,7 +284,6 @@ impl Checkpoint {
             w.bool(q.cross_forward);
             w.u32(q.coords[0]);
             w.u32(q.coords[1]);
-            w.u32(q.prev);
             w.f64(q.mass);
             w.f64(q.spin);
             w.f64(q.last);
@@ -397,11 +398,17 @@ impl Checkpoint {
             periodic,
             period,
         };
-        let n_cells = r.len("cell heads", 4)?;
-        let head = (0..n_cells)
-            .map(|_| r.u32("cell head"))
-            .collect::<Result<_, _>>()?;
-        let n_particles = r.len("particles", 136)?;
+        let n_cells = r.len("cells", 8)?;
+        let mut cells = Vec::with_capacity(n_cells);
+        for _ in 0..n_cells {
+            let m = r.len("cell members", 4)?;
+            cells.push(
+                (0..m)
+                    .map(|_| r.u32("cell member"))
+                    .collect::<Result<Vec<_>, _>>()?,
+            );
+        }
+        let n_particles = r.len("particles", 128)?;
         let mut particles = Vec::with_capacity(n_particles);
         for _ in 0..n_particles {
             particles.push(ParticleRecord {
@@ -410,7 +417,6 @@ impl Checkpoint {
                 t: r.f64("particle time")?,
                 radius: r.f64("radius")?,
                 version: r.u32("collision counter")?,
-                next: r.u32("cell link")?,
                 cell: r.u32("cell")?,
                 pend_time: r.f64("pending event time")?,
                 pend_kind: r.u8("pending event kind")?,
@@ -420,7 +426,6 @@ impl Checkpoint {
                 cross_axis: r.u8("crossing axis")?,
                 cross_forward: r.bool("crossing direction")?,
                 coords: [r.u32("cell column")?, r.u32("cell row")?],
-                prev: r.u32("cell link")?,
                 mass: r.f64("mass")?,
                 spin: r.f64("spin")?,
                 last: r.f64("last collision time")?,
@@ -470,7 +475,7 @@ impl Checkpoint {
             walls,
             wall_disks,
             grid,
-            head,
+            cells,
             particles,
             lists,
             stats,
@@ -496,7 +501,6 @@ impl Engine {
                     t: k.t,
                     radius: k.radius,
                     version: k.version,
-                    next: k.next,
                     cell: k.cell,
                     pend_time: s.pend.time,
                     pend_kind: s.pend.kind as u8,
@@ -506,7 +510,6 @@ impl Engine {
                     cross_axis: s.cross.axis,
                     cross_forward: s.cross.forward,
                     coords: s.coords,
-                    prev: s.prev,
                     mass: p.mass,
                     spin: p.spin,
                     last: p.last,
@@ -544,7 +547,7 @@ impl Engine {
                 })
                 .collect(),
             grid: self.grid.to_parts(),
-            head: self.head.clone(),
+            cells: self.cells.to_lists(),
             particles,
             lists: self.lists.then(|| ListsRecord {
                 delta: self.nb.delta,
@@ -592,10 +595,10 @@ impl Engine {
                 cp.grid.edges[1].len()
             ))
         })?;
-        if cp.head.len() != grid.len() {
+        if cp.cells.len() != grid.len() {
             return Err(bad(format!(
-                "{} cell heads, expected one per cell ({})",
-                cp.head.len(),
+                "{} cells' members, expected one list per cell ({})",
+                cp.cells.len(),
                 grid.len()
             )));
         }
@@ -634,6 +637,12 @@ impl Engine {
         let wall_disks = WallDisks::from_wrapped(disks, &grid, &walls);
         let g = Vec2::from_array(cp.gravity);
         let ghost = n as u32;
+        let cells = CellSlots::from_lists(&cp.cells, 4, ghost).ok_or_else(|| {
+            bad(format!(
+                "a cell holds more than {} disks, expected at most that many",
+                slots::MAX_MEMBERS
+            ))
+        })?;
         let mut kin = huge_with_capacity(n + 1);
         let mut props = huge_with_capacity(n);
         let mut sched = huge_with_capacity(n);
@@ -646,7 +655,6 @@ impl Engine {
                 t: q.t,
                 radius: q.radius,
                 version: q.version,
-                next: q.next,
                 cell: q.cell,
                 id: q.id,
             });
@@ -670,7 +678,6 @@ impl Engine {
                     forward: q.cross_forward,
                 },
                 coords: q.coords,
-                prev: q.prev,
             };
             // Exactly what `schedule` (or `exit`) last set for this slot.
             let t = if q.active {
@@ -694,7 +701,6 @@ impl Engine {
             t: 0.0,
             radius: 0.0,
             version: 0,
-            next: ghost,
             cell: u32::MAX,
             id: u32::MAX,
         });
@@ -728,7 +734,8 @@ impl Engine {
             disk_material: cp.disk_material,
             outflow_y: cp.outflow_y,
             grid,
-            head: cp.head.clone(),
+            cells,
+            scratch: Vec::new(),
             ghost,
             kin,
             lists: cp.lists.is_some(),
@@ -760,12 +767,11 @@ impl Engine {
     }
 }
 
-/// Checks every index a particle record holds and walks every cell list:
-/// each active particle must be in exactly the list of its cell, linked
-/// both ways, and no exited one in any.
+/// Checks every index a particle record holds and every cell's members:
+/// each active particle must be a member of exactly its own cell, and no
+/// exited one of any.
 fn validate_particles(cp: &Checkpoint, grid: &Grid) -> Result<(), EdError> {
     let n = cp.particles.len();
-    let ghost = n as u32;
     let n_walls = cp.walls.len();
     let mut n_active = 0u64;
     for (i, q) in cp.particles.iter().enumerate() {
@@ -817,10 +823,6 @@ fn validate_particles(cp: &Checkpoint, grid: &Grid) -> Result<(), EdError> {
                     q.cell, c[0], c[1], grid.n[0], grid.n[1]
                 )));
             }
-        } else if q.next != ghost || q.prev != NONE {
-            return Err(problem(
-                "has left but is still linked into a cell list, expected it unlinked".into(),
-            ));
         }
     }
     if n_active != cp.n_active {
@@ -830,22 +832,19 @@ fn validate_particles(cp: &Checkpoint, grid: &Grid) -> Result<(), EdError> {
         )));
     }
     let mut seen = vec![false; n];
-    for (c, &h) in cp.head.iter().enumerate() {
-        let (mut j, mut prev) = (h, NONE);
-        while j != ghost {
+    for (c, members) in cp.cells.iter().enumerate() {
+        for &j in members {
             let Some(q) = cp.particles.get(j as usize) else {
                 return Err(bad(format!(
-                    "cell {c}'s list reaches particle {j}, expected an index below {n}"
+                    "cell {c} holds particle {j}, expected an index below {n}"
                 )));
             };
-            if seen[j as usize] || !q.active || q.cell as usize != c || q.prev != prev {
+            if seen[j as usize] || !q.active || q.cell as usize != c {
                 return Err(bad(format!(
-                    "cell {c}'s list is broken at particle {j}, expected each active particle once, in its own cell, linked both ways"
+                    "cell {c} holds particle {j} wrongly, expected each active particle once, in its own cell"
                 )));
             }
             seen[j as usize] = true;
-            prev = j;
-            j = q.next;
         }
     }
     if let Some(i) = (0..n).find(|&i| cp.particles[i].active && !seen[i]) {
