@@ -1745,10 +1745,10 @@ impl Engine {
     ///
     /// `i` itself may be among them: it has `dr = shift`, `dv = 0`, so
     /// `dr.dv = 0` and the pair test rejects it like any separating pair.
-    /// The contact time comes from [`PairScan`] (the root of
+    /// The contact times come from [`PairScan`] (the root of
     /// [`predict::pair_time_or_inf`], bit for bit, with the division only
-    /// for candidates that may win); the only branch per candidate, "may
-    /// it beat the best so far", is rarely taken, so it predicts well.
+    /// where a candidate may win), on x86-64 two candidates at a time in
+    /// SSE2 lanes ([`PairScan::times_two`]), each taken in scan order.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn scan<const G: bool>(
@@ -1762,6 +1762,33 @@ impl Engine {
         best: &mut Best,
     ) {
         let ai = self.kin[i].radius;
+        #[cfg(target_arch = "x86_64")]
+        {
+            // Two candidates at a time (an odd last one twice: the
+            // duplicate ties with itself and never changes the best),
+            // taken in scan order.
+            let last = members.len().wrapping_sub(1);
+            let mut q = 0;
+            while q < members.len() {
+                let (ja, jb) = (members[q], members[(q + 1).min(last)]);
+                let (ka, kb) = (&self.kin[ja as usize], &self.kin[jb as usize]);
+                if let Some([ta, tb]) = pairs.times_two::<G>(
+                    r,
+                    v,
+                    ai,
+                    shift,
+                    (ka.pos, ka.vel, ka.t, ka.radius),
+                    (kb.pos, kb.vel, kb.t, kb.radius),
+                    self.g,
+                    self.half_g,
+                ) {
+                    best.pair(pairs, ta, ja, ka.version);
+                    best.pair(pairs, tb, jb, kb.version);
+                }
+                q += 2;
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
         for &j in members {
             let k = &self.kin[j as usize];
             let (rj, vj) = self.extrapolate::<G>(k);

@@ -159,6 +159,88 @@ impl PairScan {
     pub fn improved(&mut self, best: f64) {
         self.reach = (best - self.now) * (1.0 + PRETEST_MARGIN);
     }
+
+    /// [`PairScan::time`] for two candidates at once, one per SSE2 lane:
+    /// `None` if neither may beat the best, else both contact times
+    /// (`a`'s, `b`'s), each exactly what [`PairScan::time`] computes for
+    /// it (or a time no earlier than the best, for a lane whose pre-test
+    /// failed). Each lane does exactly the scalar operations in the scalar
+    /// order, from the candidate's free flight to the root (IEEE
+    /// arithmetic is the same in a lane; `maxpd(x, y)` is `if x > y { x }
+    /// else { y }`, the `maxsd` of the scalar code), so taking the two
+    /// times in order with [`crate::engine`]'s exact comparison gives the
+    /// scalar scan's result bit for bit.
+    ///
+    /// `r`, `v`: the scanning disk now, radius `ai`; `shift`: the
+    /// candidates' periodic image; each candidate as (position, velocity,
+    /// own time, radius); with `G` also gravity `g` (`half_g = g / 2`).
+    #[cfg(target_arch = "x86_64")]
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn times_two<const G: bool>(
+        &self,
+        r: Vec2,
+        v: Vec2,
+        ai: f64,
+        shift: Vec2,
+        a: (Vec2, Vec2, f64, f64),
+        b: (Vec2, Vec2, f64, f64),
+        g: Vec2,
+        half_g: Vec2,
+    ) -> Option<[f64; 2]> {
+        use std::arch::x86_64::*;
+        // SAFETY: these intrinsics need only SSE2, which every x86-64
+        // processor has (it is part of the architecture's baseline, and
+        // enabled in every x86-64 build); they read and write no memory.
+        unsafe {
+            // `_mm_set_pd(hi, lo)`: lane 0 is `a`.
+            let two = |x: f64, y: f64| _mm_set_pd(y, x);
+            let now = _mm_set1_pd(self.now);
+            let dt = _mm_sub_pd(now, two(a.2, b.2));
+            let (vx, vy) = (two(a.1.x, b.1.x), two(a.1.y, b.1.y));
+            // extrapolate: pos + vel dt (+ half_g dt^2), vel (+ g dt).
+            let mut xj = _mm_add_pd(two(a.0.x, b.0.x), _mm_mul_pd(vx, dt));
+            let mut yj = _mm_add_pd(two(a.0.y, b.0.y), _mm_mul_pd(vy, dt));
+            let (mut vxj, mut vyj) = (vx, vy);
+            if G {
+                let dt2 = _mm_mul_pd(dt, dt);
+                xj = _mm_add_pd(xj, _mm_mul_pd(_mm_set1_pd(half_g.x), dt2));
+                yj = _mm_add_pd(yj, _mm_mul_pd(_mm_set1_pd(half_g.y), dt2));
+                vxj = _mm_add_pd(vxj, _mm_mul_pd(_mm_set1_pd(g.x), dt));
+                vyj = _mm_add_pd(vyj, _mm_mul_pd(_mm_set1_pd(g.y), dt));
+            }
+            // dr = r - (rj + shift), dv = v - vj.
+            let dx = _mm_sub_pd(_mm_set1_pd(r.x), _mm_add_pd(xj, _mm_set1_pd(shift.x)));
+            let dy = _mm_sub_pd(_mm_set1_pd(r.y), _mm_add_pd(yj, _mm_set1_pd(shift.y)));
+            let dvx = _mm_sub_pd(_mm_set1_pd(v.x), vxj);
+            let dvy = _mm_sub_pd(_mm_set1_pd(v.y), vyj);
+            let s = _mm_add_pd(_mm_set1_pd(ai), two(a.3, b.3));
+            // `time`, lane by lane.
+            let bb = _mm_add_pd(_mm_mul_pd(dx, dvx), _mm_mul_pd(dy, dvy));
+            let c = _mm_sub_pd(
+                _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)),
+                _mm_mul_pd(s, s),
+            );
+            let dv2 = _mm_add_pd(_mm_mul_pd(dvx, dvx), _mm_mul_pd(dvy, dvy));
+            let disc = _mm_sub_pd(_mm_mul_pd(bb, bb), _mm_mul_pd(dv2, c));
+            let q = _mm_sub_pd(_mm_sqrt_pd(disc), bb);
+            let zero = _mm_setzero_pd();
+            let u = _mm_max_pd(bb, _mm_xor_pd(disc, _mm_set1_pd(-0.0)));
+            let w = _mm_sub_pd(c, _mm_mul_pd(q, _mm_set1_pd(self.reach)));
+            if _mm_movemask_pd(_mm_cmplt_pd(_mm_max_pd(u, w), zero)) == 0 {
+                return None;
+            }
+            // now + (if b < 0 && disc > 0 { max(c / q, 0) } else { inf }).
+            let hit = _mm_and_pd(_mm_cmplt_pd(bb, zero), _mm_cmpgt_pd(disc, zero));
+            let root = _mm_max_pd(_mm_div_pd(c, q), zero);
+            let dt = _mm_or_pd(
+                _mm_and_pd(hit, root),
+                _mm_andnot_pd(hit, _mm_set1_pd(f64::INFINITY)),
+            );
+            let t = _mm_add_pd(now, dt);
+            Some([_mm_cvtsd_f64(t), _mm_cvtsd_f64(_mm_unpackhi_pd(t, t))])
+        }
+    }
 }
 
 /// `max(a, b)` as one `maxsd` (`b` if either is NaN), unlike `f64::max`.
@@ -412,6 +494,80 @@ mod tests {
                 scan_agrees(1.0, best, dr, dv, 2.0);
             }
         }
+    }
+
+    /// The two-lane form against the scalar one: whenever the scalar scan
+    /// would take a candidate, the lanes report its time with the same
+    /// bits; a time they report for a candidate the scalar pre-test
+    /// rejects never beats the best.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn two_lanes_match_the_scalar_scan() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let mut taken = 0;
+        for case in 0..100_000 {
+            let gravity = case % 2 == 1;
+            let (g, half_g) = if gravity {
+                (Vec2::new(0.3, -9.81), Vec2::new(0.15, -4.905))
+            } else {
+                (Vec2::ZERO, Vec2::ZERO)
+            };
+            let now = rng.random_range(0.0..10.0);
+            fn vec(rng: &mut rand_pcg::Pcg64, a: f64) -> Vec2 {
+                Vec2::new(rng.random_range(-a..a), rng.random_range(-a..a))
+            }
+            let (r, v) = (vec(&mut rng, 3.0), vec(&mut rng, 2.0));
+            let shift = if case % 3 == 0 {
+                vec(&mut rng, 5.0)
+            } else {
+                Vec2::ZERO
+            };
+            let mut cand = || {
+                let t = now - rng.random_range(0.0..0.5);
+                let (p, u) = (vec(&mut rng, 3.0), vec(&mut rng, 2.0));
+                (p, u, t, rng.random_range(0.3..1.0))
+            };
+            let (a, b) = (cand(), cand());
+            let ai = rng.random_range(0.3..1.0);
+            let best = now + rng.random_range(0.0..3.0);
+            let scan = PairScan::new(now, best);
+            // The scalar path: `extrapolate`, then `time`.
+            let scalar = |(p, u, t, s): (Vec2, Vec2, f64, f64)| {
+                let dt = now - t;
+                let (rj, vj) = if gravity {
+                    (p + u * dt + half_g * (dt * dt), u + g * dt)
+                } else {
+                    (p + u * dt, u)
+                };
+                scan.time(r - (rj + shift), v - vj, ai + s)
+            };
+            let two = if gravity {
+                scan.times_two::<true>(r, v, ai, shift, a, b, g, half_g)
+            } else {
+                scan.times_two::<false>(r, v, ai, shift, a, b, g, half_g)
+            };
+            for (lane, c) in [a, b].into_iter().enumerate() {
+                match (scalar(c), two) {
+                    (Some(t), Some(ts)) => {
+                        assert_eq!(t.to_bits(), ts[lane].to_bits(), "case {case} lane {lane}");
+                        taken += 1;
+                    }
+                    (Some(t), None) => {
+                        panic!("case {case} lane {lane}: scalar takes {t}, lanes drop it")
+                    }
+                    // Not earlier than the best (or NaN): it never wins.
+                    (None, Some(ts)) => assert!(
+                        ts[lane] >= best || ts[lane].is_nan(),
+                        "case {case} lane {lane}"
+                    ),
+                    (None, None) => {}
+                }
+            }
+        }
+        // Enough accepted candidates for the bitwise comparison to mean
+        // something (about a third are taken at these ranges).
+        assert!(taken > 10_000, "only {taken} candidates taken");
     }
 
     #[test]
