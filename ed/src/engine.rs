@@ -1801,22 +1801,17 @@ impl Engine {
     /// Stores the best trajectory event, predicts the next crossing, and
     /// sets the slot to the earlier of the two.
     fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: &Best) -> Result<(), EdError> {
-        let c = self.coords(i);
-        let exit = |a: usize| -> (f64, bool) {
-            let (lo, hi) = if self.lists {
-                let (x, d) = (self.nb.centre[i][a], self.nb.delta);
-                (x - d, x + d)
-            } else {
-                self.grid.bounds(a, c[a])
-            };
-            if self.g[a] == 0.0 {
-                predict::linear_exit_or_inf(r[a], v[a], lo, hi)
-            } else {
-                predict::interval_exit(r[a], v[a], self.g[a], lo, hi)
-                    .unwrap_or((f64::INFINITY, false))
-            }
+        let ((dx, fx), (dy, fy)) = if self.has_gravity {
+            (
+                self.exit_time::<true>(i, 0, r, v),
+                self.exit_time::<true>(i, 1, r, v),
+            )
+        } else {
+            (
+                self.exit_time::<false>(i, 0, r, v),
+                self.exit_time::<false>(i, 1, r, v),
+            )
         };
-        let ((dx, fx), (dy, fy)) = (exit(0), exit(1));
         let (tx, ty) = (self.now + dx, self.now + dy);
         // The earlier axis (x on ties), chosen by selects.
         let use_y = ty < tx;
@@ -1838,6 +1833,23 @@ impl Engine {
         self.queue.set_hot(i, best.pend.time.min(cross.time));
         self.prefetch_next();
         Ok(())
+    }
+
+    /// Time until `i` (at `r`, `v` now) leaves its cell (or shell) along
+    /// axis `a`, and whether forwards; `G = false` only when `g = 0`.
+    #[inline(always)]
+    fn exit_time<const G: bool>(&self, i: usize, a: usize, r: Vec2, v: Vec2) -> (f64, bool) {
+        let (lo, hi) = if self.lists {
+            let (x, d) = (self.nb.centre[i][a], self.nb.delta);
+            (x - d, x + d)
+        } else {
+            self.grid.bounds(a, self.sched[i].coords[a] as usize)
+        };
+        if !G || self.g[a] == 0.0 {
+            predict::linear_exit_or_inf(r[a], v[a], lo, hi)
+        } else {
+            predict::interval_exit(r[a], v[a], self.g[a], lo, hi).unwrap_or((f64::INFINITY, false))
+        }
     }
 
     // ---------------------------------------------------------- prefetch
