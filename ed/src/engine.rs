@@ -107,6 +107,7 @@ enum PendKind {
 /// neighbour scan can update it with selects instead of branches: `a` is
 /// the partner (pair) or the wall, `b` the partner's collision counter.
 #[derive(Debug, Clone, Copy)]
+#[repr(C, packed(4))]
 struct Pending {
     time: f64,
     kind: PendKind,
@@ -148,6 +149,7 @@ impl Pending {
 }
 
 #[derive(Debug, Clone, Copy)]
+#[repr(C, packed(4))]
 struct Crossing {
     time: f64,
     axis: u8,
@@ -162,14 +164,18 @@ impl Crossing {
     };
 }
 
-/// A particle's scheduling state, kept together (48 bytes): its best
-/// trajectory event, its next crossing and its cell.
+/// A particle's scheduling state, kept together (40 bytes: its parts are
+/// packed to 4-byte alignment): its best trajectory event, its next
+/// crossing and its cell.
 #[derive(Debug, Clone, Copy)]
 struct Sched {
     pend: Pending,
     cross: Crossing,
     coords: [u32; 2],
 }
+
+// The record sizes the memory budget counts on (docs/performance.md).
+const _: () = assert!(std::mem::size_of::<Kin>() == 64 && std::mem::size_of::<Sched>() == 40);
 
 /// What only collisions need: kept apart from the hot free-flight data,
 /// together so a collision touches one line per disk.
