@@ -10,8 +10,9 @@
 //! buffer without a branch, advancing by each count, and then evaluates
 //! exactly the members, in one loop.
 //!
-//! The capacity starts at Oler's bound (Oler 1961; Folkman and Graham
-//! 1969) on the points with mutual distances at least `delta` in a convex
+//! The capacity starts at Oler's bound (N. Oler, Acta Math. 105, 19
+//! (1961); J. H. Folkman and R. L. Graham, Canad. Math. Bull. 12, 745
+//! (1969)) on the points with mutual distances at least `delta` in a convex
 //! region of area `A` and perimeter `P`, `N <= 2 A / (sqrt(3) delta^2) +
 //! P / (2 delta) + 1`, for a cell of the grid and `delta` the smallest
 //! distance two members' reference points can have: for cell lists the
