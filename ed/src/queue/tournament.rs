@@ -1,24 +1,39 @@
 //! A complete binary (tournament) tree over particle slots.
 //!
-//! Leaves are the slots (padded to a power of two with empty ones); every
-//! inner node holds the smaller of its children's time keys and the slot
-//! that owns it (16 bytes a node, siblings side by side), so the root is the
-//! earliest slot. Because the leaves are in
-//! slot order, the left child's slot is always the lower one: the total
-//! order's tie-break (equal times, lower slot first) is "prefer the left
-//! child on equal keys", and a comparison is a single `u64` compare.
+//! Leaves are the slots (padded to a power of two, at least two, with empty
+//! ones); every inner node holds the smallest `(time key, slot)` pair below
+//! it, so the root is the earliest slot. The order is lexicographic on
+//! `(key, slot)`: the total order of [`super`] (equal times, lower slot
+//! first). Leaves store only their key (`leaf[s]`; the slot is the index),
+//! inner nodes the key and the winning slot (`node[1]` is the root, node
+//! `k`'s children are `2k` and `2k + 1`, and the children of the last inner
+//! level are the leaves `2k - leaves` and `2k + 1 - leaves`).
 //!
-//! `set` walks from the leaf towards the root recomputing each parent from
-//! the two children, and stops as soon as a parent comes out unchanged:
-//! `O(log N)`, no allocation.
+//! `set(s, t)` changes one leaf; only the nodes on its path to the root can
+//! change, and it walks them in one of two ways (both `O(log N)`, no
+//! allocation):
+//!
+//! - **Phase 1**, nodes that `s` was winning: the new value is the better of
+//!   the new value of the child on the path (carried in registers) and the
+//!   sibling, so each level loads only the sibling and stores the parent.
+//!   When `s` is the root's winner (`node[1].win == s`: the slot the engine
+//!   has just popped, about 1.6 of the 2.6 updates per collision), every
+//!   node on the path is such a node, and the walk runs to the root with
+//!   neither the winner test nor an early exit.
+//! - **Phase 2**, the first node on the path that `s` was not winning, and
+//!   above: its old winner `x` is not `s` and did not change, so its new
+//!   value is the better of the carried value and its own old value (the
+//!   new minimum of a set in which only `s` changed is either `x` or `s`).
+//!   Each level loads the node itself, and the walk stops at the first node
+//!   the carried value does not beat (everything above is unchanged).
 
 use super::{key_time, time_key, EventQueue};
 
 /// The key of an empty slot: after every finite time (it is `time_key(+inf)`).
 const EMPTY: u64 = u64::MAX;
 
-/// One node: the smallest key below it and the slot that owns it, packed
-/// into 12 bytes (the tree stays within the per-core cache at N = 10^4).
+/// An inner node: the smallest key below it and the slot that owns it,
+/// packed into 12 bytes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(C, packed(4))]
 struct Node {
@@ -26,27 +41,70 @@ struct Node {
     win: u32,
 }
 
+impl Node {
+    /// Whether `self` comes strictly before `other` in the total order
+    /// (time key, then slot). Slots in one tree are distinct, so two
+    /// different slots never tie.
+    #[inline(always)]
+    fn beats(self, other: Node) -> bool {
+        let (a, b) = (self.key, other.key);
+        (a < b) | ((a == b) & (self.win < other.win))
+    }
+
+    /// The earlier of `self` and `other`, by selects (no branch).
+    #[inline(always)]
+    fn min(self, other: Node) -> Node {
+        let c = self.beats(other);
+        Node {
+            key: if c { self.key } else { other.key },
+            win: if c { self.win } else { other.win },
+        }
+    }
+}
+
 /// A tournament tree over `n` slots.
 #[derive(Debug, Clone)]
 pub struct TournamentQueue {
-    /// `node[1]` is the root, `node[leaves + s]` the leaf of slot `s`.
+    /// The time key of each slot (`leaves` of them).
+    leaf: Vec<u64>,
+    /// Inner nodes `1..leaves` (`node[0]` is unused).
     node: Vec<Node>,
+    /// Number of leaves: a power of two, at least 2.
     leaves: usize,
 }
 
 impl TournamentQueue {
     /// `n` empty slots.
     pub fn new(n: usize) -> Self {
-        let leaves = n.max(1).next_power_of_two();
-        let mut node = crate::mem::huge_vec(2 * leaves, Node { key: EMPTY, win: 0 });
-        for s in 0..leaves {
-            node[leaves + s].win = s as u32;
-        }
-        // Inner nodes: the leftmost leaf below each (all keys are equal).
+        let leaves = n.max(2).next_power_of_two();
+        let leaf = crate::mem::huge_vec(leaves, EMPTY);
+        let mut node = crate::mem::huge_vec(leaves, Node { key: EMPTY, win: 0 });
+        // All keys are equal: each node's winner is the leftmost slot below.
         for k in (1..leaves).rev() {
-            node[k].win = node[2 * k].win;
+            node[k].win = if 2 * k >= leaves {
+                (2 * k - leaves) as u32
+            } else {
+                node[2 * k].win
+            };
         }
-        Self { node, leaves }
+        Self { leaf, node, leaves }
+    }
+
+    /// Checks every inner node against its children (tests only).
+    #[cfg(test)]
+    fn consistent(&self) -> bool {
+        let h = self.leaves;
+        let value = |c: usize| {
+            if c >= h {
+                Node {
+                    key: self.leaf[c - h],
+                    win: (c - h) as u32,
+                }
+            } else {
+                self.node[c]
+            }
+        };
+        (1..h).all(|k| self.node[k] == value(2 * k).min(value(2 * k + 1)))
     }
 }
 
@@ -59,25 +117,64 @@ impl EventQueue for TournamentQueue {
         } else {
             time_key(time)
         };
-        let n = 2 * self.leaves;
-        assert!(slot < self.leaves && self.node.len() == n);
+        let h = self.leaves;
+        assert!(slot < h && self.leaf.len() == h && self.node.len() == h);
+        let leaf = self.leaf.as_mut_ptr();
         let node = self.node.as_mut_ptr();
-        let mut k = self.leaves + slot;
-        // SAFETY: `node` has length n = 2 * leaves (asserted above) and
-        // every index used is below n: k starts below n and only halves;
-        // l = k & !1 <= k and l + 1 = k | 1 <= n - 1 because n is even; the
-        // parent k >> 1 is below k.
+        let s = slot as u32;
+        // SAFETY: `leaf` and `node` have length h (asserted above), h is a
+        // power of two >= 2. Leaf indices: slot and slot ^ 1 are below h
+        // (h is even). Inner indices: k starts at (h + slot) / 2, which is
+        // in [h / 2, h), and only halves while k > 1, so 1 <= k < h; a
+        // sibling c ^ 1 of an inner node c >= 2 is in [2, h) too.
         unsafe {
-            (*node.add(k)).key = kk;
-            while k > 1 {
-                let l = k & !1;
-                let (a, b) = (*node.add(l), *node.add(l + 1));
-                let w = if b.key < a.key { b } else { a };
-                k >>= 1;
-                if *node.add(k) == w {
-                    break;
+            *leaf.add(slot) = kk;
+            // The new value of the child on the path, and the parent.
+            let mut cur = Node { key: kk, win: s };
+            let mut k = (h + slot) >> 1;
+            if (*node.add(1)).win == s {
+                // Root fast path: `s` wins every node on its path.
+                let sib = slot ^ 1;
+                cur = cur.min(Node {
+                    key: *leaf.add(sib),
+                    win: sib as u32,
+                });
+                *node.add(k) = cur;
+                while k > 1 {
+                    cur = cur.min(*node.add(k ^ 1));
+                    k >>= 1;
+                    *node.add(k) = cur;
                 }
-                *node.add(k) = w;
+                return;
+            }
+            // Phase 1: nodes `s` was winning (never the root here).
+            if (*node.add(k)).win == s {
+                let sib = slot ^ 1;
+                cur = cur.min(Node {
+                    key: *leaf.add(sib),
+                    win: sib as u32,
+                });
+                *node.add(k) = cur;
+                loop {
+                    let c = k;
+                    k >>= 1;
+                    if (*node.add(k)).win != s {
+                        break;
+                    }
+                    cur = cur.min(*node.add(c ^ 1));
+                    *node.add(k) = cur;
+                }
+            }
+            // Phase 2: node k's winner is not `s` and is unchanged.
+            loop {
+                if !cur.beats(*node.add(k)) {
+                    return;
+                }
+                *node.add(k) = cur;
+                if k == 1 {
+                    return;
+                }
+                k >>= 1;
             }
         }
     }
@@ -97,9 +194,92 @@ impl EventQueue for TournamentQueue {
     }
 
     fn time(&self, slot: usize) -> f64 {
-        match self.node[self.leaves + slot].key {
+        match self.leaf[slot] {
             EMPTY => f64::INFINITY,
             k => key_time(k),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::HeapQueue;
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Sets `slot` in both queues and checks the tree against the heap and
+    /// its own invariant.
+    fn set_both(tree: &mut TournamentQueue, heap: &mut HeapQueue, slot: usize, t: f64) {
+        tree.set(slot, t);
+        heap.set(slot, t);
+        assert!(tree.consistent(), "tree invariant broken after set({slot}, {t})");
+        assert_eq!(tree.first(), heap.first());
+        assert_eq!(tree.time(slot).to_bits(), t.to_bits());
+    }
+
+    #[test]
+    fn empty_and_single_slot() {
+        let mut q = TournamentQueue::new(0);
+        assert_eq!(q.first(), None);
+        let mut q = TournamentQueue::new(1);
+        assert_eq!(q.first(), None);
+        q.set(0, 2.5);
+        assert_eq!(q.first(), Some((0, 2.5)));
+        // The root slot moved again: the fast path.
+        q.set(0, 1.0);
+        assert_eq!(q.first(), Some((0, 1.0)));
+        q.set(0, f64::INFINITY);
+        assert_eq!(q.first(), None);
+        assert!(q.consistent());
+    }
+
+    #[test]
+    fn ties_go_to_the_lower_slot_on_every_path() {
+        // Equal times everywhere: the winner is always the lowest non-empty
+        // slot, whichever path (root fast path, phase 1, phase 2) set it.
+        let n = 37;
+        let mut tree = TournamentQueue::new(n);
+        let mut heap = HeapQueue::new(n);
+        for s in (0..n).rev() {
+            set_both(&mut tree, &mut heap, s, 1.0);
+        }
+        assert_eq!(tree.first(), Some((0, 1.0)));
+        for s in 0..n - 1 {
+            // Pop the root: move it later, then back to the tie.
+            set_both(&mut tree, &mut heap, s, 2.0);
+            assert_eq!(tree.first(), Some((s + 1, 1.0)));
+        }
+        for s in (0..n).rev() {
+            set_both(&mut tree, &mut heap, s, 1.0);
+            assert_eq!(tree.first(), Some((s, 1.0)));
+        }
+    }
+
+    proptest! {
+        /// Random sets, about half of them to the current root slot (the
+        /// fast path) and the rest to any slot (phases 1 and 2), with many
+        /// equal times and emptied slots: after each, the tree equals the
+        /// binary-heap reference and every inner node is the better of its
+        /// children.
+        #[test]
+        fn root_and_other_sets_match_heap(
+            n in 1usize..70,
+            ops in prop::collection::vec((any::<bool>(), 0usize..70, 0u8..16), 0..400),
+        ) {
+            let mut tree = TournamentQueue::new(n);
+            let mut heap = HeapQueue::new(n);
+            for (root, other, t) in ops {
+                let slot = match (root, tree.first()) {
+                    (true, Some((s, _))) => s,
+                    _ => other % n,
+                };
+                let t = if t == 15 { f64::INFINITY } else { f64::from(t) * 0.25 };
+                tree.set(slot, t);
+                heap.set(slot, t);
+                prop_assert!(tree.consistent());
+                prop_assert_eq!(tree.first(), heap.first());
+                prop_assert_eq!(tree.time(slot).to_bits(), t.to_bits());
+            }
         }
     }
 }
