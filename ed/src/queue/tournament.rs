@@ -32,32 +32,78 @@ use super::{key_time, time_key, EventQueue};
 /// The key of an empty slot: after every finite time (it is `time_key(+inf)`).
 const EMPTY: u64 = u64::MAX;
 
-/// An inner node: the smallest key below it and the slot that owns it,
-/// packed into 12 bytes.
+/// An inner node: the smallest key below it in the high 64 bits and the
+/// slot that owns it in the low ones, so that one `u128` compare is the
+/// total order (time key, then slot) and a select of the earlier of two
+/// nodes is two conditional moves (16 bytes, 16-aligned: no node straddles
+/// a cache line).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(C, packed(4))]
-struct Node {
-    key: u64,
-    win: u32,
-}
+#[repr(transparent)]
+struct Node(u128);
 
 impl Node {
+    /// The node of `slot` with time key `key`.
+    #[inline(always)]
+    fn new(key: u64, slot: usize) -> Node {
+        Node((u128::from(key) << 64) | slot as u128)
+    }
+
+    /// The time key.
+    #[inline(always)]
+    fn key(self) -> u64 {
+        (self.0 >> 64) as u64
+    }
+
+    /// The winning slot.
+    #[inline(always)]
+    fn win(self) -> usize {
+        (self.0 as u64) as usize
+    }
+
     /// Whether `self` comes strictly before `other` in the total order
     /// (time key, then slot). Slots in one tree are distinct, so two
     /// different slots never tie.
     #[inline(always)]
     fn beats(self, other: Node) -> bool {
-        let (a, b) = (self.key, other.key);
-        (a < b) | ((a == b) & (self.win < other.win))
+        self.0 < other.0
     }
 
-    /// The earlier of `self` and `other`, by selects (no branch).
+    /// The earlier of `self` and `other`, by conditional moves: which one
+    /// wins is a coin toss at every level of the tree (two subtrees' minima
+    /// of equal size), so a branch would be mispredicted half the time.
+    /// The compiler turns a plain select (even `select_unpredictable`)
+    /// inside the walk into a branch, so on x86-64 the compare and the two
+    /// moves are written out.
     #[inline(always)]
     fn min(self, other: Node) -> Node {
-        let c = self.beats(other);
-        Node {
-            key: if c { self.key } else { other.key },
-            win: if c { self.win } else { other.win },
+        #[cfg(target_arch = "x86_64")]
+        {
+            let (a_lo, a_hi) = (self.0 as u64, self.key());
+            let (mut lo, mut hi) = (other.0 as u64, other.key());
+            // SAFETY: register-only arithmetic (no memory, no stack): the
+            // 128-bit compare `self < other` as a subtraction with borrow
+            // (cmp low halves, sbb high halves into a scratch register),
+            // then both halves of `self` moved in if it borrowed.
+            unsafe {
+                std::arch::asm!(
+                    "cmp {a_lo}, {lo}",
+                    "mov {t}, {a_hi}",
+                    "sbb {t}, {hi}",
+                    "cmovb {lo}, {a_lo}",
+                    "cmovb {hi}, {a_hi}",
+                    a_lo = in(reg) a_lo,
+                    a_hi = in(reg) a_hi,
+                    t = out(reg) _,
+                    lo = inout(reg) lo,
+                    hi = inout(reg) hi,
+                    options(pure, nomem, nostack),
+                );
+            }
+            Node((u128::from(hi) << 64) | u128::from(lo))
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            std::hint::select_unpredictable(self.beats(other), self, other)
         }
     }
 }
@@ -78,13 +124,13 @@ impl TournamentQueue {
     pub fn new(n: usize) -> Self {
         let leaves = n.max(2).next_power_of_two();
         let leaf = crate::mem::huge_vec(leaves, EMPTY);
-        let mut node = crate::mem::huge_vec(leaves, Node { key: EMPTY, win: 0 });
+        let mut node = crate::mem::huge_vec(leaves, Node::new(EMPTY, 0));
         // All keys are equal: each node's winner is the leftmost slot below.
         for k in (1..leaves).rev() {
-            node[k].win = if 2 * k >= leaves {
-                (2 * k - leaves) as u32
+            node[k] = if 2 * k >= leaves {
+                Node::new(EMPTY, 2 * k - leaves)
             } else {
-                node[2 * k].win
+                node[2 * k]
             };
         }
         Self { leaf, node, leaves }
@@ -96,10 +142,7 @@ impl TournamentQueue {
         let h = self.leaves;
         let value = |c: usize| {
             if c >= h {
-                Node {
-                    key: self.leaf[c - h],
-                    win: (c - h) as u32,
-                }
+                Node::new(self.leaf[c - h], c - h)
             } else {
                 self.node[c]
             }
@@ -118,11 +161,13 @@ impl EventQueue for TournamentQueue {
             time_key(time)
         };
         let h = self.leaves;
-        assert!(slot < h && self.leaf.len() == h && self.node.len() == h);
+        // The lengths never change after `new`.
+        debug_assert!(self.leaf.len() == h && self.node.len() == h);
+        assert!(slot < h, "slot {slot} out of range (queue of {h} slots)");
         let leaf = self.leaf.as_mut_ptr();
         let node = self.node.as_mut_ptr();
-        let s = slot as u32;
-        // SAFETY: `leaf` and `node` have length h (asserted above), h is a
+        // SAFETY: `leaf` and `node` have length h (set in `new`, never
+        // changed; checked in debug builds), h is a
         // power of two >= 2. Leaf indices: slot and slot ^ 1 are below h
         // (h is even). Inner indices: k starts at (h + slot) / 2, which is
         // in [h / 2, h), and only halves while k > 1, so 1 <= k < h; a
@@ -130,15 +175,12 @@ impl EventQueue for TournamentQueue {
         unsafe {
             *leaf.add(slot) = kk;
             // The new value of the child on the path, and the parent.
-            let mut cur = Node { key: kk, win: s };
+            let mut cur = Node::new(kk, slot);
             let mut k = (h + slot) >> 1;
-            if (*node.add(1)).win == s {
+            if (*node.add(1)).win() == slot {
                 // Root fast path: `s` wins every node on its path.
                 let sib = slot ^ 1;
-                cur = cur.min(Node {
-                    key: *leaf.add(sib),
-                    win: sib as u32,
-                });
+                cur = cur.min(Node::new(*leaf.add(sib), sib));
                 *node.add(k) = cur;
                 while k > 1 {
                     cur = cur.min(*node.add(k ^ 1));
@@ -148,17 +190,14 @@ impl EventQueue for TournamentQueue {
                 return;
             }
             // Phase 1: nodes `s` was winning (never the root here).
-            if (*node.add(k)).win == s {
+            if (*node.add(k)).win() == slot {
                 let sib = slot ^ 1;
-                cur = cur.min(Node {
-                    key: *leaf.add(sib),
-                    win: sib as u32,
-                });
+                cur = cur.min(Node::new(*leaf.add(sib), sib));
                 *node.add(k) = cur;
                 loop {
                     let c = k;
                     k >>= 1;
-                    if (*node.add(k)).win != s {
+                    if (*node.add(k)).win() != slot {
                         break;
                     }
                     cur = cur.min(*node.add(c ^ 1));
@@ -181,16 +220,17 @@ impl EventQueue for TournamentQueue {
 
     #[inline]
     fn first(&mut self) -> Option<(usize, f64)> {
-        match self.node[1] {
-            Node { key: EMPTY, .. } => None,
-            Node { key, win } => Some((win as usize, key_time(key))),
+        let root = self.node[1];
+        match root.key() {
+            EMPTY => None,
+            key => Some((root.win(), key_time(key))),
         }
     }
 
     /// The root's slot: exactly what `first` returns.
     #[inline]
     fn peek_hint(&self) -> Option<usize> {
-        Some(self.node[1].win as usize)
+        Some(self.node[1].win())
     }
 
     fn time(&self, slot: usize) -> f64 {
