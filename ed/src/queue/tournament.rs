@@ -41,6 +41,9 @@ const EMPTY: u64 = u64::MAX;
 #[repr(transparent)]
 struct Node(u128);
 
+// The byte-offset walk below relies on this.
+const _: () = assert!(std::mem::size_of::<Node>() == 16);
+
 impl Node {
     /// The node of `slot` with time key `key`.
     #[inline(always)]
@@ -78,21 +81,21 @@ impl Node {
     fn min(self, other: Node) -> Node {
         #[cfg(target_arch = "x86_64")]
         {
-            let (a_lo, a_hi) = (self.0 as u64, self.key());
-            let (mut lo, mut hi) = (other.0 as u64, other.key());
+            let (mut lo, mut hi) = (self.0 as u64, self.key());
+            let (b_lo, b_hi) = (other.0 as u64, other.key());
             // SAFETY: register-only arithmetic (no memory, no stack): the
             // 128-bit compare `self < other` as a subtraction with borrow
             // (cmp low halves, sbb high halves into a scratch register),
-            // then both halves of `self` moved in if it borrowed.
+            // then both halves of `other` moved in if it did not borrow.
             unsafe {
                 std::arch::asm!(
-                    "cmp {a_lo}, {lo}",
-                    "mov {t}, {a_hi}",
-                    "sbb {t}, {hi}",
-                    "cmovb {lo}, {a_lo}",
-                    "cmovb {hi}, {a_hi}",
-                    a_lo = in(reg) a_lo,
-                    a_hi = in(reg) a_hi,
+                    "cmp {lo}, {b_lo}",
+                    "mov {t}, {hi}",
+                    "sbb {t}, {b_hi}",
+                    "cmovae {lo}, {b_lo}",
+                    "cmovae {hi}, {b_hi}",
+                    b_lo = in(reg) b_lo,
+                    b_hi = in(reg) b_hi,
                     t = out(reg) _,
                     lo = inout(reg) lo,
                     hi = inout(reg) hi,
@@ -181,11 +184,15 @@ impl EventQueue for TournamentQueue {
                 // Root fast path: `s` wins every node on its path.
                 let sib = slot ^ 1;
                 cur = cur.min(Node::new(*leaf.add(sib), sib));
-                *node.add(k) = cur;
-                while k > 1 {
-                    cur = cur.min(*node.add(k ^ 1));
-                    k >>= 1;
-                    *node.add(k) = cur;
+                // Walked in byte offsets (node k at 16 k): the sibling is
+                // `off ^ 16`, the parent `(off >> 1) & !15`.
+                let base = node.cast::<u8>();
+                let mut off = k << 4;
+                *base.add(off).cast::<Node>() = cur;
+                while off > 16 {
+                    cur = cur.min(*base.add(off ^ 16).cast::<Node>());
+                    off = (off >> 1) & !15;
+                    *base.add(off).cast::<Node>() = cur;
                 }
                 return;
             }
