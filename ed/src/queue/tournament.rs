@@ -32,6 +32,15 @@ use super::{key_time, time_key, EventQueue};
 /// The key of an empty slot: after every finite time (it is `time_key(+inf)`).
 const EMPTY: u64 = u64::MAX;
 
+/// Trees with fewer leaves are not prefetched: 2^16 leaves are 1.5 MB of
+/// tree, about the per-core L2 (2 MB here), below which the walk hits the
+/// cache anyway and the prefetches would only cost instructions.
+const PREFETCH_MIN_LEAVES: usize = 1 << 16;
+
+/// Inner nodes below this index (the top 12 levels, 64 KB) are read by
+/// every walk and stay cached; only the path below them is prefetched.
+const PREFETCH_TOP: usize = 1 << 12;
+
 /// An inner node: the smallest key below it in the high 64 bits and the
 /// slot that owns it in the low ones, so that one `u128` compare is the
 /// total order (time key, then slot) and a select of the earlier of two
@@ -139,6 +148,32 @@ impl TournamentQueue {
         Self { leaf, node, leaves }
     }
 
+    /// Prefetches the leaf of `slot` and its path's nodes below
+    /// [`PREFETCH_TOP`].
+    #[inline(always)]
+    fn prefetch_path(&self, slot: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            if slot >= self.leaves {
+                return;
+            }
+            // SAFETY: the addresses are inside `leaf` (slot < leaves) and
+            // `node` (PREFETCH_TOP <= k < leaves); a prefetch never faults
+            // and has no architectural effect.
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>(self.leaf.as_ptr().add(slot).cast());
+                let mut k = (self.leaves + slot) >> 1;
+                while k >= PREFETCH_TOP {
+                    _mm_prefetch::<_MM_HINT_T0>(self.node.as_ptr().add(k).cast());
+                    k >>= 1;
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = slot;
+    }
+
     /// Checks every inner node against its children (tests only).
     #[cfg(test)]
     fn consistent(&self) -> bool {
@@ -234,10 +269,18 @@ impl EventQueue for TournamentQueue {
         }
     }
 
-    /// The root's slot: exactly what `first` returns.
+    /// The root's slot: exactly what `first` returns. In a tree too big
+    /// for the cache it also asks the cache for that slot's leaf and the
+    /// lower nodes of its path (each line holds a node and its sibling):
+    /// the engine pops that slot next and re-sets it after predicting its
+    /// next event, and that walk reads exactly those lines. A pure hint.
     #[inline]
     fn peek_hint(&self) -> Option<usize> {
-        Some(self.node[1].win())
+        let slot = self.node[1].win();
+        if self.leaves >= PREFETCH_MIN_LEAVES {
+            self.prefetch_path(slot);
+        }
+        Some(slot)
     }
 
     fn time(&self, slot: usize) -> f64 {
