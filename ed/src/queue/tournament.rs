@@ -1,25 +1,35 @@
-//! A complete binary (tournament) tree over particle slots.
+//! A complete 4-ary tournament tree over particle slots.
 //!
-//! Leaves are the slots (padded to a power of two, at least two, with empty
-//! ones); every inner node holds the smallest `(time key, slot)` pair below
-//! it, so the root is the earliest slot. The order is lexicographic on
-//! `(key, slot)`: the total order of [`super`] (equal times, lower slot
-//! first). Leaves store only their key (`leaf[s]`; the slot is the index),
-//! inner nodes the key and the winning slot (`node[1]` is the root, node
-//! `k`'s children are `2k` and `2k + 1`, and the children of the last inner
-//! level are the leaves `2k - leaves` and `2k + 1 - leaves`).
+//! Leaves are the slots (padded to a power of four, at least four, with
+//! empty ones); every inner node holds the smallest `(time key, slot)` pair
+//! below it, so the root is the earliest slot. The order is lexicographic
+//! on `(key, slot)`: the total order of [`super`] (equal times, lower slot
+//! first). Leaves store only their key (`leaf[s]`; the slot is the index);
+//! inner nodes store the key and the winning slot in one `u128`, so one
+//! compare is the whole order.
+//!
+//! Layout: inner nodes live at positions `3..first` of one array, the root
+//! at 3; the children of position `p` are `4(p - 2) .. 4(p - 2) + 3`, so
+//! the parent of `q` is `q / 4 + 2` and the four children of a node form
+//! one aligned group of four 16-byte nodes: one 64-byte cache line. Leaf
+//! `s` sits at the virtual position `first + s` with `first = (L + 8) / 3`
+//! (a multiple of four for `L = 4^d`), its siblings are the slots
+//! `s ^ 1, s ^ 2, s ^ 3`. Four children a node halve the depth of the
+//! binary tree (7 levels at N = 10^4) and the lines a walk touches, and the
+//! inner nodes take `16 / 3` bytes per leaf instead of 16.
 //!
 //! `set(s, t)` changes one leaf; only the nodes on its path to the root can
 //! change, and it walks them in one of two ways (both `O(log N)`, no
 //! allocation):
 //!
-//! - **Phase 1**, nodes that `s` was winning: the new value is the better of
-//!   the new value of the child on the path (carried in registers) and the
-//!   sibling, so each level loads only the sibling and stores the parent.
-//!   When `s` is the root's winner (`node[1].win == s`: the slot the engine
-//!   has just popped, about 1.6 of the 2.6 updates per collision), every
-//!   node on the path is such a node, and the walk runs to the root with
-//!   neither the winner test nor an early exit.
+//! - **Phase 1**, nodes that `s` was winning: the new value is the best of
+//!   the new value of the child on the path (carried in registers) and its
+//!   three siblings, so each level loads only the siblings (whose minimum
+//!   does not depend on the carried value) and stores the parent. When `s`
+//!   is the root's winner (the slot the engine has just popped, about 1.6
+//!   of the 2.6 updates per collision), every node on the path is such a
+//!   node, and the walk runs to the root with neither the winner test nor
+//!   an early exit.
 //! - **Phase 2**, the first node on the path that `s` was not winning, and
 //!   above: its old winner `x` is not `s` and did not change, so its new
 //!   value is the better of the carried value and its own old value (the
@@ -32,14 +42,17 @@ use super::{key_time, time_key, EventQueue};
 /// The key of an empty slot: after every finite time (it is `time_key(+inf)`).
 const EMPTY: u64 = u64::MAX;
 
-/// Trees with fewer leaves are not prefetched: 2^16 leaves are 1.5 MB of
-/// tree, about the per-core L2 (2 MB here), below which the walk hits the
-/// cache anyway and the prefetches would only cost instructions.
+/// Trees with fewer leaves are not prefetched: 2^16 leaves are 0.9 MB of
+/// tree, about half the per-core L2 (2 MB here), below which the walk hits
+/// the cache anyway and the prefetches would only cost instructions.
 const PREFETCH_MIN_LEAVES: usize = 1 << 16;
 
-/// Inner nodes below this index (the top 12 levels, 64 KB) are read by
-/// every walk and stay cached; only the path below them is prefetched.
+/// Inner positions below this (the top 6 levels, 22 KB) are read by every
+/// walk and stay cached; only the path below them is prefetched.
 const PREFETCH_TOP: usize = 1 << 12;
+
+/// The root's position.
+const ROOT: usize = 3;
 
 /// An inner node: the smallest key below it in the high 64 bits and the
 /// slot that owns it in the low ones, so that one `u128` compare is the
@@ -50,8 +63,14 @@ const PREFETCH_TOP: usize = 1 << 12;
 #[repr(transparent)]
 struct Node(u128);
 
-// The byte-offset walk below relies on this.
+/// Four sibling nodes: one cache line.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Group([Node; 4]);
+
+// The position arithmetic below relies on these.
 const _: () = assert!(std::mem::size_of::<Node>() == 16);
+const _: () = assert!(std::mem::size_of::<Group>() == 64);
 
 impl Node {
     /// The node of `slot` with time key `key`.
@@ -125,31 +144,52 @@ impl Node {
 pub struct TournamentQueue {
     /// The time key of each slot (`leaves` of them).
     leaf: Vec<u64>,
-    /// Inner nodes `1..leaves` (`node[0]` is unused).
-    node: Vec<Node>,
-    /// Number of leaves: a power of two, at least 2.
+    /// Inner nodes at positions `ROOT..first` (group `p / 4`, lane `p % 4`;
+    /// positions 0 to 2 are unused).
+    group: Vec<Group>,
+    /// Number of leaves: a power of four, at least 4.
     leaves: usize,
+    /// The virtual position of leaf 0, `(leaves + 8) / 3`.
+    first: usize,
 }
 
 impl TournamentQueue {
     /// `n` empty slots.
     pub fn new(n: usize) -> Self {
-        let leaves = n.max(2).next_power_of_two();
-        let leaf = crate::mem::huge_vec(leaves, EMPTY);
-        let mut node = crate::mem::huge_vec(leaves, Node::new(EMPTY, 0));
-        // All keys are equal: each node's winner is the leftmost slot below.
-        for k in (1..leaves).rev() {
-            node[k] = if 2 * k >= leaves {
-                Node::new(EMPTY, 2 * k - leaves)
-            } else {
-                node[2 * k]
-            };
+        let mut leaves = 4;
+        while leaves < n {
+            leaves *= 4;
         }
-        Self { leaf, node, leaves }
+        let first = (leaves + 8) / 3;
+        let leaf = crate::mem::huge_vec(leaves, EMPTY);
+        let empty = Node::new(EMPTY, 0);
+        let mut group = crate::mem::huge_vec(first / 4, Group([empty; 4]));
+        // All keys are equal: each node's winner is the leftmost slot below.
+        for p in (ROOT..first).rev() {
+            let c = 4 * (p - 2);
+            let win = if c >= first {
+                Node::new(EMPTY, c - first)
+            } else {
+                group[c / 4].0[0]
+            };
+            group[p / 4].0[p % 4] = win;
+        }
+        Self {
+            leaf,
+            group,
+            leaves,
+            first,
+        }
     }
 
-    /// Prefetches the leaf of `slot` and its path's nodes below
-    /// [`PREFETCH_TOP`].
+    /// The node at position `p`.
+    #[inline(always)]
+    fn at(&self, p: usize) -> Node {
+        self.group[p / 4].0[p % 4]
+    }
+
+    /// Prefetches the leaf of `slot` and its path's nodes from position
+    /// [`PREFETCH_TOP`] on.
     #[inline(always)]
     fn prefetch_path(&self, slot: usize) {
         #[cfg(target_arch = "x86_64")]
@@ -159,14 +199,14 @@ impl TournamentQueue {
                 return;
             }
             // SAFETY: the addresses are inside `leaf` (slot < leaves) and
-            // `node` (PREFETCH_TOP <= k < leaves); a prefetch never faults
-            // and has no architectural effect.
+            // `group` (PREFETCH_TOP <= p < first, group p / 4); a prefetch
+            // never faults and has no architectural effect.
             unsafe {
                 _mm_prefetch::<_MM_HINT_T0>(self.leaf.as_ptr().add(slot).cast());
-                let mut k = (self.leaves + slot) >> 1;
-                while k >= PREFETCH_TOP {
-                    _mm_prefetch::<_MM_HINT_T0>(self.node.as_ptr().add(k).cast());
-                    k >>= 1;
+                let mut p = (self.first + slot) / 4 + 2;
+                while p >= PREFETCH_TOP {
+                    _mm_prefetch::<_MM_HINT_T0>(self.group.as_ptr().add(p / 4).cast());
+                    p = p / 4 + 2;
                 }
             }
         }
@@ -177,15 +217,17 @@ impl TournamentQueue {
     /// Checks every inner node against its children (tests only).
     #[cfg(test)]
     fn consistent(&self) -> bool {
-        let h = self.leaves;
         let value = |c: usize| {
-            if c >= h {
-                Node::new(self.leaf[c - h], c - h)
+            if c >= self.first {
+                Node::new(self.leaf[c - self.first], c - self.first)
             } else {
-                self.node[c]
+                self.at(c)
             }
         };
-        (1..h).all(|k| self.node[k] == value(2 * k).min(value(2 * k + 1)))
+        (ROOT..self.first).all(|p| {
+            let c = 4 * (p - 2);
+            self.at(p) == value(c).min(value(c + 1)).min(value(c + 2)).min(value(c + 3))
+        })
     }
 }
 
@@ -198,71 +240,78 @@ impl EventQueue for TournamentQueue {
         } else {
             time_key(time)
         };
-        let h = self.leaves;
+        let (h, first) = (self.leaves, self.first);
         // The lengths never change after `new`.
-        debug_assert!(self.leaf.len() == h && self.node.len() == h);
+        debug_assert!(self.leaf.len() == h && self.group.len() * 4 == first);
         assert!(slot < h, "slot {slot} out of range (queue of {h} slots)");
         let leaf = self.leaf.as_mut_ptr();
-        let node = self.node.as_mut_ptr();
-        // SAFETY: `leaf` and `node` have length h (set in `new`, never
-        // changed; checked in debug builds), h is a
-        // power of two >= 2. Leaf indices: slot and slot ^ 1 are below h
-        // (h is even). Inner indices: k starts at (h + slot) / 2, which is
-        // in [h / 2, h), and only halves while k > 1, so 1 <= k < h; a
-        // sibling c ^ 1 of an inner node c >= 2 is in [2, h) too.
+        let node = self.group.as_mut_ptr().cast::<Node>();
+        // SAFETY: `leaf` has length h and `group` first / 4 groups of four
+        // nodes, contiguous (set in `new`, never changed; checked in debug
+        // builds), so `node` addresses positions 0..first. h is a power of
+        // four >= 4, so slot ^ 1, slot ^ 2 and slot ^ 3 are below h.
+        // Positions: the leaf's parent (first + slot) / 4 + 2 is below
+        // first (first + h - 1 < 4 (first - 2)); a parent q / 4 + 2 is
+        // below q for every q > ROOT, walks stop at ROOT, and the siblings
+        // p ^ 1, p ^ 2, p ^ 3 of a position p > ROOT share its group.
         unsafe {
             *leaf.add(slot) = kk;
+            let leaf_node = |s: usize| Node::new(*leaf.add(s), s);
+            // The best of the three sibling leaves, and of the three
+            // siblings of position `c` (independent of the carried value).
+            let leaf_sibs = || leaf_node(slot ^ 1).min(leaf_node(slot ^ 2)).min(leaf_node(slot ^ 3));
+            let sibs = |c: usize| (*node.add(c ^ 1)).min(*node.add(c ^ 2)).min(*node.add(c ^ 3));
             // The new value of the child on the path, and the parent.
             let mut cur = Node::new(kk, slot);
-            let mut k = (h + slot) >> 1;
-            if (*node.add(1)).win() == slot {
+            let mut p = (first + slot) / 4 + 2;
+            if (*node.add(ROOT)).win() == slot {
                 // Root fast path: `s` wins every node on its path.
-                let sib = slot ^ 1;
-                cur = cur.min(Node::new(*leaf.add(sib), sib));
-                // Walked in byte offsets (node k at 16 k): the sibling is
-                // `off ^ 16`, the parent `(off >> 1) & !15`.
+                cur = cur.min(leaf_sibs());
+                // Walked in byte offsets (position p at 16 p): the
+                // siblings are `off ^ 16, 32, 48`, the parent
+                // `16 (p / 4 + 2) = ((off >> 2) & !15) + 32`.
                 let base = node.cast::<u8>();
-                let mut off = k << 4;
+                let at = |off: usize| *base.add(off).cast::<Node>();
+                let mut off = p << 4;
                 *base.add(off).cast::<Node>() = cur;
-                while off > 16 {
-                    cur = cur.min(*base.add(off ^ 16).cast::<Node>());
-                    off = (off >> 1) & !15;
+                while off > 16 * ROOT {
+                    cur = cur.min(at(off ^ 16).min(at(off ^ 32)).min(at(off ^ 48)));
+                    off = ((off >> 2) & !15) + 32;
                     *base.add(off).cast::<Node>() = cur;
                 }
                 return;
             }
             // Phase 1: nodes `s` was winning (never the root here).
-            if (*node.add(k)).win() == slot {
-                let sib = slot ^ 1;
-                cur = cur.min(Node::new(*leaf.add(sib), sib));
-                *node.add(k) = cur;
+            if (*node.add(p)).win() == slot {
+                cur = cur.min(leaf_sibs());
+                *node.add(p) = cur;
                 loop {
-                    let c = k;
-                    k >>= 1;
-                    if (*node.add(k)).win() != slot {
+                    let c = p;
+                    p = p / 4 + 2;
+                    if (*node.add(p)).win() != slot {
                         break;
                     }
-                    cur = cur.min(*node.add(c ^ 1));
-                    *node.add(k) = cur;
+                    cur = cur.min(sibs(c));
+                    *node.add(p) = cur;
                 }
             }
-            // Phase 2: node k's winner is not `s` and is unchanged.
+            // Phase 2: node p's winner is not `s` and is unchanged.
             loop {
-                if !cur.beats(*node.add(k)) {
+                if !cur.beats(*node.add(p)) {
                     return;
                 }
-                *node.add(k) = cur;
-                if k == 1 {
+                *node.add(p) = cur;
+                if p == ROOT {
                     return;
                 }
-                k >>= 1;
+                p = p / 4 + 2;
             }
         }
     }
 
     #[inline]
     fn first(&mut self) -> Option<(usize, f64)> {
-        let root = self.node[1];
+        let root = self.at(ROOT);
         match root.key() {
             EMPTY => None,
             key => Some((root.win(), key_time(key))),
@@ -276,7 +325,7 @@ impl EventQueue for TournamentQueue {
     /// next event, and that walk reads exactly those lines. A pure hint.
     #[inline]
     fn peek_hint(&self) -> Option<usize> {
-        let slot = self.node[1].win();
+        let slot = self.at(ROOT).win();
         if self.leaves >= PREFETCH_MIN_LEAVES {
             self.prefetch_path(slot);
         }
