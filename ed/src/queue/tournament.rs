@@ -47,8 +47,9 @@ const EMPTY: u64 = u64::MAX;
 /// the cache anyway and the prefetches would only cost instructions.
 const PREFETCH_MIN_LEAVES: usize = 1 << 16;
 
-/// Inner positions below this (the top 6 levels, 22 KB) are read by every
-/// walk and stay cached; only the path below them is prefetched.
+/// Inner positions below this (64 KB: the top six levels and part of the
+/// seventh) are read by every walk and stay cached; only the path below
+/// them is prefetched.
 const PREFETCH_TOP: usize = 1 << 12;
 
 /// The root's position.
@@ -226,7 +227,11 @@ impl TournamentQueue {
         };
         (ROOT..self.first).all(|p| {
             let c = 4 * (p - 2);
-            self.at(p) == value(c).min(value(c + 1)).min(value(c + 2)).min(value(c + 3))
+            self.at(p)
+                == value(c)
+                    .min(value(c + 1))
+                    .min(value(c + 2))
+                    .min(value(c + 3))
         })
     }
 }
@@ -259,8 +264,16 @@ impl EventQueue for TournamentQueue {
             let leaf_node = |s: usize| Node::new(*leaf.add(s), s);
             // The best of the three sibling leaves, and of the three
             // siblings of position `c` (independent of the carried value).
-            let leaf_sibs = || leaf_node(slot ^ 1).min(leaf_node(slot ^ 2)).min(leaf_node(slot ^ 3));
-            let sibs = |c: usize| (*node.add(c ^ 1)).min(*node.add(c ^ 2)).min(*node.add(c ^ 3));
+            let leaf_sibs = || {
+                leaf_node(slot ^ 1)
+                    .min(leaf_node(slot ^ 2))
+                    .min(leaf_node(slot ^ 3))
+            };
+            let sibs = |c: usize| {
+                (*node.add(c ^ 1))
+                    .min(*node.add(c ^ 2))
+                    .min(*node.add(c ^ 3))
+            };
             // The new value of the child on the path, and the parent.
             let mut cur = Node::new(kk, slot);
             let mut p = (first + slot) / 4 + 2;
@@ -320,7 +333,7 @@ impl EventQueue for TournamentQueue {
 
     /// The root's slot: exactly what `first` returns. In a tree too big
     /// for the cache it also asks the cache for that slot's leaf and the
-    /// lower nodes of its path (each line holds a node and its sibling):
+    /// lower nodes of its path (each line holds a node and its siblings):
     /// the engine pops that slot next and re-sets it after predicting its
     /// next event, and that walk reads exactly those lines. A pure hint.
     #[inline]
@@ -351,7 +364,10 @@ mod tests {
     fn set_both(tree: &mut TournamentQueue, heap: &mut HeapQueue, slot: usize, t: f64) {
         tree.set(slot, t);
         heap.set(slot, t);
-        assert!(tree.consistent(), "tree invariant broken after set({slot}, {t})");
+        assert!(
+            tree.consistent(),
+            "tree invariant broken after set({slot}, {t})"
+        );
         assert_eq!(tree.first(), heap.first());
         assert_eq!(tree.time(slot).to_bits(), t.to_bits());
     }
@@ -391,6 +407,46 @@ mod tests {
         for s in (0..n).rev() {
             set_both(&mut tree, &mut heap, s, 1.0);
             assert_eq!(tree.first(), Some((s, 1.0)));
+        }
+    }
+
+    /// Engine-like use on a deeper tree (5 000 slots: 16 384 leaves, seven
+    /// inner levels) and on one big enough to be prefetched (70 000 slots):
+    /// pop the root and move it later (or empty it), and move a random
+    /// other slot, from a seeded generator; the tree must equal the heap at
+    /// every step and be consistent at the end, and `peek_hint` must name
+    /// the slot `first` returns.
+    #[test]
+    fn engine_like_use_on_deep_trees_matches_heap() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        for n in [5_000, 70_000] {
+            let mut tree = TournamentQueue::new(n);
+            let mut heap = HeapQueue::new(n);
+            for s in 0..n {
+                // Times on a coarse grid: many exact ties.
+                let t = f64::from(rng.random_range(0u32..1000)) * 1e-3;
+                tree.set(s, t);
+                heap.set(s, t);
+            }
+            for _ in 0..20_000 {
+                let (slot, now) = heap.first().expect("never all empty");
+                assert_eq!(tree.first(), Some((slot, now)));
+                assert_eq!(tree.peek_hint(), Some(slot));
+                let t = if rng.random_range(0..50) == 0 {
+                    f64::INFINITY
+                } else {
+                    now + f64::from(rng.random_range(0u32..100)) * 1e-3
+                };
+                tree.set(slot, t);
+                heap.set(slot, t);
+                let other = rng.random_range(0..n);
+                let t2 = now + f64::from(rng.random_range(0u32..100)) * 1e-3;
+                tree.set(other, t2);
+                heap.set(other, t2);
+            }
+            assert_eq!(tree.first(), heap.first());
+            assert!(tree.consistent());
         }
     }
 
