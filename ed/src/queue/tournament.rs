@@ -8,15 +8,24 @@
 //! inner nodes store the key and the winning slot in one `u128`, so one
 //! compare is the whole order.
 //!
-//! Layout: inner nodes live at positions `3..first` of one array, the root
+//! Layout: inner nodes live at positions from 3 on of one array, the root
 //! at 3; the children of position `p` are `4(p - 2) .. 4(p - 2) + 3`, so
 //! the parent of `q` is `q / 4 + 2` and the four children of a node form
 //! one aligned group of four 16-byte nodes: one 64-byte cache line. Leaf
 //! `s` sits at the virtual position `first + s` with `first = (L + 8) / 3`
 //! (a multiple of four for `L = 4^d`), its siblings are the slots
-//! `s ^ 1, s ^ 2, s ^ 3`. Four children a node halve the depth of the
+//! `s ^ 1, s ^ 2, s ^ 3`. Four children per node halve the depth of the
 //! binary tree (7 levels at N = 10^4) and the lines a walk touches, and the
 //! inner nodes take `16 / 3` bytes per leaf instead of 16.
+//!
+//! Only the slots rounded up to a multiple of four are stored (`leaf`),
+//! and the inner array ends with the group of the last stored leaf's
+//! parent: nodes whose subtrees hold only padding are stored only where
+//! they are siblings of a real path (then they hold `EMPTY` and the
+//! leftmost slot below, as the order requires). So the padding to a power
+//! of four costs no leaf storage and only the upper inner levels: at
+//! N = 10^6 the tree is 13.4 bytes per slot, and 17.3 at worst (just past
+//! a power of four); the binary tree before took 24 to 48.
 //!
 //! `set(s, t)` changes one leaf; only the nodes on its path to the root can
 //! change, and it walks them in one of two ways (both `O(log N)`, no
@@ -42,10 +51,10 @@ use super::{key_time, time_key, EventQueue};
 /// The key of an empty slot: after every finite time (it is `time_key(+inf)`).
 const EMPTY: u64 = u64::MAX;
 
-/// Trees with fewer leaves are not prefetched: 2^16 leaves are 0.9 MB of
+/// Trees of fewer slots are not prefetched: 2^16 slots are about 0.9 MB of
 /// tree, about half the per-core L2 (2 MB here), below which the walk hits
 /// the cache anyway and the prefetches would only cost instructions.
-const PREFETCH_MIN_LEAVES: usize = 1 << 16;
+const PREFETCH_MIN_SLOTS: usize = 1 << 16;
 
 /// Inner positions below this (64 KB: the top six levels and part of the
 /// seventh) are read by every walk and stay cached; only the path below
@@ -140,17 +149,26 @@ impl Node {
     }
 }
 
+/// The leftmost leaf slot below position `p` (leaf 0 at position `first`).
+fn leftmost(mut p: usize, first: usize) -> usize {
+    while p < first {
+        p = 4 * (p - 2);
+    }
+    p - first
+}
+
 /// A tournament tree over `n` slots.
 #[derive(Debug, Clone)]
 pub struct TournamentQueue {
-    /// The time key of each slot (`leaves` of them).
+    /// The time key of each stored slot: `n` rounded up to a multiple of
+    /// four (at least 4); the leaves beyond are padding, never stored.
     leaf: Vec<u64>,
-    /// Inner nodes at positions `ROOT..first` (group `p / 4`, lane `p % 4`;
-    /// positions 0 to 2 are unused).
+    /// Inner nodes at positions `ROOT..4 * group.len()` (group `p / 4`,
+    /// lane `p % 4`; positions 0 to 2 are unused): up to the group of the
+    /// last stored leaf's parent.
     group: Vec<Group>,
-    /// Number of leaves: a power of four, at least 4.
-    leaves: usize,
-    /// The virtual position of leaf 0, `(leaves + 8) / 3`.
+    /// The virtual position of leaf 0, `(L + 8) / 3` for the complete
+    /// tree's `L` leaves (a power of four, at least 4).
     first: usize,
 }
 
@@ -162,25 +180,23 @@ impl TournamentQueue {
             leaves *= 4;
         }
         let first = (leaves + 8) / 3;
-        let leaf = crate::mem::huge_vec(leaves, EMPTY);
+        let stored = n.max(1).div_ceil(4) * 4;
+        let leaf = crate::mem::huge_vec(stored, EMPTY);
+        let groups = ((first + stored - 1) / 4 + 2) / 4 + 1;
         let empty = Node::new(EMPTY, 0);
-        let mut group = crate::mem::huge_vec(first / 4, Group([empty; 4]));
+        let mut group = crate::mem::huge_vec(groups, Group([empty; 4]));
         // All keys are equal: each node's winner is the leftmost slot below.
-        for p in (ROOT..first).rev() {
-            let c = 4 * (p - 2);
-            let win = if c >= first {
-                Node::new(EMPTY, c - first)
-            } else {
-                group[c / 4].0[0]
-            };
-            group[p / 4].0[p % 4] = win;
+        for p in ROOT..4 * groups {
+            group[p / 4].0[p % 4] = Node::new(EMPTY, leftmost(p, first));
         }
-        Self {
-            leaf,
-            group,
-            leaves,
-            first,
-        }
+        Self { leaf, group, first }
+    }
+
+    /// Heap bytes of the tree (tests only).
+    #[cfg(test)]
+    fn bytes(&self) -> usize {
+        self.leaf.capacity() * std::mem::size_of::<u64>()
+            + self.group.capacity() * std::mem::size_of::<Group>()
     }
 
     /// The node at position `p`.
@@ -196,12 +212,13 @@ impl TournamentQueue {
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            if slot >= self.leaves {
+            if slot >= self.leaf.len() {
                 return;
             }
-            // SAFETY: the addresses are inside `leaf` (slot < leaves) and
-            // `group` (PREFETCH_TOP <= p < first, group p / 4); a prefetch
-            // never faults and has no architectural effect.
+            // SAFETY: the addresses are inside `leaf` (slot < its length)
+            // and `group` (p runs up the path of a stored slot, whose nodes
+            // are all stored); a prefetch never faults and has no
+            // architectural effect.
             unsafe {
                 _mm_prefetch::<_MM_HINT_T0>(self.leaf.as_ptr().add(slot).cast());
                 let mut p = (self.first + slot) / 4 + 2;
@@ -220,12 +237,15 @@ impl TournamentQueue {
     fn consistent(&self) -> bool {
         let value = |c: usize| {
             if c >= self.first {
-                Node::new(self.leaf[c - self.first], c - self.first)
-            } else {
+                let s = c - self.first;
+                Node::new(self.leaf.get(s).copied().unwrap_or(EMPTY), s)
+            } else if c < 4 * self.group.len() {
                 self.at(c)
+            } else {
+                Node::new(EMPTY, leftmost(c, self.first))
             }
         };
-        (ROOT..self.first).all(|p| {
+        (ROOT..4 * self.group.len()).all(|p| {
             let c = 4 * (p - 2);
             self.at(p)
                 == value(c)
@@ -245,20 +265,20 @@ impl EventQueue for TournamentQueue {
         } else {
             time_key(time)
         };
-        let (h, first) = (self.leaves, self.first);
-        // The lengths never change after `new`.
-        debug_assert!(self.leaf.len() == h && self.group.len() * 4 == first);
-        assert!(slot < h, "slot {slot} out of range (queue of {h} slots)");
+        let (m, first) = (self.leaf.len(), self.first);
+        assert!(slot < m, "slot {slot} out of range (queue of {m} slots)");
+        debug_assert!((first + m - 1) / 4 + 2 < 4 * self.group.len());
         let leaf = self.leaf.as_mut_ptr();
         let node = self.group.as_mut_ptr().cast::<Node>();
-        // SAFETY: `leaf` has length h and `group` first / 4 groups of four
-        // nodes, contiguous (set in `new`, never changed; checked in debug
-        // builds), so `node` addresses positions 0..first. h is a power of
-        // four >= 4, so slot ^ 1, slot ^ 2 and slot ^ 3 are below h.
-        // Positions: the leaf's parent (first + slot) / 4 + 2 is below
-        // first (first + h - 1 < 4 (first - 2)); a parent q / 4 + 2 is
-        // below q for every q > ROOT, walks stop at ROOT, and the siblings
-        // p ^ 1, p ^ 2, p ^ 3 of a position p > ROOT share its group.
+        // SAFETY: `leaf` has m entries, m a multiple of four, so slot ^ 1,
+        // slot ^ 2 and slot ^ 3 (same group of four) are below m. `node`
+        // addresses the positions 0..4 * group.len() (groups of four
+        // contiguous nodes), which `new` made reach the group of the parent
+        // of leaf m - 1; the parent of leaf `slot`, (first + slot) / 4 + 2,
+        // is at most that, and so is every node above it (a parent
+        // q / 4 + 2 is below q for every q > ROOT; walks stop at ROOT).
+        // The siblings p ^ 1, p ^ 2, p ^ 3 of a position p > ROOT share its
+        // group. The lengths never change after `new`.
         unsafe {
             *leaf.add(slot) = kk;
             let leaf_node = |s: usize| Node::new(*leaf.add(s), s);
@@ -339,7 +359,7 @@ impl EventQueue for TournamentQueue {
     #[inline]
     fn peek_hint(&self) -> Option<usize> {
         let slot = self.at(ROOT).win();
-        if self.leaves >= PREFETCH_MIN_LEAVES {
+        if self.leaf.len() >= PREFETCH_MIN_SLOTS {
             self.prefetch_path(slot);
         }
         Some(slot)
@@ -448,6 +468,28 @@ mod tests {
             assert_eq!(tree.first(), heap.first());
             assert!(tree.consistent());
         }
+    }
+
+    /// The memory claim of the module header: 8 bytes of key per slot plus
+    /// about 16 / 3 of inner nodes, and the padding to a power of four is
+    /// not stored.
+    #[test]
+    fn bytes_per_slot() {
+        // N = 10^6 (4^10 = 1 048 576 leaves): 8 B of key, the bottom
+        // inner level's stored part one node per four slots (4 B), the
+        // levels above 4^9 / 3 nodes (1.4 B): 13.4.
+        let n = 1_000_000;
+        let per = TournamentQueue::new(n).bytes() as f64 / n as f64;
+        assert!(per <= 13.5, "{per} bytes per slot at N = {n}");
+        // Just past a power of four (4^11 leaves for 4^10 + 1 slots), the
+        // worst case: the upper levels of the complete tree are stored
+        // whole (4^10 / 3 nodes of 16 bytes: 5.33 B per slot) and the
+        // bottom level's stored part is one node per four slots (4 B):
+        // 8 + 4 + 5.33 = 17.33, at most 17.5 with the one-group tails
+        // (the binary tree before: 48 B per slot at this N).
+        let n = (1 << 20) + 1;
+        let per = TournamentQueue::new(n).bytes() as f64 / n as f64;
+        assert!(per <= 17.5, "{per} bytes per slot at N = {n}");
     }
 
     proptest! {
