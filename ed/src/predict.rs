@@ -243,6 +243,30 @@ impl PairScan {
     }
 }
 
+/// `if v > 0 { pos } else { neg }` without a branch: the sign of a
+/// velocity is a coin flip, and the compiler turns a plain select (even
+/// `select_unpredictable`) into a branch here, so on x86-64 it is a
+/// compare mask and a blend.
+#[inline(always)]
+fn if_positive(v: f64, pos: f64, neg: f64) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 only (part of every x86-64 processor); no memory.
+    unsafe {
+        use std::arch::x86_64::*;
+        let m = _mm_cmpgt_sd(_mm_set_sd(v), _mm_setzero_pd());
+        _mm_cvtsd_f64(_mm_or_pd(
+            _mm_and_pd(m, _mm_set_sd(pos)),
+            _mm_andnot_pd(m, _mm_set_sd(neg)),
+        ))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    if v > 0.0 {
+        pos
+    } else {
+        neg
+    }
+}
+
 /// `max(a, b)` as one `maxsd` (`b` if either is NaN), unlike `f64::max`.
 #[inline(always)]
 fn max_sel(a: f64, b: f64) -> f64 {
@@ -341,7 +365,7 @@ pub fn interval_exit(x: f64, v: f64, a: f64, lo: f64, hi: f64) -> Option<(f64, b
 #[inline(always)]
 pub fn linear_exit_or_inf(x: f64, v: f64, lo: f64, hi: f64) -> (f64, bool) {
     let forward = v > 0.0;
-    let bound = if forward { hi } else { lo };
+    let bound = if_positive(v, hi, lo);
     let dt = ((bound - x) / v).max(0.0);
     (if v == 0.0 { f64::INFINITY } else { dt }, forward)
 }
