@@ -529,6 +529,80 @@ pub struct Engine {
     guard: GuardState,
 }
 
+/// The earliest pair candidate of a scan, kept in registers and updated
+/// with conditional moves: whether a candidate is the earliest so far is
+/// close to a coin flip, so a branch would be mispredicted often.
+#[cfg(target_arch = "x86_64")]
+struct Earliest {
+    time: f64,
+    j: u32,
+    version: u32,
+    /// 1 once a pair candidate was taken.
+    taken: u32,
+    nan: bool,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Earliest {
+    #[inline(always)]
+    fn new(best: &Best) -> Self {
+        Self {
+            time: best.pend.time,
+            j: best.pend.a,
+            version: best.pend.b,
+            taken: 0,
+            nan: false,
+        }
+    }
+
+    /// Takes candidate `j` (collision counter `version`) at time `t` if
+    /// `t < time` (exactly [`Best::pair`]'s rule; a NaN is never taken
+    /// but noted).
+    #[inline(always)]
+    fn consider(&mut self, t: f64, j: u32, version: u32) {
+        let (mut time, mut jj, mut ver, mut taken) = (self.time, self.j, self.version, self.taken);
+        // SAFETY: register-only instructions (no memory, no stack):
+        // `ucomisd time, t` sets "above" (CF = ZF = 0) exactly when
+        // `time > t` with neither a NaN; the moves take `t`'s candidate
+        // then; `minsd t, time` is `if t < time { t } else { time }`.
+        unsafe {
+            std::arch::asm!(
+                "ucomisd {time}, {t}",
+                "cmova {jj:e}, {j:e}",
+                "cmova {ver:e}, {v:e}",
+                "cmova {taken:e}, {one:e}",
+                "minsd {t}, {time}",
+                "movapd {time}, {t}",
+                time = inout(xmm_reg) time,
+                t = inout(xmm_reg) t => _,
+                jj = inout(reg) jj,
+                ver = inout(reg) ver,
+                taken = inout(reg) taken,
+                j = in(reg) j,
+                v = in(reg) version,
+                one = in(reg) 1u32,
+                options(pure, nomem, nostack),
+            );
+        }
+        (self.time, self.j, self.version, self.taken) = (time, jj, ver, taken);
+        self.nan |= t.is_nan();
+    }
+
+    /// Writes the result into `best`.
+    #[inline(always)]
+    fn store(&self, best: &mut Best) {
+        if self.taken != 0 {
+            best.pend = Pending {
+                time: self.time,
+                kind: PendKind::Pair,
+                a: self.j,
+                b: self.version,
+            };
+        }
+        best.nan |= self.nan;
+    }
+}
+
 /// Accumulates the earliest candidate and notices non-finite times.
 struct Best {
     pend: Pending,
@@ -1772,13 +1846,14 @@ impl Engine {
         {
             // Two candidates at a time (an odd last one twice: the
             // duplicate ties with itself and never changes the best),
-            // taken in scan order.
+            // both times exact, taken in scan order without a branch.
+            let mut take = Earliest::new(best);
             let last = members.len().wrapping_sub(1);
             let mut q = 0;
             while q < members.len() {
                 let (ja, jb) = (members[q], members[(q + 1).min(last)]);
                 let (ka, kb) = (&self.kin[ja as usize], &self.kin[jb as usize]);
-                if let Some([ta, tb]) = pairs.times_two::<G>(
+                let [ta, tb] = pairs.times_two::<G>(
                     r,
                     v,
                     ai,
@@ -1787,12 +1862,12 @@ impl Engine {
                     (kb.pos, kb.vel, kb.t, kb.radius),
                     self.g,
                     self.half_g,
-                ) {
-                    best.pair(pairs, ta, ja, ka.version);
-                    best.pair(pairs, tb, jb, kb.version);
-                }
+                );
+                take.consider(ta, ja, ka.version);
+                take.consider(tb, jb, kb.version);
                 q += 2;
             }
+            take.store(best);
         }
         #[cfg(not(target_arch = "x86_64"))]
         for &j in members {

@@ -160,16 +160,14 @@ impl PairScan {
         self.reach = (best - self.now) * (1.0 + PRETEST_MARGIN);
     }
 
-    /// [`PairScan::time`] for two candidates at once, one per SSE2 lane:
-    /// `None` if neither may beat the best, else both contact times
-    /// (`a`'s, `b`'s), each exactly what [`PairScan::time`] computes for
-    /// it (or a time no earlier than the best, for a lane whose pre-test
-    /// failed). Each lane does exactly the scalar operations in the scalar
-    /// order, from the candidate's free flight to the root (IEEE
-    /// arithmetic is the same in a lane; `maxpd(x, y)` is `if x > y { x }
-    /// else { y }`, the `maxsd` of the scalar code), so taking the two
-    /// times in order with [`crate::engine`]'s exact comparison gives the
-    /// scalar scan's result bit for bit.
+    /// The contact times of two candidates at once, one per SSE2 lane:
+    /// each exactly `now + pair_time_or_inf(dr, dv, s)` of its candidate
+    /// (`a`'s, then `b`'s), bit for bit. Each lane does the scalar
+    /// operations in the scalar order, from the candidate's free flight to
+    /// the root (IEEE arithmetic is the same in a lane; `maxpd(x, y)` is
+    /// `if x > y { x } else { y }`, the `maxsd` of the scalar code). The
+    /// division is done for both lanes: with the times taken by
+    /// conditional moves, the scan has no branch per candidate.
     ///
     /// `r`, `v`: the scanning disk now, radius `ai`; `shift`: the
     /// candidates' periodic image; each candidate as (position, velocity,
@@ -187,7 +185,7 @@ impl PairScan {
         b: (Vec2, Vec2, f64, f64),
         g: Vec2,
         half_g: Vec2,
-    ) -> Option<[f64; 2]> {
+    ) -> [f64; 2] {
         use std::arch::x86_64::*;
         // SAFETY: these intrinsics need only SSE2, which every x86-64
         // processor has (it is part of the architecture's baseline, and
@@ -225,11 +223,6 @@ impl PairScan {
             let disc = _mm_sub_pd(_mm_mul_pd(bb, bb), _mm_mul_pd(dv2, c));
             let q = _mm_sub_pd(_mm_sqrt_pd(disc), bb);
             let zero = _mm_setzero_pd();
-            let u = _mm_max_pd(bb, _mm_xor_pd(disc, _mm_set1_pd(-0.0)));
-            let w = _mm_sub_pd(c, _mm_mul_pd(q, _mm_set1_pd(self.reach)));
-            if _mm_movemask_pd(_mm_cmplt_pd(_mm_max_pd(u, w), zero)) == 0 {
-                return None;
-            }
             // now + (if b < 0 && disc > 0 { max(c / q, 0) } else { inf }).
             let hit = _mm_and_pd(_mm_cmplt_pd(bb, zero), _mm_cmpgt_pd(disc, zero));
             let root = _mm_max_pd(_mm_div_pd(c, q), zero);
@@ -238,7 +231,7 @@ impl PairScan {
                 _mm_andnot_pd(hit, _mm_set1_pd(f64::INFINITY)),
             );
             let t = _mm_add_pd(now, dt);
-            Some([_mm_cvtsd_f64(t), _mm_cvtsd_f64(_mm_unpackhi_pd(t, t))])
+            [_mm_cvtsd_f64(t), _mm_cvtsd_f64(_mm_unpackhi_pd(t, t))]
         }
     }
 }
@@ -520,16 +513,15 @@ mod tests {
         }
     }
 
-    /// The two-lane form against the scalar one: whenever the scalar scan
-    /// would take a candidate, the lanes report its time with the same
-    /// bits; a time they report for a candidate the scalar pre-test
-    /// rejects never beats the best.
+    /// The two-lane form against the scalar kernel: each lane is
+    /// `now + pair_time_or_inf` of its candidate, bit for bit, after the
+    /// same free flight.
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn two_lanes_match_the_scalar_scan() {
+    fn two_lanes_match_the_scalar_kernel() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
-        let mut taken = 0;
+        let mut hits = 0;
         for case in 0..100_000 {
             let gravity = case % 2 == 1;
             let (g, half_g) = if gravity {
@@ -554,9 +546,8 @@ mod tests {
             };
             let (a, b) = (cand(), cand());
             let ai = rng.random_range(0.3..1.0);
-            let best = now + rng.random_range(0.0..3.0);
-            let scan = PairScan::new(now, best);
-            // The scalar path: `extrapolate`, then `time`.
+            let scan = PairScan::new(now, f64::INFINITY);
+            // The scalar path: `extrapolate`, then the kernel.
             let scalar = |(p, u, t, s): (Vec2, Vec2, f64, f64)| {
                 let dt = now - t;
                 let (rj, vj) = if gravity {
@@ -564,7 +555,7 @@ mod tests {
                 } else {
                     (p + u * dt, u)
                 };
-                scan.time(r - (rj + shift), v - vj, ai + s)
+                now + pair_time_or_inf(r - (rj + shift), v - vj, ai + s)
             };
             let two = if gravity {
                 scan.times_two::<true>(r, v, ai, shift, a, b, g, half_g)
@@ -572,26 +563,14 @@ mod tests {
                 scan.times_two::<false>(r, v, ai, shift, a, b, g, half_g)
             };
             for (lane, c) in [a, b].into_iter().enumerate() {
-                match (scalar(c), two) {
-                    (Some(t), Some(ts)) => {
-                        assert_eq!(t.to_bits(), ts[lane].to_bits(), "case {case} lane {lane}");
-                        taken += 1;
-                    }
-                    (Some(t), None) => {
-                        panic!("case {case} lane {lane}: scalar takes {t}, lanes drop it")
-                    }
-                    // Not earlier than the best (or NaN): it never wins.
-                    (None, Some(ts)) => assert!(
-                        ts[lane] >= best || ts[lane].is_nan(),
-                        "case {case} lane {lane}"
-                    ),
-                    (None, None) => {}
-                }
+                let t = scalar(c);
+                assert_eq!(t.to_bits(), two[lane].to_bits(), "case {case} lane {lane}");
+                hits += usize::from(t.is_finite());
             }
         }
-        // Enough accepted candidates for the bitwise comparison to mean
-        // something (about a third are taken at these ranges).
-        assert!(taken > 10_000, "only {taken} candidates taken");
+        // Enough contacts for the bitwise comparison to mean something
+        // (about a third of the random candidates hit at these ranges).
+        assert!(hits > 10_000, "only {hits} contacts");
     }
 
     #[test]
