@@ -106,8 +106,19 @@ impl CellSlots {
             buf.len() >= cells.len() * 4 * chunks && self.slot.len() == self.count.len() * chunks
         );
         let dst = buf.as_mut_ptr();
-        let src = self.slot.as_ptr().cast::<u32>();
         let mut n = 0;
+        if chunks == 1 {
+            // The usual case (one chunk a cell): one 16-byte copy a cell.
+            for &c in cells {
+                let (m, s) = (self.count[c] as usize, self.slot[c]);
+                // SAFETY: as below, with `chunks = 1`: the write ends by
+                // `4 * cells.len() <= buf.len()` (asserted).
+                unsafe { dst.add(n).cast::<[u32; 4]>().write_unaligned(s) };
+                n += m;
+            }
+            return n;
+        }
+        let src = self.slot.as_ptr().cast::<u32>();
         for &c in cells {
             let m = self.count[c] as usize;
             for k in 0..chunks {
@@ -234,6 +245,10 @@ mod tests {
             assert!(s.insert(1, i));
         }
         assert_eq!(s.members(1), &[0, 1, 2, 3]);
+        // One chunk a cell: the gather's fast path.
+        let mut buf = [0u32; 12];
+        assert_eq!(s.gather(&[1, 0, 2], &mut buf), 4);
+        assert_eq!(&buf[..4], &[0, 1, 2, 3]);
         // A fifth member doubles the slots and keeps the order.
         assert!(s.insert(1, 4));
         assert_eq!(s.capacity(), 8);
