@@ -1883,15 +1883,10 @@ impl Engine {
     /// sets the slot to the earlier of the two.
     fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: &Best) -> Result<(), EdError> {
         let ((dx, fx), (dy, fy)) = if self.has_gravity {
-            (
-                self.exit_time::<true>(i, 0, r, v),
-                self.exit_time::<true>(i, 1, r, v),
-            )
+            (self.exit_time(i, 0, r, v), self.exit_time(i, 1, r, v))
         } else {
-            (
-                self.exit_time::<false>(i, 0, r, v),
-                self.exit_time::<false>(i, 1, r, v),
-            )
+            let ([lo_x, hi_x], [lo_y, hi_y]) = (self.exit_bounds(i, 0), self.exit_bounds(i, 1));
+            predict::linear_exits(r, v, Vec2::new(lo_x, lo_y), Vec2::new(hi_x, hi_y))
         };
         let (tx, ty) = (self.now + dx, self.now + dy);
         // The earlier axis (x on ties), chosen by selects.
@@ -1916,17 +1911,24 @@ impl Engine {
         Ok(())
     }
 
-    /// Time until `i` (at `r`, `v` now) leaves its cell (or shell) along
-    /// axis `a`, and whether forwards; `G = false` only when `g = 0`.
+    /// The bounds of `i`'s cell (or shell) along axis `a`.
     #[inline(always)]
-    fn exit_time<const G: bool>(&self, i: usize, a: usize, r: Vec2, v: Vec2) -> (f64, bool) {
-        let (lo, hi) = if self.lists {
+    fn exit_bounds(&self, i: usize, a: usize) -> [f64; 2] {
+        if self.lists {
             let (x, d) = (self.nb.centre[i][a], self.nb.delta);
-            (x - d, x + d)
+            [x - d, x + d]
         } else {
-            self.grid.bounds(a, self.sched[i].coords[a] as usize)
-        };
-        if !G || self.g[a] == 0.0 {
+            let (lo, hi) = self.grid.bounds(a, self.sched[i].coords[a] as usize);
+            [lo, hi]
+        }
+    }
+
+    /// Time until `i` (at `r`, `v` now, under gravity) leaves its cell (or
+    /// shell) along axis `a`, and whether forwards.
+    #[inline(always)]
+    fn exit_time(&self, i: usize, a: usize, r: Vec2, v: Vec2) -> (f64, bool) {
+        let [lo, hi] = self.exit_bounds(i, a);
+        if self.g[a] == 0.0 {
             predict::linear_exit_or_inf(r[a], v[a], lo, hi)
         } else {
             predict::interval_exit(r[a], v[a], self.g[a], lo, hi).unwrap_or((f64::INFINITY, false))

@@ -363,6 +363,41 @@ pub fn linear_exit_or_inf(x: f64, v: f64, lo: f64, hi: f64) -> (f64, bool) {
     (if v == 0.0 { f64::INFINITY } else { dt }, forward)
 }
 
+/// [`linear_exit_or_inf`] along x and y at once: `((dt_x, forward_x),
+/// (dt_y, forward_y))` for the box `[lo, hi]`, bit for bit the per-axis
+/// results (on x86-64 one SSE2 lane per axis, the same operations in the
+/// same order, one division for both).
+#[inline(always)]
+pub fn linear_exits(x: Vec2, v: Vec2, lo: Vec2, hi: Vec2) -> ((f64, bool), (f64, bool)) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 only (part of every x86-64 processor); no memory.
+    unsafe {
+        use std::arch::x86_64::*;
+        let two = |p: Vec2| _mm_set_pd(p.y, p.x);
+        let (xv, vv, zero) = (two(x), two(v), _mm_setzero_pd());
+        let fwd = _mm_cmpgt_pd(vv, zero);
+        let bound = _mm_or_pd(_mm_and_pd(fwd, two(hi)), _mm_andnot_pd(fwd, two(lo)));
+        // `max(q, 0)` as the scalar `maxsd` (a NaN, from v = 0 only, is
+        // replaced below anyway).
+        let dt = _mm_max_pd(_mm_div_pd(_mm_sub_pd(bound, xv), vv), zero);
+        let still = _mm_cmpeq_pd(vv, zero);
+        let dt = _mm_or_pd(
+            _mm_and_pd(still, _mm_set1_pd(f64::INFINITY)),
+            _mm_andnot_pd(still, dt),
+        );
+        let f = _mm_movemask_pd(fwd);
+        (
+            (_mm_cvtsd_f64(dt), f & 1 != 0),
+            (_mm_cvtsd_f64(_mm_unpackhi_pd(dt, dt)), f & 2 != 0),
+        )
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    (
+        linear_exit_or_inf(x.x, v.x, lo.x, hi.x),
+        linear_exit_or_inf(x.y, v.y, lo.y, hi.y),
+    )
+}
+
 /// Time until a centre at height `y` (velocity `vy`, acceleration `gy`)
 /// falls below `level` (the outflow): [`exit_up`] mirrored.
 #[inline]
@@ -571,6 +606,41 @@ mod tests {
         // Enough contacts for the bitwise comparison to mean something
         // (about a third of the random candidates hit at these ranges).
         assert!(hits > 10_000, "only {hits} contacts");
+    }
+
+    #[test]
+    fn both_axes_match_the_per_axis_exit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let edges = [f64::NEG_INFINITY, -1.0, 0.0, 0.25, 3.0, f64::INFINITY];
+        for _ in 0..100_000 {
+            let mut pick = |rng: &mut rand_pcg::Pcg64| {
+                let k = rng.random_range(0..edges.len() - 1);
+                let (lo, hi) = (edges[k], edges[k + 1]);
+                let x = if lo.is_finite() && hi.is_finite() && rng.random_bool(0.9) {
+                    rng.random_range(lo..=hi)
+                } else {
+                    rng.random_range(-2.0..4.0)
+                };
+                let v = match rng.random_range(0..6) {
+                    0 => 0.0,
+                    1 => -0.0,
+                    _ => rng.random_range(-3.0..3.0),
+                };
+                (x, v, lo, hi)
+            };
+            let (a, b) = (pick(&mut rng), pick(&mut rng));
+            let ((tx, fx), (ty, fy)) = linear_exits(
+                Vec2::new(a.0, b.0),
+                Vec2::new(a.1, b.1),
+                Vec2::new(a.2, b.2),
+                Vec2::new(a.3, b.3),
+            );
+            let (ex, gx) = linear_exit_or_inf(a.0, a.1, a.2, a.3);
+            let (ey, gy) = linear_exit_or_inf(b.0, b.1, b.2, b.3);
+            assert_eq!((tx.to_bits(), fx), (ex.to_bits(), gx), "x: {a:?}");
+            assert_eq!((ty.to_bits(), fy), (ey.to_bits(), gy), "y: {b:?}");
+        }
     }
 
     #[test]
