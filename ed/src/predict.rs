@@ -614,7 +614,7 @@ mod tests {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
         let edges = [f64::NEG_INFINITY, -1.0, 0.0, 0.25, 3.0, f64::INFINITY];
         for _ in 0..100_000 {
-            let mut pick = |rng: &mut rand_pcg::Pcg64| {
+            let pick = |rng: &mut rand_pcg::Pcg64| {
                 let k = rng.random_range(0..edges.len() - 1);
                 let (lo, hi) = (edges[k], edges[k + 1]);
                 let x = if lo.is_finite() && hi.is_finite() && rng.random_bool(0.9) {
