@@ -15,7 +15,7 @@ use crate::EdError;
 pub enum QueueKind {
     /// `std::collections::BinaryHeap` with lazy deletion: the reference.
     BinaryHeap,
-    /// A complete binary (tournament) tree over particles, one pending event
+    /// A complete 4-ary (tournament) tree over particles, one pending event
     /// per particle, `O(log N)` update without allocation. The default: the
     /// fastest of the three for the benchmarked gas (docs/performance.md).
     #[default]
