@@ -157,8 +157,9 @@ impl Grid {
     /// the last periodic cell ends exactly at the period).
     #[inline]
     pub fn bounds(&self, a: usize, k: usize) -> (f64, f64) {
-        let e = &self.edges[a];
-        (e[k], e[k + 1])
+        // One range check for both edges.
+        let e = &self.edges[a][k..k + 2];
+        (e[0], e[1])
     }
 
     /// Steps one cell from `k` along axis `a` (`forward`: towards larger

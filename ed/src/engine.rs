@@ -1220,6 +1220,20 @@ impl Engine {
         }
     }
 
+    /// The record of `j` without a bounds check, for the neighbour scans.
+    ///
+    /// # Safety
+    ///
+    /// `j < kin.len()`: true of every cell member (a disk index) and of
+    /// every unused slot (the ghost, the last record); checked in debug
+    /// builds.
+    #[inline(always)]
+    unsafe fn kin_at(&self, j: u32) -> &Kin {
+        debug_assert!((j as usize) < self.kin.len(), "member {j} is no record");
+        // SAFETY: the caller's precondition.
+        unsafe { self.kin.get_unchecked(j as usize) }
+    }
+
     /// Brings `i` up to date (delayed update).
     #[inline]
     fn advance(&mut self, i: usize) {
@@ -1851,8 +1865,16 @@ impl Engine {
             let last = members.len().wrapping_sub(1);
             let mut q = 0;
             while q < members.len() {
-                let (ja, jb) = (members[q], members[(q + 1).min(last)]);
-                let (ka, kb) = (&self.kin[ja as usize], &self.kin[jb as usize]);
+                // SAFETY: `q < len` (the loop test) and `(q + 1).min(last)`
+                // is at most `last = len - 1` (`len > 0` inside the loop).
+                // Every cell member is a disk index and every gathered
+                // slot a member or the ghost, all below `kin.len()` (the
+                // cells' invariant, asserted in debug builds by `kin_at`).
+                let (ja, jb, ka, kb) = unsafe {
+                    let ja = *members.get_unchecked(q);
+                    let jb = *members.get_unchecked((q + 1).min(last));
+                    (ja, jb, self.kin_at(ja), self.kin_at(jb))
+                };
                 let [ta, tb] = pairs.times_two::<G>(
                     r,
                     v,
@@ -1885,7 +1907,17 @@ impl Engine {
         let ((dx, fx), (dy, fy)) = if self.has_gravity {
             (self.exit_time(i, 0, r, v), self.exit_time(i, 1, r, v))
         } else {
-            let ([lo_x, hi_x], [lo_y, hi_y]) = (self.exit_bounds(i, 0), self.exit_bounds(i, 1));
+            let ([lo_x, hi_x], [lo_y, hi_y]) = if self.lists {
+                (self.exit_bounds(i, 0), self.exit_bounds(i, 1))
+            } else {
+                // The cell read once for both axes.
+                let [cx, cy] = self.sched[i].coords;
+                let ((lx, hx), (ly, hy)) = (
+                    self.grid.bounds(0, cx as usize),
+                    self.grid.bounds(1, cy as usize),
+                );
+                ([lx, hx], [ly, hy])
+            };
             predict::linear_exits(r, v, Vec2::new(lo_x, lo_y), Vec2::new(hi_x, hi_y))
         };
         let (tx, ty) = (self.now + dx, self.now + dy);
@@ -1904,8 +1936,9 @@ impl Engine {
                 time: self.now,
             });
         }
-        self.sched[i].pend = best.pend;
-        self.sched[i].cross = cross;
+        let sc = &mut self.sched[i];
+        sc.pend = best.pend;
+        sc.cross = cross;
         self.queue.set_hot(i, best.pend.time.min(cross.time));
         self.prefetch_next();
         Ok(())

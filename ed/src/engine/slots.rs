@@ -109,12 +109,22 @@ impl CellSlots {
         let mut n = 0;
         if chunks == 1 {
             // The usual case (one chunk a cell): one 16-byte copy a cell.
+            // One range check for all the cells instead of two per cell
+            // (`count[c]`, `slot[c]`): the largest index, found with
+            // conditional moves, against the number of cells.
+            let top = cells.iter().fold(0, |a, &c| a.max(c));
+            assert!(cells.is_empty() || top < self.count.len());
+            let (count, slot) = (self.count.as_ptr(), self.slot.as_ptr());
             for &c in cells {
-                let (m, s) = (self.count[c] as usize, self.slot[c]);
-                // SAFETY: as below, with `chunks = 1`: the write ends by
-                // `4 * cells.len() <= buf.len()` (asserted).
-                unsafe { dst.add(n).cast::<[u32; 4]>().write_unaligned(s) };
-                n += m;
+                // SAFETY: `c <= top < count.len() = slot.len()` (asserted,
+                // `chunks = 1`), so both reads are in bounds; the write
+                // ends by `4 * cells.len() <= buf.len()` (asserted): before
+                // cell number `q`, `n <= 4 q` (counts are at most 4).
+                unsafe {
+                    let (m, s) = (*count.add(c) as usize, *slot.add(c));
+                    dst.add(n).cast::<[u32; 4]>().write_unaligned(s);
+                    n += m;
+                }
             }
             return n;
         }
