@@ -2013,8 +2013,12 @@ impl Engine {
                 // wrong row is a wasted hint, nothing more).
                 let [nx, ny] = self.grid.n;
                 let [cx, cy] = sc.coords.map(|x| x as usize);
-                for dy in [ny - 1, 0, 1] {
-                    self.cells.prefetch(((cy + dy) % ny) * nx + cx);
+                // The rows below and above, wrapped by selects (no
+                // division: the coordinates are already inside the grid).
+                let below = if cy == 0 { ny - 1 } else { cy - 1 };
+                let above = if cy + 1 >= ny { 0 } else { cy + 1 };
+                for y in [below, cy, above] {
+                    self.cells.prefetch(y * nx + cx);
                 }
             }
         }
