@@ -537,8 +537,9 @@ struct Earliest {
     time: f64,
     j: u32,
     version: u32,
-    /// 1 once a pair candidate was taken.
-    taken: u32,
+    /// The best time before the scan: a candidate was taken iff `time`
+    /// is now below it (each one taken is strictly earlier).
+    start: f64,
     nan: bool,
 }
 
@@ -550,7 +551,7 @@ impl Earliest {
             time: best.pend.time,
             j: best.pend.a,
             version: best.pend.b,
-            taken: 0,
+            start: best.pend.time,
             nan: false,
         }
     }
@@ -560,7 +561,7 @@ impl Earliest {
     /// but noted).
     #[inline(always)]
     fn consider(&mut self, t: f64, j: u32, version: u32) {
-        let (mut time, mut jj, mut ver, mut taken) = (self.time, self.j, self.version, self.taken);
+        let (mut time, mut jj, mut ver) = (self.time, self.j, self.version);
         // SAFETY: register-only instructions (no memory, no stack):
         // `ucomisd time, t` sets "above" (CF = ZF = 0) exactly when
         // `time > t` with neither a NaN; the moves take `t`'s candidate
@@ -570,28 +571,25 @@ impl Earliest {
                 "ucomisd {time}, {t}",
                 "cmova {jj:e}, {j:e}",
                 "cmova {ver:e}, {v:e}",
-                "cmova {taken:e}, {one:e}",
                 "minsd {t}, {time}",
                 "movapd {time}, {t}",
                 time = inout(xmm_reg) time,
                 t = inout(xmm_reg) t => _,
                 jj = inout(reg) jj,
                 ver = inout(reg) ver,
-                taken = inout(reg) taken,
                 j = in(reg) j,
                 v = in(reg) version,
-                one = in(reg) 1u32,
                 options(pure, nomem, nostack),
             );
         }
-        (self.time, self.j, self.version, self.taken) = (time, jj, ver, taken);
+        (self.time, self.j, self.version) = (time, jj, ver);
         self.nan |= t.is_nan();
     }
 
     /// Writes the result into `best`.
     #[inline(always)]
     fn store(&self, best: &mut Best) {
-        if self.taken != 0 {
+        if self.time < self.start {
             best.pend = Pending {
                 time: self.time,
                 kind: PendKind::Pair,
