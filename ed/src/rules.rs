@@ -109,6 +109,7 @@ fn cross(n: Vec2, p: Vec2) -> f64 {
 }
 
 /// A pair collision. `n` is the unit normal from `j` towards `i`.
+#[inline]
 pub fn pair(n: Vec2, i: &Body, j: &Body, m: &Material) -> Outcome {
     let t = tangent(n);
     let vc = (i.vel - j.vel) - (i.radius * i.spin + j.radius * j.spin) * t;
