@@ -1165,6 +1165,7 @@ impl Engine {
         ((k * self.n_active as f64).ceil() as u64).max(64)
     }
 
+    #[inline]
     fn tick_guard(&mut self) -> Result<(), EdError> {
         let g = self.params.collapse_guard;
         if !g.enabled {
@@ -1253,18 +1254,9 @@ impl Engine {
 
     /// Minimum-image separation along periodic axes (positions are wrapped
     /// to within round-off, so one period at most is off).
-    fn min_image(&self, mut d: Vec2) -> Vec2 {
-        for a in 0..2 {
-            if self.grid.is_periodic(a) {
-                let p = self.grid.period(a);
-                if d[a] > 0.5 * p {
-                    d[a] -= p;
-                } else if d[a] < -0.5 * p {
-                    d[a] += p;
-                }
-            }
-        }
-        d
+    #[inline]
+    fn min_image(&self, d: Vec2) -> Vec2 {
+        min_image(&self.grid, d)
     }
 
     /// The cell of `i` as (column, row).
@@ -1295,6 +1287,7 @@ impl Engine {
 
     /// The TC model: elastic and smooth if `i` (or `j`) collided less than
     /// `t_c` ago (physics.md section 4).
+    #[inline]
     fn effective(&self, m: Material, i: usize, j: Option<usize>) -> Material {
         let t_c = self.params.t_c;
         let recent = |k: usize| self.now - self.props[k].last < t_c;
@@ -1338,6 +1331,7 @@ impl Engine {
         )
     }
 
+    #[inline]
     fn check_finite(&self, i: usize) -> Result<(), EdError> {
         let k = &self.kin[i];
         if k.pos.is_finite() && k.vel.is_finite() && self.props[i].spin.is_finite() {
@@ -1354,20 +1348,50 @@ impl Engine {
     // ---------------------------------------------------------- handlers
 
     fn collide_pair(&mut self, i: usize, j: usize, obs: &mut impl Observer) -> Result<(), EdError> {
-        self.advance(i);
-        self.advance(j);
-        let dr = self.min_image(self.kin[i].pos - self.kin[j].pos);
+        // Both records borrowed once (one range check for the pair): the
+        // operations of `advance`, `effective` and `body`, in place.
+        let (now, g, half_g, t_c) = (self.now, self.g, self.half_g, self.params.t_c);
+        let (Ok([ki, kj]), Ok([pi, pj])) = (
+            self.kin.get_disjoint_mut([i, j]),
+            self.props.get_disjoint_mut([i, j]),
+        ) else {
+            // Only a disk named as its own partner (a corrupted
+            // checkpoint can say so): the collision along a zero normal
+            // would leave NaN velocities, so the same error.
+            return Err(EdError::NonFinite {
+                what: "state after a collision",
+                particle: self.id(i),
+                time: self.now,
+            });
+        };
+        for k in [&mut *ki, &mut *kj] {
+            let dt = now - k.t;
+            (k.pos, k.vel) = (k.pos + k.vel * dt + half_g * (dt * dt), k.vel + g * dt);
+            k.t = now;
+        }
+        let dr = min_image(&self.grid, ki.pos - kj.pos);
         let normal = dr / dr.length();
-        let m = self.effective(self.disk_material, i, Some(j));
-        let o = rules::pair(normal, &self.body(i), &self.body(j), &m);
-        self.kin[i].vel = o.i.vel;
-        self.kin[j].vel = o.j.vel;
-        self.props[i].spin = o.i.spin;
-        self.props[j].spin = o.j.spin;
-        for k in [i, j] {
-            self.kin[k].version = self.kin[k].version.wrapping_add(1);
-            self.props[k].collisions += 1;
-            self.props[k].last = self.now;
+        let recent = |p: &Props| now - p.last < t_c;
+        let m = if t_c > 0.0 && (recent(pi) || recent(pj)) {
+            Material::ELASTIC_SMOOTH
+        } else {
+            self.disk_material
+        };
+        let body = |k: &Kin, p: &Props| Body {
+            vel: k.vel,
+            spin: p.spin,
+            mass: p.mass,
+            radius: k.radius,
+        };
+        let o = rules::pair(normal, &body(ki, pi), &body(kj, pj), &m);
+        ki.vel = o.i.vel;
+        kj.vel = o.j.vel;
+        pi.spin = o.i.spin;
+        pj.spin = o.j.spin;
+        for (k, p) in [(ki, pi), (kj, pj)] {
+            k.version = k.version.wrapping_add(1);
+            p.collisions += 1;
+            p.last = now;
         }
         self.stats.pair_collisions += 1;
         debug_assert!(
@@ -2021,6 +2045,24 @@ impl Engine {
             }
         }
     }
+}
+
+/// Minimum-image separation along the periodic axes of `grid`
+/// (positions are wrapped to within round-off, so one period at most is
+/// off).
+#[inline]
+fn min_image(grid: &Grid, mut d: Vec2) -> Vec2 {
+    for a in 0..2 {
+        if grid.is_periodic(a) {
+            let p = grid.period(a);
+            if d[a] > 0.5 * p {
+                d[a] -= p;
+            } else if d[a] < -0.5 * p {
+                d[a] += p;
+            }
+        }
+    }
+    d
 }
 
 /// Prefetches the cache line holding `r` (x86-64 `prefetcht0`; nothing
