@@ -100,27 +100,19 @@ impl Grid {
         c[1] * self.n[0] + c[0]
     }
 
-    /// The nine cells of the 3 x 3 stencil around `c` as linear indices, if
-    /// none of them wraps or falls off an edge (the common case, no image
-    /// shifts needed); `None` near the edges.
+    /// The 3 x 3 stencil around `c` as a block, if none of it wraps or
+    /// falls off an edge (the common case, no image shifts needed; `None`
+    /// near the edges): its first (lowest) cell and the row stride, so
+    /// that its cells are `first + r * stride + k` for rows `r` and
+    /// columns `k` in `0..3` (row by row, each from left to right: the
+    /// scan order).
     #[inline]
-    pub fn interior_stencil(&self, c: Coords) -> Option<[usize; 9]> {
+    pub fn interior_block(&self, c: Coords) -> Option<(usize, usize)> {
         let [nx, ny] = self.n;
         if c[0] == 0 || c[1] == 0 || c[0] + 1 >= nx || c[1] + 1 >= ny {
             return None;
         }
-        let k = self.index(c);
-        Some([
-            k - nx - 1,
-            k - nx,
-            k - nx + 1,
-            k - 1,
-            k,
-            k + 1,
-            k + nx - 1,
-            k + nx,
-            k + nx + 1,
-        ])
+        Some((self.index(c) - nx - 1, nx))
     }
 
     /// Wraps a position into the periodic cell in periodic directions.
@@ -312,6 +304,33 @@ mod tests {
         assert_eq!(g.coords_of(Vec2::new(0.0, -100.0)), [0, 0]);
         assert_eq!(g.wrap(Vec2::new(-1e-17, 0.0)).x, 0.0);
         assert_eq!(g.wrap(Vec2::new(12.5, 0.0)).x, 2.5);
+    }
+
+    #[test]
+    fn interior_block_is_the_stencil() {
+        let g = Grid::new(Vec2::ZERO, Vec2::new(10.0, 5.0), [true, true], 1.0, 1000);
+        let [nx, ny] = g.n;
+        for cy in 0..ny {
+            for cx in 0..nx {
+                let block = g.interior_block([cx, cy]);
+                let inside = cx > 0 && cy > 0 && cx + 1 < nx && cy + 1 < ny;
+                assert_eq!(block.is_some(), inside, "cell ({cx}, {cy})");
+                if let Some((first, stride)) = block {
+                    // Row by row, left to right: the offsets of the stencil.
+                    let cells: Vec<usize> =
+                        (0..9).map(|q| first + (q / 3) * stride + q % 3).collect();
+                    let want: Vec<usize> = [-1i64, 0, 1]
+                        .iter()
+                        .flat_map(|&dy| {
+                            [-1i64, 0, 1].map(|dx| {
+                                g.index([(cx as i64 + dx) as usize, (cy as i64 + dy) as usize])
+                            })
+                        })
+                        .collect();
+                    assert_eq!(cells, want);
+                }
+            }
+        }
     }
 
     #[test]

@@ -1816,13 +1816,14 @@ impl Engine {
         let mut best = self.best_trajectory(r, v, a);
         let mut pairs = PairScan::new(self.now, best.pend.time);
         let c = self.coords(i);
-        if let Some(cells) = self.grid.interior_stencil(c) {
-            self.fit_scratch(cells.len());
-            let n = self.cells.gather(&cells, &mut self.scratch);
+        if let Some((first, stride)) = self.grid.interior_block(c) {
+            self.fit_scratch(9);
+            let n = self.cells.gather_block(first, stride, &mut self.scratch);
             let members = &self.scratch[..n];
             self.scan::<G>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
             if self.wall_disks.any() {
-                for cell in cells {
+                for q in 0..9 {
+                    let cell = first + (q / 3) * stride + q % 3;
                     self.scan_wall_disks::<G>(r, v, a, cell, Vec2::ZERO, &mut best);
                 }
             }

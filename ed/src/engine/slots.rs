@@ -151,6 +151,49 @@ impl CellSlots {
         n
     }
 
+    /// [`CellSlots::gather`] of the 3 x 3 block of cells `first + r *
+    /// stride + k` (`r`, `k` in `0..3`, row by row), as
+    /// [`crate::cells::Grid::interior_block`] gives it: one range check
+    /// for the whole block (its last cell) and no array of cells. `buf`
+    /// must hold `9 * capacity()` entries.
+    #[inline(always)]
+    pub fn gather_block(&self, first: usize, stride: usize, buf: &mut [u32]) -> usize {
+        if self.chunks != 1 {
+            let mut cells = [0; 9];
+            for (q, c) in cells.iter_mut().enumerate() {
+                *c = first + (q / 3) * stride + q % 3;
+            }
+            return self.gather(&cells, buf);
+        }
+        let last = stride
+            .checked_mul(2)
+            .and_then(|s| s.checked_add(first))
+            .and_then(|s| s.checked_add(2));
+        assert!(
+            last.is_some_and(|l| l < self.count.len())
+                && self.slot.len() == self.count.len()
+                && buf.len() >= 36
+        );
+        let (count, slot, dst) = (self.count.as_ptr(), self.slot.as_ptr(), buf.as_mut_ptr());
+        let mut n = 0;
+        for r in 0..3 {
+            for k in 0..3 {
+                let c = first + r * stride + k;
+                // SAFETY: `c <= first + 2 stride + 2 < count.len() =
+                // slot.len()` (asserted, without overflow), so both reads
+                // are in bounds; with one chunk a cell every count is at
+                // most 4, so before the `q`-th cell `n <= 4 q` and the
+                // write ends by 36 <= buf.len() (asserted).
+                unsafe {
+                    let (m, s) = (*count.add(c) as usize, *slot.add(c));
+                    dst.add(n).cast::<[u32; 4]>().write_unaligned(s);
+                    n += m;
+                }
+            }
+        }
+        n
+    }
+
     /// Asks the cache for cell `c`'s count and first slots (a hint; any
     /// `c` is allowed).
     #[inline(always)]
@@ -270,6 +313,25 @@ mod tests {
         let mut buf = [0u32; 24];
         let n = s.gather(&[0, 1, 2], &mut buf);
         assert_eq!(&buf[..n], &[0, 4, 2, 3, 7]);
+        // The block form gathers the same as the list of its cells.
+        let mut grid = CellSlots::new(16, 4, fill);
+        for (c, i) in [
+            (0, 1),
+            (1, 2),
+            (1, 3),
+            (5, 4),
+            (6, 5),
+            (9, 6),
+            (10, 7),
+            (10, 8),
+        ] {
+            assert!(grid.insert(c, i));
+        }
+        let (mut a, mut b) = ([0u32; 36], [0u32; 36]);
+        let na = grid.gather_block(1, 4, &mut a);
+        let nb = grid.gather(&[1, 2, 3, 5, 6, 7, 9, 10, 11], &mut b);
+        assert_eq!((na, &a[..na]), (nb, &b[..nb]));
+        assert_eq!(&a[..na], &[2, 3, 4, 5, 6, 7, 8]);
         // The unused slots hold the fill value.
         assert_eq!(s.slot[2 * s.chunks], [7, fill, fill, fill]);
         let back = CellSlots::from_lists(&s.to_lists(), 4, fill).unwrap();
