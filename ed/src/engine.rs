@@ -1544,17 +1544,17 @@ impl Engine {
                 let n = self.cells.gather(&cells[..m], &mut self.scratch);
                 let (members, s) = (&self.scratch[..n], row[0].1);
                 if self.has_gravity {
-                    self.scan::<true>(i, r, v, members, s, &mut pairs, &mut best);
+                    self.scan::<true, true>(i, r, v, members, s, &mut pairs, &mut best);
                 } else {
-                    self.scan::<false>(i, r, v, members, s, &mut pairs, &mut best);
+                    self.scan::<false, true>(i, r, v, members, s, &mut pairs, &mut best);
                 }
             } else {
                 for &(cell, s) in row {
                     let members = self.cells.members(cell);
                     if self.has_gravity {
-                        self.scan::<true>(i, r, v, members, s, &mut pairs, &mut best);
+                        self.scan::<true, true>(i, r, v, members, s, &mut pairs, &mut best);
                     } else {
-                        self.scan::<false>(i, r, v, members, s, &mut pairs, &mut best);
+                        self.scan::<false, true>(i, r, v, members, s, &mut pairs, &mut best);
                     }
                 }
             }
@@ -1820,7 +1820,7 @@ impl Engine {
             self.fit_scratch(9);
             let n = self.cells.gather_block(first, stride, &mut self.scratch);
             let members = &self.scratch[..n];
-            self.scan::<G>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
+            self.scan::<G, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
             if self.wall_disks.any() {
                 for q in 0..9 {
                     let cell = first + (q / 3) * stride + q % 3;
@@ -1837,7 +1837,7 @@ impl Engine {
                     let cell = self.grid.index([cx, cy]);
                     let s = Vec2::new(sx, sy);
                     let members = self.cells.members(cell);
-                    self.scan::<G>(i, r, v, members, s, &mut pairs, &mut best);
+                    self.scan::<G, true>(i, r, v, members, s, &mut pairs, &mut best);
                     if self.wall_disks.any() {
                         self.scan_wall_disks::<G>(r, v, a, cell, s, &mut best);
                     }
@@ -1866,9 +1866,11 @@ impl Engine {
     /// [`predict::pair_time_or_inf`], bit for bit, with the division only
     /// where a candidate may win), on x86-64 two candidates at a time in
     /// SSE2 lanes ([`PairScan::times_two`]), each taken in scan order.
+    /// `S = false` (only for a zero `shift`) skips adding the shift: the
+    /// same bits, see [`PairScan::times_two`].
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn scan<const G: bool>(
+    fn scan<const G: bool, const S: bool>(
         &self,
         i: usize,
         r: Vec2,
@@ -1878,6 +1880,10 @@ impl Engine {
         pairs: &mut PairScan,
         best: &mut Best,
     ) {
+        debug_assert!(
+            S || shift == Vec2::ZERO,
+            "an unshifted scan with shift {shift:?}"
+        );
         let ai = self.kin[i].radius;
         #[cfg(target_arch = "x86_64")]
         {
@@ -1898,7 +1904,7 @@ impl Engine {
                     let jb = *members.get_unchecked((q + 1).min(last));
                     (ja, jb, self.kin_at(ja), self.kin_at(jb))
                 };
-                let [ta, tb] = pairs.times_two::<G>(
+                let [ta, tb] = pairs.times_two::<G, S>(
                     r,
                     v,
                     ai,

@@ -172,10 +172,18 @@ impl PairScan {
     /// `r`, `v`: the scanning disk now, radius `ai`; `shift`: the
     /// candidates' periodic image; each candidate as (position, velocity,
     /// own time, radius); with `G` also gravity `g` (`half_g = g / 2`).
+    ///
+    /// With `S = false` the shift must be zero and is not added: the same
+    /// bits. Adding `+0` changes only a `-0` coordinate into `+0`, and
+    /// `r - (-0)` differs from `r - (+0)` only in the sign of a zero
+    /// result; that `dr` component enters only `|dr|^2` (the same `+0`)
+    /// and `dr.dv`, where a zero term either vanishes into a non-zero sum
+    /// or leaves `b = +-0`, and then `b < 0` is false both ways and the
+    /// lane's time is `inf` both ways (a NaN term is the same NaN).
     #[cfg(target_arch = "x86_64")]
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn times_two<const G: bool>(
+    pub fn times_two<const G: bool, const S: bool>(
         &self,
         r: Vec2,
         v: Vec2,
@@ -208,8 +216,12 @@ impl PairScan {
                 vyj = _mm_add_pd(vyj, _mm_mul_pd(_mm_set1_pd(g.y), dt));
             }
             // dr = r - (rj + shift), dv = v - vj.
-            let dx = _mm_sub_pd(_mm_set1_pd(r.x), _mm_add_pd(xj, _mm_set1_pd(shift.x)));
-            let dy = _mm_sub_pd(_mm_set1_pd(r.y), _mm_add_pd(yj, _mm_set1_pd(shift.y)));
+            if S {
+                xj = _mm_add_pd(xj, _mm_set1_pd(shift.x));
+                yj = _mm_add_pd(yj, _mm_set1_pd(shift.y));
+            }
+            let dx = _mm_sub_pd(_mm_set1_pd(r.x), xj);
+            let dy = _mm_sub_pd(_mm_set1_pd(r.y), yj);
             let dvx = _mm_sub_pd(_mm_set1_pd(v.x), vxj);
             let dvy = _mm_sub_pd(_mm_set1_pd(v.y), vyj);
             let s = _mm_add_pd(_mm_set1_pd(ai), two(a.3, b.3));
@@ -593,19 +605,78 @@ mod tests {
                 now + pair_time_or_inf(r - (rj + shift), v - vj, ai + s)
             };
             let two = if gravity {
-                scan.times_two::<true>(r, v, ai, shift, a, b, g, half_g)
+                scan.times_two::<true, true>(r, v, ai, shift, a, b, g, half_g)
             } else {
-                scan.times_two::<false>(r, v, ai, shift, a, b, g, half_g)
+                scan.times_two::<false, true>(r, v, ai, shift, a, b, g, half_g)
+            };
+            // Without the shift (zero here in two cases of three): the
+            // same bits.
+            let unshifted = if gravity {
+                scan.times_two::<true, false>(r, v, ai, shift, a, b, g, half_g)
+            } else {
+                scan.times_two::<false, false>(r, v, ai, shift, a, b, g, half_g)
             };
             for (lane, c) in [a, b].into_iter().enumerate() {
                 let t = scalar(c);
                 assert_eq!(t.to_bits(), two[lane].to_bits(), "case {case} lane {lane}");
+                if shift == Vec2::ZERO {
+                    assert_eq!(
+                        t.to_bits(),
+                        unshifted[lane].to_bits(),
+                        "case {case} lane {lane}"
+                    );
+                }
                 hits += usize::from(t.is_finite());
             }
         }
         // Enough contacts for the bitwise comparison to mean something
         // (about a third of the random candidates hit at these ranges).
         assert!(hits > 10_000, "only {hits} contacts");
+    }
+
+    /// The unshifted lanes against the shifted ones with a zero shift
+    /// where signed zeros meet: positions, velocities and the scanning
+    /// disk at `+-0` in every combination, now and later.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn unshifted_lanes_keep_signed_zeros() {
+        let zs = [0.0, -0.0, 1.5, -2.0];
+        let (g, half_g) = (Vec2::new(0.0, -9.81), Vec2::new(0.0, -4.905));
+        let mut compared = 0;
+        for &x in &zs {
+            for &y in &zs {
+                for &u in &zs {
+                    for &w in &zs {
+                        let r = Vec2::new(x, y);
+                        let v = Vec2::new(u, w);
+                        for now in [0.0, 0.25] {
+                            let scan = PairScan::new(now, f64::INFINITY);
+                            let a = (Vec2::new(-0.0, y), Vec2::new(w, -0.0), 0.0, 0.5);
+                            let b = (Vec2::new(w, -0.0), Vec2::new(-0.0, x), 0.0, 0.5);
+                            let z = Vec2::ZERO;
+                            let pairs = [
+                                (
+                                    scan.times_two::<false, true>(r, v, 0.5, z, a, b, g, half_g),
+                                    scan.times_two::<false, false>(r, v, 0.5, z, a, b, g, half_g),
+                                ),
+                                (
+                                    scan.times_two::<true, true>(r, v, 0.5, z, a, b, g, half_g),
+                                    scan.times_two::<true, false>(r, v, 0.5, z, a, b, g, half_g),
+                                ),
+                            ];
+                            for (with, without) in pairs {
+                                for lane in 0..2 {
+                                    assert_eq!(with[lane].to_bits(), without[lane].to_bits());
+                                    compared += 1;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Every combination compared (4^4 states, 2 times, 2 kernels, 2 lanes).
+        assert_eq!(compared, 256 * 8);
     }
 
     #[test]
