@@ -561,20 +561,21 @@ impl Earliest {
     /// but noted).
     #[inline(always)]
     fn consider(&mut self, t: f64, j: u32, version: u32) {
-        let (mut time, mut jj, mut ver) = (self.time, self.j, self.version);
+        let (time, mut jj, mut ver) = (self.time, self.j, self.version);
+        let new_time: f64;
         // SAFETY: register-only instructions (no memory, no stack):
         // `ucomisd time, t` sets "above" (CF = ZF = 0) exactly when
         // `time > t` with neither a NaN; the moves take `t`'s candidate
-        // then; `minsd t, time` is `if t < time { t } else { time }`.
+        // then; `minsd t, time` is `if t < time { t } else { time }`, left
+        // in `t`'s register (the compiler renames instead of a move).
         unsafe {
             std::arch::asm!(
                 "ucomisd {time}, {t}",
                 "cmova {jj:e}, {j:e}",
                 "cmova {ver:e}, {v:e}",
                 "minsd {t}, {time}",
-                "movapd {time}, {t}",
-                time = inout(xmm_reg) time,
-                t = inout(xmm_reg) t => _,
+                time = in(xmm_reg) time,
+                t = inout(xmm_reg) t => new_time,
                 jj = inout(reg) jj,
                 ver = inout(reg) ver,
                 j = in(reg) j,
@@ -582,7 +583,7 @@ impl Earliest {
                 options(pure, nomem, nostack),
             );
         }
-        (self.time, self.j, self.version) = (time, jj, ver);
+        (self.time, self.j, self.version) = (new_time, jj, ver);
         self.nan |= t.is_nan();
     }
 
