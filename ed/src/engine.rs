@@ -1517,7 +1517,32 @@ impl Engine {
             nan: false,
         };
         let mut pairs = PairScan::new(self.now, best.pend.time);
-        if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
+        let [n_a, n_b] = [self.grid.n[a], self.grid.n[b]];
+        let next = if c.forward { k + 1 } else { k.wrapping_sub(1) };
+        if next < n_a && coords[b] >= 1 && coords[b] + 1 < n_b && !self.wall_disks.any() {
+            // Away from the edges (no wrap, no image shift, the usual
+            // case): the newly adjacent cells are three in a line, `next`
+            // along `a` and `coords[b] - 1 ..= coords[b] + 1` along `b`, in
+            // the order of the general path below.
+            let mut cc = [0; 2];
+            cc[a] = next;
+            cc[b] = coords[b] - 1;
+            let first = self.grid.index(cc);
+            self.fit_scratch(3);
+            let n = if a == 0 {
+                // A column: one grid row apart.
+                self.cells
+                    .gather_block::<3, 1>(first, self.grid.n[0], &mut self.scratch)
+            } else {
+                self.cells.gather_block::<1, 3>(first, 1, &mut self.scratch)
+            };
+            let members = &self.scratch[..n];
+            if self.has_gravity {
+                self.scan::<true, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
+            } else {
+                self.scan::<false, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
+            }
+        } else if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
             // The newly adjacent row (or column) of up to three cells.
             let mut row = [(0, Vec2::ZERO); 3];
             let mut m = 0;
@@ -1819,7 +1844,9 @@ impl Engine {
         let c = self.coords(i);
         if let Some((first, stride)) = self.grid.interior_block(c) {
             self.fit_scratch(9);
-            let n = self.cells.gather_block(first, stride, &mut self.scratch);
+            let n = self
+                .cells
+                .gather_block::<3, 3>(first, stride, &mut self.scratch);
             let members = &self.scratch[..n];
             self.scan::<G, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
             if self.wall_disks.any() {

@@ -151,39 +151,45 @@ impl CellSlots {
         n
     }
 
-    /// [`CellSlots::gather`] of the 3 x 3 block of cells `first + r *
-    /// stride + k` (`r`, `k` in `0..3`, row by row), as
-    /// [`crate::cells::Grid::interior_block`] gives it: one range check
-    /// for the whole block (its last cell) and no array of cells. `buf`
-    /// must hold `9 * capacity()` entries.
+    /// [`CellSlots::gather`] of the `R` x `C` block of cells `first + r *
+    /// stride + k` (`r < R`, `k < C`, row by row; at most nine cells), as
+    /// [`crate::cells::Grid::interior_block`] gives a 3 x 3 stencil: one
+    /// range check for the whole block (its last cell) and no array of
+    /// cells. `buf` must hold `R * C * capacity()` entries.
     #[inline(always)]
-    pub fn gather_block(&self, first: usize, stride: usize, buf: &mut [u32]) -> usize {
+    pub fn gather_block<const R: usize, const C: usize>(
+        &self,
+        first: usize,
+        stride: usize,
+        buf: &mut [u32],
+    ) -> usize {
+        const { assert!(R * C <= 9 && R > 0 && C > 0) };
         if self.chunks != 1 {
             let mut cells = [0; 9];
-            for (q, c) in cells.iter_mut().enumerate() {
-                *c = first + (q / 3) * stride + q % 3;
+            for (q, c) in cells[..R * C].iter_mut().enumerate() {
+                *c = first + (q / C) * stride + q % C;
             }
-            return self.gather(&cells, buf);
+            return self.gather(&cells[..R * C], buf);
         }
         let last = stride
-            .checked_mul(2)
+            .checked_mul(R - 1)
             .and_then(|s| s.checked_add(first))
-            .and_then(|s| s.checked_add(2));
+            .and_then(|s| s.checked_add(C - 1));
         assert!(
             last.is_some_and(|l| l < self.count.len())
                 && self.slot.len() == self.count.len()
-                && buf.len() >= 36
+                && buf.len() >= 4 * R * C
         );
         let (count, slot, dst) = (self.count.as_ptr(), self.slot.as_ptr(), buf.as_mut_ptr());
         let mut n = 0;
-        for r in 0..3 {
-            for k in 0..3 {
+        for r in 0..R {
+            for k in 0..C {
                 let c = first + r * stride + k;
-                // SAFETY: `c <= first + 2 stride + 2 < count.len() =
-                // slot.len()` (asserted, without overflow), so both reads
+                // SAFETY: `c <= first + (R - 1) stride + C - 1 < count.len()
+                // = slot.len()` (asserted, without overflow), so both reads
                 // are in bounds; with one chunk a cell every count is at
                 // most 4, so before the `q`-th cell `n <= 4 q` and the
-                // write ends by 36 <= buf.len() (asserted).
+                // write ends by `4 R C <= buf.len()` (asserted).
                 unsafe {
                     let (m, s) = (*count.add(c) as usize, *slot.add(c));
                     dst.add(n).cast::<[u32; 4]>().write_unaligned(s);
@@ -328,10 +334,15 @@ mod tests {
             assert!(grid.insert(c, i));
         }
         let (mut a, mut b) = ([0u32; 36], [0u32; 36]);
-        let na = grid.gather_block(1, 4, &mut a);
+        let na = grid.gather_block::<3, 3>(1, 4, &mut a);
         let nb = grid.gather(&[1, 2, 3, 5, 6, 7, 9, 10, 11], &mut b);
         assert_eq!((na, &a[..na]), (nb, &b[..nb]));
         assert_eq!(&a[..na], &[2, 3, 4, 5, 6, 7, 8]);
+        // A column (cells 2, 6, 10) and a row (cells 9, 10, 11).
+        let n = grid.gather_block::<3, 1>(2, 4, &mut a);
+        assert_eq!(&a[..n], &[5, 7, 8]);
+        let n = grid.gather_block::<1, 3>(9, 4, &mut a);
+        assert_eq!(&a[..n], &[6, 7, 8]);
         // The unused slots hold the fill value.
         assert_eq!(s.slot[2 * s.chunks], [7, fill, fill, fill]);
         let back = CellSlots::from_lists(&s.to_lists(), 4, fill).unwrap();
