@@ -1389,27 +1389,33 @@ impl Engine {
         kj.vel = o.j.vel;
         pi.spin = o.i.spin;
         pj.spin = o.j.spin;
+        debug_assert!(
+            {
+                let s = ki.radius + kj.radius;
+                s - dr.length() <= 1e-8 * s
+            },
+            "pair {i}-{j} overlaps by more than 1e-8 of contact after a collision at t = {now}"
+        );
+        // `check_finite` of both, and their scene ids, from the borrowed
+        // records.
+        let finite =
+            |k: &Kin, p: &Props| k.pos.is_finite() && k.vel.is_finite() && p.spin.is_finite();
+        let ok = [finite(ki, pi), finite(kj, pj)];
+        let (a, b) = (ki.id as usize, kj.id as usize);
         for (k, p) in [(ki, pi), (kj, pj)] {
             k.version = k.version.wrapping_add(1);
             p.collisions += 1;
             p.last = now;
         }
         self.stats.pair_collisions += 1;
-        debug_assert!(
-            {
-                let s = self.kin[i].radius + self.kin[j].radius;
-                s - dr.length() <= 1e-8 * s
-            },
-            "pair {i}-{j} overlaps by more than 1e-8 of contact after a collision at t = {}",
-            self.now
-        );
-        self.check_finite(i)?;
-        self.check_finite(j)?;
+        if ok != [true, true] {
+            self.check_finite(i)?;
+            self.check_finite(j)?;
+        }
         // The record names the lower scene index first (the partner got
         // the opposite impulse, and the normal points the other way): the
         // same record whichever of the two held the event, so it does not
         // depend on the engine's own numbering.
-        let (a, b) = (self.id(i), self.id(j));
         let (first, second, normal, impulse) = if a < b {
             (a, b, normal, o.impulse)
         } else {
