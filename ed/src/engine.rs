@@ -1966,6 +1966,7 @@ impl Engine {
 
     /// Stores the best trajectory event, predicts the next crossing, and
     /// sets the slot to the earlier of the two.
+    #[inline(always)]
     fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: &Best) -> Result<(), EdError> {
         let ((dx, fx), (dy, fy)) = if self.has_gravity {
             (self.exit_time(i, 0, r, v), self.exit_time(i, 1, r, v))
