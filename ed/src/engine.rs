@@ -537,8 +537,9 @@ struct Earliest {
     time: f64,
     j: u32,
     version: u32,
-    /// 1 once a pair candidate was taken.
-    taken: u32,
+    /// The best time before the scan: a candidate was taken iff `time`
+    /// is now below it (each one taken is strictly earlier).
+    start: f64,
     nan: bool,
 }
 
@@ -550,7 +551,7 @@ impl Earliest {
             time: best.pend.time,
             j: best.pend.a,
             version: best.pend.b,
-            taken: 0,
+            start: best.pend.time,
             nan: false,
         }
     }
@@ -560,38 +561,36 @@ impl Earliest {
     /// but noted).
     #[inline(always)]
     fn consider(&mut self, t: f64, j: u32, version: u32) {
-        let (mut time, mut jj, mut ver, mut taken) = (self.time, self.j, self.version, self.taken);
+        let (time, mut jj, mut ver) = (self.time, self.j, self.version);
+        let new_time: f64;
         // SAFETY: register-only instructions (no memory, no stack):
         // `ucomisd time, t` sets "above" (CF = ZF = 0) exactly when
         // `time > t` with neither a NaN; the moves take `t`'s candidate
-        // then; `minsd t, time` is `if t < time { t } else { time }`.
+        // then; `minsd t, time` is `if t < time { t } else { time }`, left
+        // in `t`'s register (the compiler renames instead of a move).
         unsafe {
             std::arch::asm!(
                 "ucomisd {time}, {t}",
                 "cmova {jj:e}, {j:e}",
                 "cmova {ver:e}, {v:e}",
-                "cmova {taken:e}, {one:e}",
                 "minsd {t}, {time}",
-                "movapd {time}, {t}",
-                time = inout(xmm_reg) time,
-                t = inout(xmm_reg) t => _,
+                time = in(xmm_reg) time,
+                t = inout(xmm_reg) t => new_time,
                 jj = inout(reg) jj,
                 ver = inout(reg) ver,
-                taken = inout(reg) taken,
                 j = in(reg) j,
                 v = in(reg) version,
-                one = in(reg) 1u32,
                 options(pure, nomem, nostack),
             );
         }
-        (self.time, self.j, self.version, self.taken) = (time, jj, ver, taken);
+        (self.time, self.j, self.version) = (new_time, jj, ver);
         self.nan |= t.is_nan();
     }
 
     /// Writes the result into `best`.
     #[inline(always)]
     fn store(&self, best: &mut Best) {
-        if self.taken != 0 {
+        if self.time < self.start {
             best.pend = Pending {
                 time: self.time,
                 kind: PendKind::Pair,
@@ -1167,6 +1166,7 @@ impl Engine {
         ((k * self.n_active as f64).ceil() as u64).max(64)
     }
 
+    #[inline]
     fn tick_guard(&mut self) -> Result<(), EdError> {
         let g = self.params.collapse_guard;
         if !g.enabled {
@@ -1220,6 +1220,20 @@ impl Engine {
         }
     }
 
+    /// The record of `j` without a bounds check, for the neighbour scans.
+    ///
+    /// # Safety
+    ///
+    /// `j < kin.len()`: true of every cell member (a disk index) and of
+    /// every unused slot (the ghost, the last record); checked in debug
+    /// builds.
+    #[inline(always)]
+    unsafe fn kin_at(&self, j: u32) -> &Kin {
+        debug_assert!((j as usize) < self.kin.len(), "member {j} is no record");
+        // SAFETY: the caller's precondition.
+        unsafe { self.kin.get_unchecked(j as usize) }
+    }
+
     /// Brings `i` up to date (delayed update).
     #[inline]
     fn advance(&mut self, i: usize) {
@@ -1241,18 +1255,9 @@ impl Engine {
 
     /// Minimum-image separation along periodic axes (positions are wrapped
     /// to within round-off, so one period at most is off).
-    fn min_image(&self, mut d: Vec2) -> Vec2 {
-        for a in 0..2 {
-            if self.grid.is_periodic(a) {
-                let p = self.grid.period(a);
-                if d[a] > 0.5 * p {
-                    d[a] -= p;
-                } else if d[a] < -0.5 * p {
-                    d[a] += p;
-                }
-            }
-        }
-        d
+    #[inline]
+    fn min_image(&self, d: Vec2) -> Vec2 {
+        min_image(&self.grid, d)
     }
 
     /// The cell of `i` as (column, row).
@@ -1283,6 +1288,7 @@ impl Engine {
 
     /// The TC model: elastic and smooth if `i` (or `j`) collided less than
     /// `t_c` ago (physics.md section 4).
+    #[inline]
     fn effective(&self, m: Material, i: usize, j: Option<usize>) -> Material {
         let t_c = self.params.t_c;
         let recent = |k: usize| self.now - self.props[k].last < t_c;
@@ -1326,6 +1332,7 @@ impl Engine {
         )
     }
 
+    #[inline]
     fn check_finite(&self, i: usize) -> Result<(), EdError> {
         let k = &self.kin[i];
         if k.pos.is_finite() && k.vel.is_finite() && self.props[i].spin.is_finite() {
@@ -1342,37 +1349,73 @@ impl Engine {
     // ---------------------------------------------------------- handlers
 
     fn collide_pair(&mut self, i: usize, j: usize, obs: &mut impl Observer) -> Result<(), EdError> {
-        self.advance(i);
-        self.advance(j);
-        let dr = self.min_image(self.kin[i].pos - self.kin[j].pos);
-        let normal = dr / dr.length();
-        let m = self.effective(self.disk_material, i, Some(j));
-        let o = rules::pair(normal, &self.body(i), &self.body(j), &m);
-        self.kin[i].vel = o.i.vel;
-        self.kin[j].vel = o.j.vel;
-        self.props[i].spin = o.i.spin;
-        self.props[j].spin = o.j.spin;
-        for k in [i, j] {
-            self.kin[k].version = self.kin[k].version.wrapping_add(1);
-            self.props[k].collisions += 1;
-            self.props[k].last = self.now;
+        // Both records borrowed once (one range check for the pair): the
+        // operations of `advance`, `effective` and `body`, in place.
+        let (now, g, half_g, t_c) = (self.now, self.g, self.half_g, self.params.t_c);
+        let (Ok([ki, kj]), Ok([pi, pj])) = (
+            self.kin.get_disjoint_mut([i, j]),
+            self.props.get_disjoint_mut([i, j]),
+        ) else {
+            // Only a disk named as its own partner (a corrupted
+            // checkpoint can say so): the collision along a zero normal
+            // would leave NaN velocities, so the same error.
+            return Err(EdError::NonFinite {
+                what: "state after a collision",
+                particle: self.id(i),
+                time: self.now,
+            });
+        };
+        for k in [&mut *ki, &mut *kj] {
+            let dt = now - k.t;
+            (k.pos, k.vel) = (k.pos + k.vel * dt + half_g * (dt * dt), k.vel + g * dt);
+            k.t = now;
         }
-        self.stats.pair_collisions += 1;
+        let dr = min_image(&self.grid, ki.pos - kj.pos);
+        let normal = dr / dr.length();
+        let recent = |p: &Props| now - p.last < t_c;
+        let m = if t_c > 0.0 && (recent(pi) || recent(pj)) {
+            Material::ELASTIC_SMOOTH
+        } else {
+            self.disk_material
+        };
+        let body = |k: &Kin, p: &Props| Body {
+            vel: k.vel,
+            spin: p.spin,
+            mass: p.mass,
+            radius: k.radius,
+        };
+        let o = rules::pair(normal, &body(ki, pi), &body(kj, pj), &m);
+        ki.vel = o.i.vel;
+        kj.vel = o.j.vel;
+        pi.spin = o.i.spin;
+        pj.spin = o.j.spin;
         debug_assert!(
             {
-                let s = self.kin[i].radius + self.kin[j].radius;
+                let s = ki.radius + kj.radius;
                 s - dr.length() <= 1e-8 * s
             },
-            "pair {i}-{j} overlaps by more than 1e-8 of contact after a collision at t = {}",
-            self.now
+            "pair {i}-{j} overlaps by more than 1e-8 of contact after a collision at t = {now}"
         );
-        self.check_finite(i)?;
-        self.check_finite(j)?;
+        // `check_finite` of both, and their scene ids, from the borrowed
+        // records.
+        let finite =
+            |k: &Kin, p: &Props| k.pos.is_finite() && k.vel.is_finite() && p.spin.is_finite();
+        let ok = [finite(ki, pi), finite(kj, pj)];
+        let (a, b) = (ki.id as usize, kj.id as usize);
+        for (k, p) in [(ki, pi), (kj, pj)] {
+            k.version = k.version.wrapping_add(1);
+            p.collisions += 1;
+            p.last = now;
+        }
+        self.stats.pair_collisions += 1;
+        if ok != [true, true] {
+            self.check_finite(i)?;
+            self.check_finite(j)?;
+        }
         // The record names the lower scene index first (the partner got
         // the opposite impulse, and the normal points the other way): the
         // same record whichever of the two held the event, so it does not
         // depend on the engine's own numbering.
-        let (a, b) = (self.id(i), self.id(j));
         let (first, second, normal, impulse) = if a < b {
             (a, b, normal, o.impulse)
         } else {
@@ -1480,7 +1523,32 @@ impl Engine {
             nan: false,
         };
         let mut pairs = PairScan::new(self.now, best.pend.time);
-        if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
+        let [n_a, n_b] = [self.grid.n[a], self.grid.n[b]];
+        let next = if c.forward { k + 1 } else { k.wrapping_sub(1) };
+        if next < n_a && coords[b] >= 1 && coords[b] + 1 < n_b && !self.wall_disks.any() {
+            // Away from the edges (no wrap, no image shift, the usual
+            // case): the newly adjacent cells are three in a line, `next`
+            // along `a` and `coords[b] - 1 ..= coords[b] + 1` along `b`, in
+            // the order of the general path below.
+            let mut cc = [0; 2];
+            cc[a] = next;
+            cc[b] = coords[b] - 1;
+            let first = self.grid.index(cc);
+            self.fit_scratch(3);
+            let n = if a == 0 {
+                // A column: one grid row apart.
+                self.cells
+                    .gather_block::<3, 1>(first, self.grid.n[0], &mut self.scratch)
+            } else {
+                self.cells.gather_block::<1, 3>(first, 1, &mut self.scratch)
+            };
+            let members = &self.scratch[..n];
+            if self.has_gravity {
+                self.scan::<true, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
+            } else {
+                self.scan::<false, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
+            }
+        } else if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
             // The newly adjacent row (or column) of up to three cells.
             let mut row = [(0, Vec2::ZERO); 3];
             let mut m = 0;
@@ -1508,17 +1576,17 @@ impl Engine {
                 let n = self.cells.gather(&cells[..m], &mut self.scratch);
                 let (members, s) = (&self.scratch[..n], row[0].1);
                 if self.has_gravity {
-                    self.scan::<true>(i, r, v, members, s, &mut pairs, &mut best);
+                    self.scan::<true, true>(i, r, v, members, s, &mut pairs, &mut best);
                 } else {
-                    self.scan::<false>(i, r, v, members, s, &mut pairs, &mut best);
+                    self.scan::<false, true>(i, r, v, members, s, &mut pairs, &mut best);
                 }
             } else {
                 for &(cell, s) in row {
                     let members = self.cells.members(cell);
                     if self.has_gravity {
-                        self.scan::<true>(i, r, v, members, s, &mut pairs, &mut best);
+                        self.scan::<true, true>(i, r, v, members, s, &mut pairs, &mut best);
                     } else {
-                        self.scan::<false>(i, r, v, members, s, &mut pairs, &mut best);
+                        self.scan::<false, true>(i, r, v, members, s, &mut pairs, &mut best);
                     }
                 }
             }
@@ -1780,13 +1848,16 @@ impl Engine {
         let mut best = self.best_trajectory(r, v, a);
         let mut pairs = PairScan::new(self.now, best.pend.time);
         let c = self.coords(i);
-        if let Some(cells) = self.grid.interior_stencil(c) {
-            self.fit_scratch(cells.len());
-            let n = self.cells.gather(&cells, &mut self.scratch);
+        if let Some((first, stride)) = self.grid.interior_block(c) {
+            self.fit_scratch(9);
+            let n = self
+                .cells
+                .gather_block::<3, 3>(first, stride, &mut self.scratch);
             let members = &self.scratch[..n];
-            self.scan::<G>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
+            self.scan::<G, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
             if self.wall_disks.any() {
-                for cell in cells {
+                for q in 0..9 {
+                    let cell = first + (q / 3) * stride + q % 3;
                     self.scan_wall_disks::<G>(r, v, a, cell, Vec2::ZERO, &mut best);
                 }
             }
@@ -1800,7 +1871,7 @@ impl Engine {
                     let cell = self.grid.index([cx, cy]);
                     let s = Vec2::new(sx, sy);
                     let members = self.cells.members(cell);
-                    self.scan::<G>(i, r, v, members, s, &mut pairs, &mut best);
+                    self.scan::<G, true>(i, r, v, members, s, &mut pairs, &mut best);
                     if self.wall_disks.any() {
                         self.scan_wall_disks::<G>(r, v, a, cell, s, &mut best);
                     }
@@ -1829,9 +1900,11 @@ impl Engine {
     /// [`predict::pair_time_or_inf`], bit for bit, with the division only
     /// where a candidate may win), on x86-64 two candidates at a time in
     /// SSE2 lanes ([`PairScan::times_two`]), each taken in scan order.
+    /// `S = false` (only for a zero `shift`) skips adding the shift: the
+    /// same bits, see [`PairScan::times_two`].
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn scan<const G: bool>(
+    fn scan<const G: bool, const S: bool>(
         &self,
         i: usize,
         r: Vec2,
@@ -1841,6 +1914,10 @@ impl Engine {
         pairs: &mut PairScan,
         best: &mut Best,
     ) {
+        debug_assert!(
+            S || shift == Vec2::ZERO,
+            "an unshifted scan with shift {shift:?}"
+        );
         let ai = self.kin[i].radius;
         #[cfg(target_arch = "x86_64")]
         {
@@ -1851,9 +1928,17 @@ impl Engine {
             let last = members.len().wrapping_sub(1);
             let mut q = 0;
             while q < members.len() {
-                let (ja, jb) = (members[q], members[(q + 1).min(last)]);
-                let (ka, kb) = (&self.kin[ja as usize], &self.kin[jb as usize]);
-                let [ta, tb] = pairs.times_two::<G>(
+                // SAFETY: `q < len` (the loop test) and `(q + 1).min(last)`
+                // is at most `last = len - 1` (`len > 0` inside the loop).
+                // Every cell member is a disk index and every gathered
+                // slot a member or the ghost, all below `kin.len()` (the
+                // cells' invariant, asserted in debug builds by `kin_at`).
+                let (ja, jb, ka, kb) = unsafe {
+                    let ja = *members.get_unchecked(q);
+                    let jb = *members.get_unchecked((q + 1).min(last));
+                    (ja, jb, self.kin_at(ja), self.kin_at(jb))
+                };
+                let [ta, tb] = pairs.times_two::<G, S>(
                     r,
                     v,
                     ai,
@@ -1881,11 +1966,22 @@ impl Engine {
 
     /// Stores the best trajectory event, predicts the next crossing, and
     /// sets the slot to the earlier of the two.
+    #[inline(always)]
     fn schedule(&mut self, i: usize, r: Vec2, v: Vec2, best: &Best) -> Result<(), EdError> {
         let ((dx, fx), (dy, fy)) = if self.has_gravity {
             (self.exit_time(i, 0, r, v), self.exit_time(i, 1, r, v))
         } else {
-            let ([lo_x, hi_x], [lo_y, hi_y]) = (self.exit_bounds(i, 0), self.exit_bounds(i, 1));
+            let ([lo_x, hi_x], [lo_y, hi_y]) = if self.lists {
+                (self.exit_bounds(i, 0), self.exit_bounds(i, 1))
+            } else {
+                // The cell read once for both axes.
+                let [cx, cy] = self.sched[i].coords;
+                let ((lx, hx), (ly, hy)) = (
+                    self.grid.bounds(0, cx as usize),
+                    self.grid.bounds(1, cy as usize),
+                );
+                ([lx, hx], [ly, hy])
+            };
             predict::linear_exits(r, v, Vec2::new(lo_x, lo_y), Vec2::new(hi_x, hi_y))
         };
         let (tx, ty) = (self.now + dx, self.now + dy);
@@ -1904,8 +2000,9 @@ impl Engine {
                 time: self.now,
             });
         }
-        self.sched[i].pend = best.pend;
-        self.sched[i].cross = cross;
+        let sc = &mut self.sched[i];
+        sc.pend = best.pend;
+        sc.cross = cross;
         self.queue.set_hot(i, best.pend.time.min(cross.time));
         self.prefetch_next();
         Ok(())
@@ -1980,12 +2077,34 @@ impl Engine {
                 // wrong row is a wasted hint, nothing more).
                 let [nx, ny] = self.grid.n;
                 let [cx, cy] = sc.coords.map(|x| x as usize);
-                for dy in [ny - 1, 0, 1] {
-                    self.cells.prefetch(((cy + dy) % ny) * nx + cx);
+                // The rows below and above, wrapped by selects (no
+                // division: the coordinates are already inside the grid).
+                let below = if cy == 0 { ny - 1 } else { cy - 1 };
+                let above = if cy + 1 >= ny { 0 } else { cy + 1 };
+                for y in [below, cy, above] {
+                    self.cells.prefetch(y * nx + cx);
                 }
             }
         }
     }
+}
+
+/// Minimum-image separation along the periodic axes of `grid`
+/// (positions are wrapped to within round-off, so one period at most is
+/// off).
+#[inline]
+fn min_image(grid: &Grid, mut d: Vec2) -> Vec2 {
+    for a in 0..2 {
+        if grid.is_periodic(a) {
+            let p = grid.period(a);
+            if d[a] > 0.5 * p {
+                d[a] -= p;
+            } else if d[a] < -0.5 * p {
+                d[a] += p;
+            }
+        }
+    }
+    d
 }
 
 /// Prefetches the cache line holding `r` (x86-64 `prefetcht0`; nothing
