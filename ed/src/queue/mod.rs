@@ -12,7 +12,7 @@
 //! event sequence whichever queue it runs on.
 //!
 //! Implementations: [`HeapQueue`] (a `std` binary heap with lazy deletion,
-//! the reference), [`TournamentQueue`] (a complete binary tree over the
+//! the reference), [`TournamentQueue`] (a complete 4-ary tree over the
 //! slots, `O(log N)`) and [`CalendarQueue`] (buckets in time, Paul 2007 and
 //! Smallenburg 2022, `O(1)` amortised).
 
