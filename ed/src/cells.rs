@@ -1,5 +1,5 @@
 //! The cell list: a uniform grid over the scene's domain (the engine keeps
-//! the doubly linked membership lists inside its particle records).
+//! the members of each cell in fixed slots, `engine/slots.rs`).
 //!
 //! Cells are at least one largest diameter wide in each direction, so any
 //! two disks in contact sit in the same or in adjacent cells (the 3 x 3
@@ -261,8 +261,8 @@ pub(crate) struct GridParts {
     pub period: [f64; 2],
 }
 
-/// Singly linked membership lists, one per cell (the engine keeps its own,
-/// inside its particle records; these serve fresh binnings such as
+/// Singly linked membership lists, one per cell (the engine keeps its own
+/// cell slots; these serve fresh binnings such as
 /// [`crate::Engine::check`]).
 #[derive(Debug, Clone)]
 pub(crate) struct Lists {
