@@ -1896,10 +1896,11 @@ impl Engine {
     ///
     /// `i` itself may be among them: it has `dr = shift`, `dv = 0`, so
     /// `dr.dv = 0` and the pair test rejects it like any separating pair.
-    /// The contact times come from [`PairScan`] (the root of
-    /// [`predict::pair_time_or_inf`], bit for bit, with the division only
-    /// where a candidate may win), on x86-64 two candidates at a time in
-    /// SSE2 lanes ([`PairScan::times_two`]), each taken in scan order.
+    /// On x86-64 the contact times come two candidates at a time from SSE2
+    /// lanes ([`PairScan::times_two`], each `now + pair_time_or_inf` bit
+    /// for bit) and the earliest is kept by conditional moves
+    /// ([`Earliest`]), in scan order; elsewhere from [`PairScan::time`]
+    /// (the same root, the division only where a candidate may win).
     /// `S = false` (only for a zero `shift`) skips adding the shift: the
     /// same bits, see [`PairScan::times_two`].
     #[allow(clippy::too_many_arguments)]
