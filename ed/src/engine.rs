@@ -1271,7 +1271,7 @@ impl Engine {
         if !self.cells.insert(c, i as u32) {
             return Err(EdError::CellFull {
                 cell: c,
-                max: slots::MAX_MEMBERS,
+                max: self.cells.members(c).len(),
                 particle: self.id(i),
                 time: self.now,
             });

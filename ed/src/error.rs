@@ -76,14 +76,15 @@ pub enum EdError {
         time: f64,
     },
 
-    /// A cell of the engine's grid would hold more disks than a cell can
-    /// count (only in a very dilute scene on a grid capped at a few cells
-    /// per disk, with the disks crowding into one wide cell).
+    /// A cell of the engine's grid would hold more disks than its slots
+    /// may grow to (only in a very dilute scene, whose grid is capped at a
+    /// few cells per disk so its cells are many diameters wide, with the
+    /// disks crowding into one of them).
     #[error("cell {cell} of the engine's grid would hold more than {max} disks when disk {particle} enters at t = {time:e} s, expected at most {max} per cell (a very dilute scene whose disks crowd into one of its wide cells: give it a smaller domain)")]
     CellFull {
         /// The cell's index (row-major).
         cell: usize,
-        /// The most a cell can hold.
+        /// The disks the cell holds, the most it could take.
         max: usize,
         /// The disk that could not enter (scene index).
         particle: usize,

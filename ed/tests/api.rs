@@ -178,3 +178,24 @@ fn snapshot_reports_state_at_the_engine_time() {
     assert!((a.vel[0].y + 9.81 * 0.2).abs() < 1e-15);
     assert_eq!((a.radius[0], a.mass[0], a.id[0]), (0.05, 0.1, 0));
 }
+
+#[test]
+fn a_crowded_cell_of_a_very_dilute_scene_is_an_error_not_a_memory_blow_up() {
+    // 1000 disks in a 32 x 32 block in a corner of a 10^5 m box: the grid,
+    // capped at about 4 N + 4096 cells, has cells some 1100 m wide, so
+    // the whole block falls into one cell; its slots may grow to 128
+    // (the bound of 64 slots a cell on average plus 2^20 in all, with
+    // 8 100 cells), so the 129th disk is refused with the error.
+    let mut s = Scene::new(Rect::new(Vec2::ZERO, Vec2::new(1e5, 1e5)));
+    for k in 0..1000 {
+        let (x, y) = ((k % 32) as f64, (k / 32) as f64);
+        s.add_disk(Disk::new(Vec2::new(1.0 + x, 1.0 + y), 0.4, 1.0));
+    }
+    let err = Engine::new(&s, EdParams::default()).unwrap_err();
+    assert!(matches!(err, EdError::CellFull { max: 128, .. }), "{err:?}");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("more than 128 disks") && msg.contains("give it a smaller domain"),
+        "{msg}"
+    );
+}

@@ -638,10 +638,10 @@ impl Engine {
         let g = Vec2::from_array(cp.gravity);
         let ghost = n as u32;
         let cells = CellSlots::from_lists(&cp.cells, 4, ghost).ok_or_else(|| {
-            bad(format!(
-                "a cell holds more than {} disks, expected at most that many",
-                slots::MAX_MEMBERS
-            ))
+            bad(
+                "a cell holds more disks than an engine's cell can take, expected no more than a running engine holds"
+                    .to_string(),
+            )
         })?;
         let mut kin = huge_with_capacity(n + 1);
         let mut props = huge_with_capacity(n);

@@ -22,7 +22,13 @@
 //! limited to 16 (cells much wider than the disks, as in a dilute scene
 //! on a capped grid), and a full cell doubles every cell's slots: a
 //! rare copy that keeps each cell's order, so the physics never depends
-//! on the capacity.
+//! on the capacity. Doubling stops at [`SLOTS_PER_CELL`] slots a cell on
+//! average plus [`SLOTS_EXTRA`] in all (about 256 bytes a cell and
+//! 4 MB), so a crowded cell of a very wide grid cannot take the memory of
+//! the whole grid many times over; a cell that would need more refuses
+//! its new member (the engine's `CellFull` error). Only a scene so dilute
+//! that its capped grid has cells many diameters wide, with its disks
+//! crowding into one of them, gets there.
 //!
 //! Order inside a cell: a new member goes last; a removed one is
 //! replaced by the last. The order decides only exact ties between
@@ -33,6 +39,12 @@ use crate::mem::huge_vec;
 
 /// The most members a cell can hold.
 pub(super) const MAX_MEMBERS: usize = u16::MAX as usize;
+
+/// Slots a cell may have on average when the capacity doubles.
+const SLOTS_PER_CELL: usize = 64;
+
+/// Slots beyond [`SLOTS_PER_CELL`] a cell that the capacity may reach in all.
+const SLOTS_EXTRA: usize = 1 << 20;
 
 /// The most slots a cell starts with (see the module docs).
 const START_MAX: usize = 16;
@@ -212,7 +224,8 @@ impl CellSlots {
 
     /// Puts `i` last in cell `c` (doubling every cell's slots if `c` is
     /// full). Returns false, changing nothing, if the cell already holds
-    /// [`MAX_MEMBERS`].
+    /// [`MAX_MEMBERS`] or would need more slots than the memory bound
+    /// allows (see the module docs).
     #[must_use]
     pub fn insert(&mut self, c: usize, i: u32) -> bool {
         let n = self.count[c] as usize;
@@ -220,6 +233,10 @@ impl CellSlots {
             return false;
         }
         if n == self.capacity() {
+            let doubled = 2 * self.slot.len() * 4;
+            if doubled > SLOTS_PER_CELL * self.len() + SLOTS_EXTRA {
+                return false;
+            }
             self.grow();
         }
         self.slot[c * self.chunks..(c + 1) * self.chunks].as_flattened_mut()[n] = i;
@@ -262,13 +279,9 @@ impl CellSlots {
 
     /// Cells holding `lists` in order, with room for `cap` slots each (at
     /// least the longest list); `None` if a list is longer than
-    /// [`MAX_MEMBERS`].
+    /// [`CellSlots::insert`] allows.
     pub fn from_lists(lists: &[Vec<u32>], cap: usize, fill: u32) -> Option<Self> {
-        let longest = lists.iter().map(Vec::len).max().unwrap_or(0);
         let mut s = Self::new(lists.len(), cap, fill);
-        while s.capacity() < longest {
-            s.grow();
-        }
         for (c, l) in lists.iter().enumerate() {
             for &i in l {
                 if !s.insert(c, i) {
@@ -354,5 +367,16 @@ mod tests {
         assert!(!full.insert(0, 7));
         assert_eq!(full.members(0).len(), MAX_MEMBERS);
         assert!(CellSlots::from_lists(&[(0..=MAX_MEMBERS as u32).collect()], 4, fill).is_none());
+        // The memory bound: 10 000 cells may grow to 64 slots a cell on
+        // average plus 2^20 in all, i.e. about 169 slots a cell, which
+        // doubling reaches as 128: one cell takes 128 members and refuses
+        // the 129th, unchanged.
+        let mut wide = CellSlots::new(10_000, 4, fill);
+        for i in 0..128 {
+            assert!(wide.insert(3, i), "member {i}");
+        }
+        assert_eq!(wide.capacity(), 128);
+        assert!(!wide.insert(3, 128));
+        assert_eq!(wide.members(3).len(), 128);
     }
 }
