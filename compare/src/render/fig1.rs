@@ -146,35 +146,6 @@ pub fn render_fig1(
     render_fig1_with_wall_disks(panels, pipe, &[], layout, scale)
 }
 
-/// A disk like [`Canvas::disk`], drawn only in the columns
-/// `x_min <= x < x_max` (pixels).
-fn clipped_disk(
-    c: &mut Canvas,
-    (cx, cy, r): (f64, f64, f64),
-    fill: Rgb,
-    outline: Rgb,
-    outline_w: f64,
-    x_min: i64,
-    x_max: i64,
-) {
-    let x0 = ((cx - r - 1.0).floor() as i64).max(x_min);
-    let x1 = ((cx + r + 1.0).ceil() as i64).min(x_max - 1);
-    let y0 = (cy - r - 1.0).floor() as i64;
-    let y1 = (cy + r + 1.0).ceil() as i64;
-    for y in y0..=y1 {
-        for x in x0..=x1 {
-            let d = ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2)).sqrt();
-            let cover = (r - d + 0.5).clamp(0.0, 1.0);
-            if cover <= 0.0 {
-                continue;
-            }
-            c.blend(x, y, fill, cover);
-            let inner = (r - outline_w - d + 0.5).clamp(0.0, 1.0);
-            c.blend(x, y, outline, cover - inner);
-        }
-    }
-}
-
 /// Draws the panels side by side, with the immobile `wall_disks` of rough
 /// walls in every panel (module docs).
 pub fn render_fig1_with_wall_disks(
@@ -207,15 +178,7 @@ pub fn render_fig1_with_wall_disks(
             if cy + r < y0 as f64 || cy - r > (y0 + ph) as f64 {
                 continue;
             }
-            clipped_disk(
-                &mut c,
-                (cx, cy, r),
-                WALL_DISK,
-                BLACK,
-                r_px_outline,
-                x0,
-                x0 + pw,
-            );
+            c.disk_in_columns((cx, cy, r), WALL_DISK, BLACK, r_px_outline, (x0, x0 + pw));
         }
         for i in 0..panel.snap.len() {
             let p = panel.snap.pos[i];

@@ -100,8 +100,21 @@ impl Canvas {
     /// be fractional) with an outline ring of width `outline_w` pixels in
     /// `outline` (none if `outline_w <= 0`).
     pub fn disk(&mut self, cx: f64, cy: f64, r: f64, fill: Rgb, outline: Rgb, outline_w: f64) {
-        let x0 = (cx - r - 1.0).floor() as i64;
-        let x1 = (cx + r + 1.0).ceil() as i64;
+        self.disk_in_columns((cx, cy, r), fill, outline, outline_w, (i64::MIN, i64::MAX));
+    }
+
+    /// [`Canvas::disk`] drawn only in the columns `x_min <= x < x_max`
+    /// (`columns`, pixels).
+    pub fn disk_in_columns(
+        &mut self,
+        (cx, cy, r): (f64, f64, f64),
+        fill: Rgb,
+        outline: Rgb,
+        outline_w: f64,
+        (x_min, x_max): (i64, i64),
+    ) {
+        let x0 = ((cx - r - 1.0).floor() as i64).max(x_min);
+        let x1 = ((cx + r + 1.0).ceil() as i64).min(x_max - 1);
         let y0 = (cy - r - 1.0).floor() as i64;
         let y1 = (cy + r + 1.0).ceil() as i64;
         for y in y0..=y1 {
