@@ -12,6 +12,32 @@
 use crate::error::CompareError;
 use std::fmt;
 
+/// `FromStr` and `Display` for a parameter enum spelled as one word per
+/// variant: `keyword_enum!(Kind { Flat => "flat", Rough => "rough" })`.
+/// An unknown word is refused with "one of flat, rough".
+macro_rules! keyword_enum {
+    ($ty:ty { $($variant:ident => $word:literal),+ $(,)? }) => {
+        impl std::str::FromStr for $ty {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                match s {
+                    $($word => Ok(Self::$variant),)+
+                    _ => Err(format!("one of {}", [$($word),+].join(", "))),
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(match self {
+                    $(Self::$variant => $word,)+
+                })
+            }
+        }
+    };
+}
+pub(crate) use keyword_enum;
+
 /// The unit a parameter is stored in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Unit {

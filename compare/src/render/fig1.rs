@@ -19,8 +19,6 @@ use super::{Canvas, Rgb, BLACK, WHITE};
 use crate::observables::Pipe;
 use scene::{Snapshot, WallDisk};
 use serde::{Deserialize, Serialize};
-use std::fmt;
-use std::str::FromStr;
 
 /// How activity between the white and the black end is mapped to grey.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -32,25 +30,7 @@ pub enum GreyScale {
     Linear,
 }
 
-impl FromStr for GreyScale {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "log" => Ok(Self::Log),
-            "linear" => Ok(Self::Linear),
-            _ => Err("one of log, linear".into()),
-        }
-    }
-}
-
-impl fmt::Display for GreyScale {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Log => "log",
-            Self::Linear => "linear",
-        })
-    }
-}
+crate::params::keyword_enum!(GreyScale { Log => "log", Linear => "linear" });
 
 impl Serialize for GreyScale {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {

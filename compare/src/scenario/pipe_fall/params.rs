@@ -14,8 +14,6 @@ use crate::render::fig1::GreyScale;
 use scene::packing::{PipePacking, PHI0_MAX, PHI0_MIN};
 use scene::{Material, RoughWall};
 use serde::{Deserialize, Serialize};
-use std::fmt;
-use std::str::FromStr;
 
 /// The side walls of the pipe.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -29,25 +27,7 @@ pub enum WallKind {
     Rough,
 }
 
-impl FromStr for WallKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "flat" => Ok(Self::Flat),
-            "rough" => Ok(Self::Rough),
-            _ => Err("one of flat, rough".into()),
-        }
-    }
-}
-
-impl fmt::Display for WallKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Flat => "flat",
-            Self::Rough => "rough",
-        })
-    }
-}
+crate::params::keyword_enum!(WallKind { Flat => "flat", Rough => "rough" });
 
 /// The event-driven engine's neighbour search (`ed::Neighbours`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -76,27 +56,11 @@ impl Search {
     }
 }
 
-impl FromStr for Search {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "auto" => Ok(Self::Auto),
-            "cells" => Ok(Self::Cells),
-            "lists" => Ok(Self::Lists),
-            _ => Err("one of auto, cells, lists".into()),
-        }
-    }
-}
-
-impl fmt::Display for Search {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Auto => "auto",
-            Self::Cells => "cells",
-            Self::Lists => "lists",
-        })
-    }
-}
+crate::params::keyword_enum!(Search {
+    Auto => "auto",
+    Cells => "cells",
+    Lists => "lists",
+});
 
 fn default_wall_d_mm() -> f64 {
     1.0
