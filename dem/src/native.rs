@@ -104,6 +104,18 @@ pub(crate) struct Native {
 type Key = (usize, u8, usize);
 
 impl Native {
+    /// Takes body `h` out of the world with its collider and joints.
+    fn remove_body(&mut self, h: RigidBodyHandle) {
+        self.bodies.remove(
+            h,
+            &mut self.islands,
+            &mut self.colliders,
+            &mut self.joints,
+            &mut self.multibody,
+            true,
+        );
+    }
+
     pub(crate) fn new(scene: &Scene, params: &DemParams) -> Result<Self, DemError> {
         if scene.periodic.x || scene.periodic.y {
             return Err(DemError::Unsupported {
@@ -416,14 +428,7 @@ impl Native {
             for k in 0..self.disk_bodies.len() {
                 if let Some(h) = self.disk_bodies[k] {
                     if self.bodies[h].translation().y < y {
-                        self.bodies.remove(
-                            h,
-                            &mut self.islands,
-                            &mut self.colliders,
-                            &mut self.joints,
-                            &mut self.multibody,
-                            true,
-                        );
+                        self.remove_body(h);
                         self.disk_bodies[k] = None;
                         exits.push(k);
                     }
@@ -544,14 +549,7 @@ impl Native {
                 continue;
             }
             if let Some(b) = self.wall_disks[k].0.take() {
-                self.bodies.remove(
-                    b,
-                    &mut self.islands,
-                    &mut self.colliders,
-                    &mut self.joints,
-                    &mut self.multibody,
-                    true,
-                );
+                self.remove_body(b);
             }
         }
         let wall_of = &self.hooks.wall_of;
