@@ -52,36 +52,11 @@ fn measured() -> u64 {
         .unwrap_or(5_000_000)
 }
 
-/// Interleaves the bits of `x` and `y` (Morton / Z order).
-fn morton(x: u32, y: u32) -> u64 {
-    let spread = |v: u32| -> u64 {
-        let mut v = v as u64;
-        v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
-        v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
-        v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
-        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
-        v = (v | (v << 1)) & 0x5555_5555_5555_5555;
-        v
-    };
-    spread(x) | (spread(y) << 1)
-}
-
-/// The gas of the probe; with `GAS_ORDER=morton` its disks renumbered in
-/// Morton order of their unit cells (the lattice is row-major otherwise).
-fn probe_gas(side: usize) -> scene::Scene {
-    let mut s = common::gas(side, side, phi(), 42);
-    if std::env::var("GAS_ORDER").ok().as_deref() == Some("morton") {
-        s.disks
-            .sort_by_key(|d| morton(d.pos.x as u32, d.pos.y as u32));
-    }
-    s
-}
-
 fn gas_probe(queue: QueueKind) {
     let side = side();
     let n = (side * side) as u64;
     let mut e = Engine::new(
-        &probe_gas(side),
+        &common::gas(side, side, phi(), 42),
         EdParams {
             queue,
             neighbours: neighbours(),
