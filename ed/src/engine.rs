@@ -1862,19 +1862,12 @@ impl Engine {
                 }
             }
         } else {
-            let cols = [-1, 0, 1].map(|d| self.grid.offset(0, c[0], d));
-            for dy in [-1, 0, 1] {
-                let Some((cy, sy)) = self.grid.offset(1, c[1], dy) else {
-                    continue;
-                };
-                for &(cx, sx) in cols.iter().flatten() {
-                    let cell = self.grid.index([cx, cy]);
-                    let s = Vec2::new(sx, sy);
-                    let members = self.cells.members(cell);
-                    self.scan::<G, true>(i, r, v, members, s, &mut pairs, &mut best);
-                    if self.wall_disks.any() {
-                        self.scan_wall_disks::<G>(r, v, a, cell, s, &mut best);
-                    }
+            let (stencil, m) = self.stencil(c);
+            for &(cell, s) in &stencil[..m] {
+                let members = self.cells.members(cell);
+                self.scan::<G, true>(i, r, v, members, s, &mut pairs, &mut best);
+                if self.wall_disks.any() {
+                    self.scan_wall_disks::<G>(r, v, a, cell, s, &mut best);
                 }
             }
         }
