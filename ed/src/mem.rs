@@ -70,4 +70,96 @@ mod tests {
             assert!(w.is_empty() && w.capacity() >= n);
         }
     }
+
+    /// The machine's memory latency against the size of the data touched:
+    /// the figure behind the large-N rates (docs/performance.md, "The
+    /// remaining gaps measured"). Not an engine test: a pointer chase,
+    /// each load's address the result of the one before, over one random
+    /// cycle through every 64-byte line of a buffer, so that neither the
+    /// out-of-order core nor the hardware prefetchers can overlap the
+    /// misses. Once on a plain vector (4 KiB pages) and once on one from
+    /// [`huge_with_capacity`], as the engine allocates its big arrays
+    /// (advised only from [`MIN_BYTES`] on).
+    ///
+    /// `#[ignore]`d (about half a minute):
+    /// `cargo test -p ed --release --lib latency -- --ignored --nocapture`
+    /// (`LAT_MB=1,16,256` picks the buffer sizes in MiB).
+    #[test]
+    #[ignore]
+    fn dependent_load_latency_against_size() {
+        use rand::{Rng, SeedableRng};
+        use std::time::Instant;
+
+        /// One cache line: the index of the next line to visit, padded.
+        #[derive(Clone, Copy)]
+        #[repr(C, align(64))]
+        struct Line {
+            next: usize,
+            _pad: [usize; 7],
+        }
+
+        /// `n` lines linked into one cycle through all of them in a random
+        /// order (Sattolo's shuffle: a uniformly random single cycle), from
+        /// a fixed seed, in `v` (empty, with capacity for them).
+        fn cycle(mut v: Vec<Line>, n: usize) -> Vec<Line> {
+            let blank = Line {
+                next: 0,
+                _pad: [0; 7],
+            };
+            v.resize(n, blank);
+            let mut order: Vec<usize> = (0..n).collect();
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+            for i in (1..n).rev() {
+                order.swap(i, rng.random_range(0..i));
+            }
+            for k in 0..n {
+                v[order[k]].next = order[(k + 1) % n];
+            }
+            v
+        }
+
+        /// Nanoseconds per dependent load over the cycle `v`, and the
+        /// cycle's length as walked (its number of lines if it is whole).
+        fn chase(v: &[Line]) -> (f64, usize) {
+            // The cycle's length: walk it once (this also warms the pages).
+            let (mut p, mut len) = (v[0].next, 1);
+            while p != 0 {
+                p = v[p].next;
+                len += 1;
+            }
+            let steps = 20_000_000;
+            let start = Instant::now();
+            let mut p = 0;
+            for _ in 0..steps {
+                p = v[p].next;
+            }
+            let ns = start.elapsed().as_secs_f64() * 1e9 / f64::from(steps);
+            std::hint::black_box(p);
+            (ns, len)
+        }
+
+        let sizes: Vec<usize> = std::env::var("LAT_MB")
+            .ok()
+            .map(|s| {
+                s.split(',')
+                    .map(|x| {
+                        x.trim()
+                            .parse()
+                            .expect("LAT_MB: sizes in MiB, comma-separated")
+                    })
+                    .collect()
+            })
+            .unwrap_or_else(|| vec![1, 4, 16, 64, 256]);
+        eprintln!("MiB | ns per load, 4 KiB pages | ns per load, huge pages advised");
+        for &mb in &sizes {
+            assert!(mb >= 1, "LAT_MB: sizes of at least 1 MiB, got {mb}");
+            let n = mb * (1 << 20) / 64;
+            let (small, len_small) = chase(&cycle(Vec::with_capacity(n), n));
+            let (huge, len_huge) = chase(&cycle(huge_with_capacity(n), n));
+            eprintln!("{mb} | {small:.1} | {huge:.1}");
+            // The chase visited every line: one cycle through the buffer,
+            // so the figure is over all of it.
+            assert_eq!((len_small, len_huge), (n, n), "{mb} MiB: not one cycle");
+        }
+    }
 }
