@@ -238,14 +238,26 @@ impl PairScan {
             // now + (if b < 0 && disc > 0 { max(c / q, 0) } else { inf }).
             let hit = _mm_and_pd(_mm_cmplt_pd(bb, zero), _mm_cmpgt_pd(disc, zero));
             let root = _mm_max_pd(_mm_div_pd(c, q), zero);
-            let dt = _mm_or_pd(
-                _mm_and_pd(hit, root),
-                _mm_andnot_pd(hit, _mm_set1_pd(f64::INFINITY)),
-            );
+            let dt = blend(hit, root, _mm_set1_pd(f64::INFINITY));
             let t = _mm_add_pd(now, dt);
             [_mm_cvtsd_f64(t), _mm_cvtsd_f64(_mm_unpackhi_pd(t, t))]
         }
     }
+}
+
+/// Each lane of `yes` where `mask` is all ones and of `no` where it is
+/// zero, as a compare leaves it: and, and-not, or (SSE2 has no blend
+/// instruction; `blendvpd` is SSE4.1).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn blend(
+    mask: std::arch::x86_64::__m128d,
+    yes: std::arch::x86_64::__m128d,
+    no: std::arch::x86_64::__m128d,
+) -> std::arch::x86_64::__m128d {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 only (part of every x86-64 processor); no memory.
+    unsafe { _mm_or_pd(_mm_and_pd(mask, yes), _mm_andnot_pd(mask, no)) }
 }
 
 /// `if v > 0 { pos } else { neg }` without a branch: the sign of a
@@ -259,10 +271,7 @@ fn if_positive(v: f64, pos: f64, neg: f64) -> f64 {
     unsafe {
         use std::arch::x86_64::*;
         let m = _mm_cmpgt_sd(_mm_set_sd(v), _mm_setzero_pd());
-        _mm_cvtsd_f64(_mm_or_pd(
-            _mm_and_pd(m, _mm_set_sd(pos)),
-            _mm_andnot_pd(m, _mm_set_sd(neg)),
-        ))
+        _mm_cvtsd_f64(blend(m, _mm_set_sd(pos), _mm_set_sd(neg)))
     }
     #[cfg(not(target_arch = "x86_64"))]
     if v > 0.0 {
@@ -388,15 +397,12 @@ pub fn linear_exits(x: Vec2, v: Vec2, lo: Vec2, hi: Vec2) -> ((f64, bool), (f64,
         let two = |p: Vec2| _mm_set_pd(p.y, p.x);
         let (xv, vv, zero) = (two(x), two(v), _mm_setzero_pd());
         let fwd = _mm_cmpgt_pd(vv, zero);
-        let bound = _mm_or_pd(_mm_and_pd(fwd, two(hi)), _mm_andnot_pd(fwd, two(lo)));
+        let bound = blend(fwd, two(hi), two(lo));
         // `max(q, 0)` as the scalar `maxsd` (a NaN, from v = 0 only, is
         // replaced below anyway).
         let dt = _mm_max_pd(_mm_div_pd(_mm_sub_pd(bound, xv), vv), zero);
         let still = _mm_cmpeq_pd(vv, zero);
-        let dt = _mm_or_pd(
-            _mm_and_pd(still, _mm_set1_pd(f64::INFINITY)),
-            _mm_andnot_pd(still, dt),
-        );
+        let dt = blend(still, _mm_set1_pd(f64::INFINITY), dt);
         let f = _mm_movemask_pd(fwd);
         (
             (_mm_cvtsd_f64(dt), f & 1 != 0),
