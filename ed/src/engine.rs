@@ -1286,19 +1286,6 @@ impl Engine {
         debug_assert!(found, "disk {i} missing from its cell {}", self.kin[i].cell);
     }
 
-    /// The TC model: elastic and smooth if `i` (or `j`) collided less than
-    /// `t_c` ago (physics.md section 4).
-    #[inline]
-    fn effective(&self, m: Material, i: usize, j: Option<usize>) -> Material {
-        let t_c = self.params.t_c;
-        let recent = |k: usize| self.now - self.props[k].last < t_c;
-        if t_c > 0.0 && (recent(i) || j.is_some_and(recent)) {
-            Material::ELASTIC_SMOOTH
-        } else {
-            m
-        }
-    }
-
     /// The TC model's floor on the separation speed from an immobile
     /// partner (flat wall or wall disk), applied after the collision rule:
     /// with `t_c > 0` and a gravity component `g_n = g . n < 0` pressing
@@ -1350,7 +1337,7 @@ impl Engine {
 
     fn collide_pair(&mut self, i: usize, j: usize, obs: &mut impl Observer) -> Result<(), EdError> {
         // Both records borrowed once (one range check for the pair): the
-        // operations of `advance`, `effective` and `body`, in place.
+        // operations of `advance` and `body`, in place, and the TC model.
         let (now, g, half_g, t_c) = (self.now, self.g, self.half_g, self.params.t_c);
         let (Ok([ki, kj]), Ok([pi, pj])) = (
             self.kin.get_disjoint_mut([i, j]),
@@ -1372,12 +1359,7 @@ impl Engine {
         }
         let dr = min_image(&self.grid, ki.pos - kj.pos);
         let normal = dr / dr.length();
-        let recent = |p: &Props| now - p.last < t_c;
-        let m = if t_c > 0.0 && (recent(pi) || recent(pj)) {
-            Material::ELASTIC_SMOOTH
-        } else {
-            self.disk_material
-        };
+        let m = tc_material(self.disk_material, t_c, now, [&*pi, &*pj]);
         let body = |k: &Kin, p: &Props| Body {
             vel: k.vel,
             spin: p.spin,
@@ -1462,7 +1444,12 @@ impl Engine {
         normal: Vec2,
         obs: &mut impl Observer,
     ) -> Result<(), EdError> {
-        let m = self.effective(self.walls[w].material, i, None);
+        let m = tc_material(
+            self.walls[w].material,
+            self.params.t_c,
+            self.now,
+            [&self.props[i]],
+        );
         let o = rules::wall(normal, &self.body(i), &m);
         self.kin[i].vel = o.i.vel;
         self.props[i].spin = o.i.spin;
@@ -2080,6 +2067,17 @@ impl Engine {
                 }
             }
         }
+    }
+}
+
+/// The TC model (physics.md section 4): elastic and smooth if any of the
+/// colliding disks collided less than `t_c` ago, else `m`.
+#[inline(always)]
+fn tc_material<const K: usize>(m: Material, t_c: f64, now: f64, disks: [&Props; K]) -> Material {
+    if t_c > 0.0 && disks.iter().any(|p| now - p.last < t_c) {
+        Material::ELASTIC_SMOOTH
+    } else {
+        m
     }
 }
 
