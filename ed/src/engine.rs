@@ -1209,15 +1209,7 @@ impl Engine {
     /// 2); `G = false` skips the gravity terms (only used when `g = 0`).
     #[inline(always)]
     fn extrapolate<const G: bool>(&self, k: &Kin) -> (Vec2, Vec2) {
-        let dt = self.now - k.t;
-        if G {
-            (
-                k.pos + k.vel * dt + self.half_g * (dt * dt),
-                k.vel + self.g * dt,
-            )
-        } else {
-            (k.pos + k.vel * dt, k.vel)
-        }
+        fly::<G>(k, self.now, self.g, self.half_g)
     }
 
     /// The record of `j` without a bounds check, for the neighbour scans.
@@ -1245,12 +1237,7 @@ impl Engine {
     }
 
     fn body(&self, i: usize) -> Body {
-        Body {
-            vel: self.kin[i].vel,
-            spin: self.props[i].spin,
-            mass: self.props[i].mass,
-            radius: self.kin[i].radius,
-        }
+        body_of(&self.kin[i], &self.props[i])
     }
 
     /// Minimum-image separation along periodic axes (positions are wrapped
@@ -1337,7 +1324,7 @@ impl Engine {
 
     fn collide_pair(&mut self, i: usize, j: usize, obs: &mut impl Observer) -> Result<(), EdError> {
         // Both records borrowed once (one range check for the pair): the
-        // operations of `advance` and `body`, in place, and the TC model.
+        // operations of `advance` and `body` on them.
         let (now, g, half_g, t_c) = (self.now, self.g, self.half_g, self.params.t_c);
         let (Ok([ki, kj]), Ok([pi, pj])) = (
             self.kin.get_disjoint_mut([i, j]),
@@ -1353,20 +1340,13 @@ impl Engine {
             });
         };
         for k in [&mut *ki, &mut *kj] {
-            let dt = now - k.t;
-            (k.pos, k.vel) = (k.pos + k.vel * dt + half_g * (dt * dt), k.vel + g * dt);
+            (k.pos, k.vel) = fly::<true>(k, now, g, half_g);
             k.t = now;
         }
         let dr = min_image(&self.grid, ki.pos - kj.pos);
         let normal = dr / dr.length();
         let m = tc_material(self.disk_material, t_c, now, [&*pi, &*pj]);
-        let body = |k: &Kin, p: &Props| Body {
-            vel: k.vel,
-            spin: p.spin,
-            mass: p.mass,
-            radius: k.radius,
-        };
-        let o = rules::pair(normal, &body(ki, pi), &body(kj, pj), &m);
+        let o = rules::pair(normal, &body_of(ki, pi), &body_of(kj, pj), &m);
         ki.vel = o.i.vel;
         kj.vel = o.j.vel;
         pi.spin = o.i.spin;
@@ -2067,6 +2047,30 @@ impl Engine {
                 }
             }
         }
+    }
+}
+
+/// Free flight of `k` from its own time to `now` (physics.md section 2):
+/// position and velocity; `G = false` skips the gravity terms (only used
+/// when `g = 0`).
+#[inline(always)]
+fn fly<const G: bool>(k: &Kin, now: f64, g: Vec2, half_g: Vec2) -> (Vec2, Vec2) {
+    let dt = now - k.t;
+    if G {
+        (k.pos + k.vel * dt + half_g * (dt * dt), k.vel + g * dt)
+    } else {
+        (k.pos + k.vel * dt, k.vel)
+    }
+}
+
+/// What the collision rules need of a disk, from its two records.
+#[inline(always)]
+fn body_of(k: &Kin, p: &Props) -> Body {
+    Body {
+        vel: k.vel,
+        spin: p.spin,
+        mass: p.mass,
+        radius: k.radius,
     }
 }
 
