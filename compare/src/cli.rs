@@ -298,8 +298,17 @@ fn pipe_fall_end(
             p.to_toml()?,
             r.summary(),
         )),
-        pipe_fall::RunEnd::Stopped { t_ms, checkpoint } => Err(CompareError::Interrupted {
+        pipe_fall::RunEnd::Stopped {
             t_ms,
+            checkpoint,
+            in_prep,
+        } => Err(CompareError::Interrupted {
+            t_ms,
+            phase: if in_prep {
+                " of the pile's preparation"
+            } else {
+                ""
+            },
             checkpoint,
             dir: dir.to_path_buf(),
         }),

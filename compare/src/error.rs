@@ -132,12 +132,28 @@ pub enum CompareError {
         /// What is wrong with it and what was expected.
         message: String,
     },
+    /// The dynamic preparation of the pipe-fall pile did not become
+    /// stationary within its cap (`prep_max`).
+    #[error("the pile's preparation did not become stationary within {t_ms} ms ({windows} windows): the stress profiles of the last two windows differ by chi2 = {chi2:.3} per slice, expected at most {chi2_max}; raise prep_max, or lengthen prep_window for smaller statistical errors")]
+    NotStationary {
+        /// Simulated preparation time reached, ms.
+        t_ms: f64,
+        /// Stationarity windows run.
+        windows: usize,
+        /// `chi2` of the last two windows.
+        chi2: f64,
+        /// The largest `chi2` that counts as stationary.
+        chi2_max: f64,
+    },
     /// A run stopped on request (Ctrl-C) after writing a checkpoint; not a
     /// failure, but the run is not complete.
-    #[error("interrupted at t = {t_ms} ms: checkpoint written to {checkpoint}, CSV files complete up to that time; continue with: compare resume {dir}")]
+    #[error("interrupted at t = {t_ms} ms{phase}: checkpoint written to {checkpoint}, CSV files complete up to that time; continue with: compare resume {dir}")]
     Interrupted {
         /// Simulated time of the checkpoint, ms.
         t_ms: f64,
+        /// `""` in the run proper, `" of the pile's preparation"` during
+        /// it (whose clock `t_ms` then is).
+        phase: &'static str,
         /// The checkpoint file.
         checkpoint: PathBuf,
         /// The run's output folder.

@@ -40,8 +40,8 @@ impl ContactSummary {
     }
 
     /// The engine-independent record: `time` is the contact's start, `normal`
-    /// its normal at the start, `impulse` the integrated force and
-    /// `energy_lost` the dissipated energy clamped at zero.
+    /// its normal at the start, `impulse` the integrated force, no position
+    /// and `energy_lost` the dissipated energy clamped at zero.
     pub fn record(&self) -> CollisionRecord {
         CollisionRecord {
             time: self.t_start,
@@ -49,6 +49,7 @@ impl ContactSummary {
             partner: self.partner,
             normal: self.normal_start,
             impulse: self.impulse,
+            pos: None,
             energy_lost: self.energy_lost.max(0.0),
         }
     }

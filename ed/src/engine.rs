@@ -1364,6 +1364,7 @@ impl Engine {
             |k: &Kin, p: &Props| k.pos.is_finite() && k.vel.is_finite() && p.spin.is_finite();
         let ok = [finite(ki, pi), finite(kj, pj)];
         let (a, b) = (ki.id as usize, kj.id as usize);
+        let (pos_a, pos_b) = (ki.pos, kj.pos);
         for (k, p) in [(ki, pi), (kj, pj)] {
             k.version = k.version.wrapping_add(1);
             p.collisions += 1;
@@ -1378,10 +1379,10 @@ impl Engine {
         // the opposite impulse, and the normal points the other way): the
         // same record whichever of the two held the event, so it does not
         // depend on the engine's own numbering.
-        let (first, second, normal, impulse) = if a < b {
-            (a, b, normal, o.impulse)
+        let (first, second, normal, impulse, pos) = if a < b {
+            (a, b, normal, o.impulse, pos_a)
         } else {
-            (b, a, -normal, -o.impulse)
+            (b, a, -normal, -o.impulse, pos_b)
         };
         obs.on_collision(&CollisionRecord {
             time: self.now,
@@ -1389,6 +1390,7 @@ impl Engine {
             partner: Partner::Disk(second),
             normal,
             impulse,
+            pos: Some(self.grid.wrap(pos)),
             energy_lost: o.energy_lost,
         });
         self.predict(i)?;
@@ -1445,6 +1447,7 @@ impl Engine {
             partner: Partner::Wall(w),
             normal,
             impulse: o.impulse + lift,
+            pos: Some(self.grid.wrap(self.kin[i].pos)),
             energy_lost: o.energy_lost - gained,
         });
         self.predict(i)

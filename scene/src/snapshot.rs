@@ -61,6 +61,10 @@ pub struct CollisionRecord {
     /// Impulse (momentum change) received by disk `i`, kg m/s; the partner
     /// received its opposite.
     pub impulse: Vec2,
+    /// Centre of disk `i` at the collision, m (event-driven engine). `None`
+    /// for a DEM contact, which spans many positions: its stress comes from
+    /// its contact forces step by step, not from this record.
+    pub pos: Option<Vec2>,
     /// Kinetic energy dissipated by the collision, J. Never negative,
     /// except for the event-driven engine's TC lift on an immobile
     /// partner under gravity (docs/ed.md), which may add at most

@@ -104,6 +104,7 @@ mod tests {
             partner,
             normal: Vec2::Y,
             impulse: Vec2::ZERO,
+            pos: None,
             energy_lost: 0.0,
         }
     }

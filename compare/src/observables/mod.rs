@@ -15,13 +15,16 @@
 //! - [`cracks`]: empty regions spanning the pipe from wall to wall, and their
 //!   tracking in time;
 //! - [`spin`]: spin correlation of neighbours;
-//! - [`energy`]: translational, rotational, potential and dissipated energy.
+//! - [`energy`]: translational, rotational, potential and dissipated energy;
+//! - [`stress`]: the kinetic plus collisional stress tensor in slices, and
+//!   the weight above each slice it balances in a pile at rest.
 
 pub mod activity;
 pub mod cracks;
 pub mod energy;
 pub mod profile;
 pub mod spin;
+pub mod stress;
 pub mod velocity;
 
 use scene::{Scene, Vec2, WallRole};

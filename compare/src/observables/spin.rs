@@ -182,6 +182,7 @@ mod tests {
             partner: Partner::Disk(j),
             normal: Vec2::X,
             impulse: Vec2::ZERO,
+            pos: None,
             energy_lost: 0.0,
         };
         // Pair (0,1) three times (in both orders), pair (0,2) once, a wall once.

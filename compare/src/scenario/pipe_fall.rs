@@ -37,7 +37,9 @@
 //! a disk has left, the balance is no longer computed (NaN), since the
 //! engine does not report the energy a leaving disk carries.
 
+mod figures;
 pub mod params;
+pub mod prep;
 
 pub use params::PipeFallParams;
 
@@ -52,6 +54,7 @@ use crate::observables::profile::{core_fraction, packing_profile, Slices};
 use crate::observables::spin::{
     neighbour_spin_correlation, weighted_spin_correlation, PairCounter,
 };
+use crate::observables::stress::{SliceStress, StressProfile};
 use crate::observables::velocity::{
     centre_of_mass, free_fall, layer_velocities, shear_lines, velocity_profile, ShearLine,
 };
@@ -119,6 +122,7 @@ impl Scenario for PipeFall {
                         "queue" => params::queue_name(d.queue),
                         "wall" => d.wall.to_string(),
                         "search" => d.search.to_string(),
+                        "prep" => d.prep.to_string(),
                         _ => String::new(),
                     },
                 };
@@ -165,11 +169,22 @@ struct Recorder {
     exits: usize,
     /// Collisions of each disk since t = 0 (for the frame exporters).
     counts: Vec<u64>,
+    /// Engine time of the fall's `t = 0` (the end of the preparation; 0
+    /// for the geometric one), s: the records reach the observables in the
+    /// fall's time.
+    t0: f64,
+    /// The stress since the last sample.
+    stress: StressProfile,
 }
 
 impl ed::Observer for Recorder {
     fn on_collision(&mut self, rec: &CollisionRecord) {
+        let rec = &CollisionRecord {
+            time: rec.time - self.t0,
+            ..*rec
+        };
         self.activity.record(rec);
+        self.stress.record(rec);
         self.pairs.record(rec);
         self.dissipated += rec.energy_lost;
         if let Some(c) = self.counts.get_mut(rec.i) {
@@ -228,6 +243,9 @@ pub struct PipeFallResult {
     /// Shear lines at the left and right wall of the time-averaged velocity
     /// profile.
     pub shear: [Option<ShearLine>; 2],
+    /// What the dynamic preparation reported (`None` for the geometric
+    /// one).
+    pub prep: Option<prep::PrepReport>,
 }
 
 /// The observables at one Fig. 1 panel time: the values the summary
@@ -281,6 +299,24 @@ impl PipeFallResult {
             ("e_kin0_J_m".into(), num(self.e_kin0)),
             ("e_diss_J_m".into(), num(self.e_diss)),
         ];
+        let r = self.prep.as_ref();
+        fields.extend([
+            ("prep_ms".into(), opt(r.map(|r| r.t_ms))),
+            ("prep_windows".into(), opt(r.map(|r| r.windows as f64))),
+            (
+                "prep_collisions".into(),
+                opt(r.map(|r| r.collisions as f64)),
+            ),
+            ("prep_chi2".into(), opt(r.map(|r| r.chi2))),
+            (
+                "hydrostatic_max_rel_err".into(),
+                opt(r.map(|r| r.hydrostatic_max_rel_err)),
+            ),
+            (
+                "hydrostatic_slices".into(),
+                opt(r.map(|r| r.slices_counted as f64)),
+            ),
+        ]);
         for ps in &self.panels {
             let t = (ps.t_ms * 1e6).round() / 1e6;
             fields.extend([
@@ -355,6 +391,18 @@ impl PipeFallResult {
                     String::new()
                 }
             ),
+            match r {
+                Some(r) => format!(
+                    "preparation: dynamic, {} ms ({} windows, {} collisions, chi2 {:.2}); at t = 0 sigma_yy L matches the weight above within {:.2} % over {} slices",
+                    r.t_ms,
+                    r.windows,
+                    r.collisions,
+                    r.chi2,
+                    100.0 * r.hydrostatic_max_rel_err,
+                    r.slices_counted
+                ),
+                None => "preparation: geometric (the packing as built, carrying no weight)".into(),
+            },
             match p.wall {
                 params::WallKind::Flat => "walls: flat".to_string(),
                 params::WallKind::Rough => format!(
@@ -435,6 +483,7 @@ struct Outputs {
     cracks: CsvOut,
     spin: CsvOut,
     snapshots: CsvOut,
+    stress: CsvOut,
 }
 
 impl Outputs {
@@ -515,11 +564,12 @@ impl Outputs {
                     "activity",
                 ],
             )?,
+            stress: CsvOut::create(out, "stress.csv", toml, &prep::STRESS_COLUMNS)?,
         })
     }
 
     /// The file names, in the order of [`Outputs::all`].
-    const NAMES: [&'static str; 7] = [
+    const NAMES: [&'static str; 8] = [
         "energy.csv",
         "centre.csv",
         "velocity.csv",
@@ -527,9 +577,10 @@ impl Outputs {
         "cracks.csv",
         "spin.csv",
         "snapshots.csv",
+        "stress.csv",
     ];
 
-    fn all(&mut self) -> [&mut CsvOut; 7] {
+    fn all(&mut self) -> [&mut CsvOut; 8] {
         [
             &mut self.energy,
             &mut self.centre,
@@ -538,6 +589,7 @@ impl Outputs {
             &mut self.cracks,
             &mut self.spin,
             &mut self.snapshots,
+            &mut self.stress,
         ]
     }
 
@@ -553,9 +605,10 @@ impl Outputs {
     /// says what is wrong if there are not as many as tables.
     fn resume(out: &Path, bytes: Vec<Vec<u8>>) -> Result<Self, String> {
         let n = bytes.len();
-        let [energy, centre, velocity, packing, cracks, spin, snapshots]: [Vec<u8>; 7] = bytes
-            .try_into()
-            .map_err(|_| format!("it holds {n} CSV tables, expected 7"))?;
+        let [energy, centre, velocity, packing, cracks, spin, snapshots, stress]: [Vec<u8>; 8] =
+            bytes
+                .try_into()
+                .map_err(|_| format!("it holds {n} CSV tables, expected 8"))?;
         let t = |k: usize, b: Vec<u8>| CsvOut::resume(out, Self::NAMES[k], b);
         Ok(Self {
             energy: t(0, energy),
@@ -565,6 +618,7 @@ impl Outputs {
             cracks: t(4, cracks),
             spin: t(5, spin),
             snapshots: t(6, snapshots),
+            stress: t(7, stress),
         })
     }
 
@@ -694,8 +748,12 @@ fn go(
     opts: &RunOptions<'_>,
 ) -> Result<RunEnd, CompareError> {
     let mut list = frames.list();
-    if let Some((t_ms, checkpoint)) = run.drive(progress, &mut list, opts)? {
-        return Ok(RunEnd::Stopped { t_ms, checkpoint });
+    if let Some((t_ms, checkpoint, in_prep)) = run.drive(progress, &mut list, opts)? {
+        return Ok(RunEnd::Stopped {
+            t_ms,
+            checkpoint,
+            in_prep,
+        });
     }
     Ok(RunEnd::Done(Box::new(run.finish(&mut list)?)))
 }
@@ -849,6 +907,28 @@ pub struct RunState {
     frame_times: Vec<f64>,
     /// Wall time of the sessions before this one (a resumed run), s.
     wall_s: f64,
+    /// The dynamic preparation while it runs (`None` once it is over, and
+    /// for the geometric one).
+    prep: Option<prep::Prep>,
+    /// What the dynamic preparation reported once over.
+    prep_report: Option<prep::PrepReport>,
+    /// What `t = 0` does to the engine.
+    fall_start: FallStart,
+    /// Sample times, s, and `sigma_yy` profiles, Pa, of the stress picture.
+    stress_times: Vec<f64>,
+    stress_values: Vec<Vec<f64>>,
+}
+
+/// The change at `t = 0` (protocol step 2): the bottom wall to remove and
+/// the materials to switch on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct FallStart {
+    /// Scene index of the bottom wall.
+    bottom: usize,
+    /// Disk-disk material.
+    disk: scene::Material,
+    /// Every wall's material, in scene order.
+    walls: Vec<scene::Material>,
 }
 
 /// How a run is driven beyond its parameters: frames, checkpoints and
@@ -879,10 +959,13 @@ pub enum RunEnd {
     /// It stopped early at a sample time, with a checkpoint and the CSV
     /// tables complete up to that time.
     Stopped {
-        /// The sample time, ms.
+        /// The sample time, ms (during the preparation: the time since it
+        /// began).
         t_ms: f64,
         /// The checkpoint written.
         checkpoint: PathBuf,
+        /// True if the run stopped during the dynamic preparation.
+        in_prep: bool,
     },
 }
 
@@ -916,7 +999,7 @@ impl<'a> Run<'a> {
             .ok_or_else(|| CompareError::Inconsistent("the packing has no bottom wall".into()))?;
         let started = Instant::now();
 
-        let mut engine = ed::Engine::new(
+        let engine = ed::Engine::new(
             scene,
             ed::EdParams {
                 t_c: p.t_c_s,
@@ -925,12 +1008,11 @@ impl<'a> Run<'a> {
                 ..ed::EdParams::default()
             },
         )?;
-        // t = 0: the bottom goes, dissipation and friction come on.
-        engine.remove_wall(bottom)?;
-        engine.set_materials(
-            p.disk_material(),
-            &scene.materials_with_sides(p.wall_material()),
-        )?;
+        let fall_start = FallStart {
+            bottom,
+            disk: p.disk_material(),
+            walls: scene.materials_with_sides(p.wall_material()),
+        };
 
         let geometry = Geometry {
             x_left: pipe.x_left,
@@ -941,6 +1023,10 @@ impl<'a> Run<'a> {
             gravity: [scene.gravity.x, scene.gravity.y],
         };
         let setup = Setup::new(p, &geometry)?;
+        let radii: Vec<f64> = scene.disks.iter().map(|d| d.radius()).collect();
+        let stress = StressProfile::new(&setup.slices, setup.pipe.width(), radii, 0.0);
+        let prep = (p.prep == params::Prep::Dynamic)
+            .then(|| prep::Prep::new(p, &stress, setup.g.length()));
         let state = RunState {
             geometry,
             next: 0,
@@ -950,6 +1036,8 @@ impl<'a> Run<'a> {
                 dissipated: 0.0,
                 exits: 0,
                 counts: vec![0; scene.disks.len()],
+                t0: 0.0,
+                stress,
             },
             tracker: CrackTracker::new(0.5 * setup.d0),
             space_time_times: Vec::new(),
@@ -965,9 +1053,14 @@ impl<'a> Run<'a> {
             panels: Vec::new(),
             frame_times: Vec::new(),
             wall_s: 0.0,
+            prep,
+            prep_report: None,
+            fall_start,
+            stress_times: Vec::new(),
+            stress_values: Vec::new(),
         };
         let outs = Outputs::create(out, &toml)?;
-        Ok(Self {
+        let mut run = Self {
             p: p.clone(),
             out,
             setup,
@@ -975,7 +1068,22 @@ impl<'a> Run<'a> {
             state,
             outs,
             started,
-        })
+        };
+        if run.state.prep.is_none() {
+            run.begin_fall()?;
+        }
+        Ok(run)
+    }
+
+    /// Protocol step 2, `t = 0`: the bottom goes, dissipation and friction
+    /// come on, and the fall's clock starts at the engine's current time.
+    fn begin_fall(&mut self) -> Result<(), CompareError> {
+        let fs = &self.state.fall_start;
+        self.engine.remove_wall(fs.bottom)?;
+        self.engine.set_materials(fs.disk, &fs.walls)?;
+        self.state.rec.t0 = self.engine.time();
+        self.state.rec.stress.restart(0.0);
+        Ok(())
     }
 
     /// Rebuilds a run from the checkpoint `data` read from `out`.
@@ -1006,10 +1114,13 @@ impl<'a> Run<'a> {
             .map_err(|e| bad(format!("its engine state is refused ({e})")))?;
         let (state, csv): (RunState, Vec<Vec<u8>>) = checkpoint::decode(&data.state, &path)?;
         let setup = Setup::new(&p, &state.geometry)?;
-        let t_ok = setup
-            .schedule
-            .get(state.next.wrapping_sub(1))
-            .is_some_and(|&t| t == data.t_ms);
+        let t_ok = match &state.prep {
+            Some(prep) => state.next == 0 && prep.time() * 1e3 == data.t_ms,
+            None => setup
+                .schedule
+                .get(state.next.wrapping_sub(1))
+                .is_some_and(|&t| t == data.t_ms),
+        };
         if !t_ok || state.next >= setup.schedule.len() {
             return Err(bad(format!(
                 "its run state (sample {} at {} ms) does not fit the schedule of its parameters ({} samples)",
@@ -1057,8 +1168,11 @@ impl<'a> Run<'a> {
         let tm = setup.schedule[st.next];
         let t = tm * 1e-3;
         let rec = &mut st.rec;
-        engine.run_until(t, rec).map_err(|e| collapse(e, p))?;
-        let snap = engine.snapshot();
+        engine
+            .run_until(rec.t0 + t, rec)
+            .map_err(|e| collapse(e, p))?;
+        let mut snap = engine.snapshot();
+        snap.time -= rec.t0;
         for o in engine.check() {
             st.max_overlap = st.max_overlap.max(o.relative());
             if o.relative() > OVERLAP_BUG_REL {
@@ -1178,6 +1292,29 @@ impl<'a> Run<'a> {
         outs.spin
             .row([num(tm), opt(c_n), opt(c_a), pairs.len().to_string()])?;
 
+        // Stress since the last sample; at t = 0 the preparation's last
+        // window (the pile as it was when the bottom went).
+        rec.stress.sample(&snap, g.length());
+        let rows: Vec<(SliceStress, f64, bool)> = match (&st.prep_report, t == 0.0) {
+            (Some(r), true) => r
+                .profile
+                .iter()
+                .map(|&(s, e, c)| (s.into(), e, c))
+                .collect(),
+            _ => rec
+                .stress
+                .stress(t)
+                .into_iter()
+                .map(|s| (s, f64::NAN, false))
+                .collect(),
+        };
+        for (s, e, c) in &rows {
+            outs.stress.row(prep::stress_row("fall", tm, s, *e, *c))?;
+        }
+        st.stress_times.push(t);
+        st.stress_values.push(rows.iter().map(|r| r.0.yy).collect());
+        rec.stress.restart(t);
+
         // Panels.
         if setup
             .panel_times_ms
@@ -1255,16 +1392,54 @@ impl<'a> Run<'a> {
         progress: &dyn Progress,
         exporters: &mut [&mut dyn Exporter],
         opts: &RunOptions<'_>,
-    ) -> Result<Option<(f64, PathBuf)>, CompareError> {
+    ) -> Result<Option<(f64, PathBuf, bool)>, CompareError> {
         let every = opts.checkpoint_every_ms;
         // The first multiple of the interval after `tm` (times within a
         // picosecond of a multiple count as on it).
         let next_after = |tm: f64| every.map(|dt| ((tm + 1e-9) / dt).floor() * dt + dt);
+        let mut written = 0;
+        // The dynamic preparation, window by window, with checkpoints at
+        // window ends on the preparation's own clock.
+        if let Some(prep) = &self.state.prep {
+            let mut next_checkpoint = match prep.time() {
+                0.0 => every,
+                t => next_after(t * 1e3),
+            };
+            loop {
+                let Self {
+                    engine,
+                    state,
+                    outs,
+                    ..
+                } = self;
+                let Some(prep) = state.prep.as_mut() else {
+                    break;
+                };
+                match prep.advance(engine, &mut outs.stress)? {
+                    prep::PrepStep::Window(tm) => {
+                        let stop = opts.stop.is_some_and(|s| s.load(Ordering::SeqCst));
+                        let due = next_checkpoint.is_some_and(|tc| tm + 1e-9 >= tc);
+                        if stop || due {
+                            let path = self.checkpoint(tm, opts)?;
+                            written += 1;
+                            next_checkpoint = next_after(tm);
+                            if stop || opts.stop_after_checkpoints.is_some_and(|n| written >= n) {
+                                return Ok(Some((tm, path, true)));
+                            }
+                        }
+                    }
+                    prep::PrepStep::Done(report) => {
+                        state.prep = None;
+                        state.prep_report = Some(*report);
+                        self.begin_fall()?;
+                    }
+                }
+            }
+        }
         let mut next_checkpoint = match self.state.next {
             0 => every,
             k => next_after(self.setup.schedule[k - 1]),
         };
-        let mut written = 0;
         while !self.done() {
             let tm = self.sample(exporters)?;
             progress.update(tm * 1e-3, self.setup.t_end, self.engine.stats().events);
@@ -1278,7 +1453,7 @@ impl<'a> Run<'a> {
                 written += 1;
                 next_checkpoint = next_after(tm);
                 if stop || opts.stop_after_checkpoints.is_some_and(|n| written >= n) {
-                    return Ok(Some((tm, path)));
+                    return Ok(Some((tm, path, false)));
                 }
             }
         }
@@ -1412,6 +1587,35 @@ impl<'a> Run<'a> {
             y_tick: 10e-3,
         };
         render_spacetime(&space_time, &style).write_png(&out.join("packing.png"))?;
+        // The stress picture's black: the largest weight above at t = 0
+        // (the bottom of the pile at rest), or without a preparation the
+        // largest stress seen.
+        let finite_max =
+            |v: &mut dyn Iterator<Item = f64>| v.filter(|x| x.is_finite()).fold(0.0, f64::max);
+        let stress_max = match &st.prep_report {
+            Some(r) => finite_max(
+                &mut r
+                    .profile
+                    .iter()
+                    .map(|(s, _, _)| SliceStress::from(*s).weight),
+            ),
+            None => finite_max(&mut st.stress_values.iter().flatten().copied()),
+        };
+        let stress_st = SpaceTime {
+            times: st.stress_times,
+            y0: setup.slices.y0,
+            dy: setup.slices.dy,
+            values: st.stress_values,
+        };
+        figures::write_stress_spacetime(
+            &stress_st,
+            stress_max,
+            tick(t_end),
+            &out.join("stress.png"),
+        )?;
+        if let Some(r) = &st.prep_report {
+            figures::write_hydrostatic(r, pipe.width(), &out.join("hydrostatic.png"))?;
+        }
 
         let mean_prof: Vec<(f64, f64, usize)> = (0..n_cols)
             .map(|k| {
@@ -1444,6 +1648,7 @@ impl<'a> Run<'a> {
             cracks_1ms,
             widest_crack: widest,
             shear: [sl, sr],
+            prep: st.prep_report.clone(),
         };
         let summary = result.summary();
         let mut s = CsvOut::create(

@@ -56,6 +56,38 @@ impl Search {
     }
 }
 
+/// How the pile is prepared before `t = 0` (`docs/pipe-fall.md`,
+/// "Protocol").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Prep {
+    /// The paper's: the geometric packing run elastic and frictionless on
+    /// the bottom, `sqrt(<v^2>)` held at `v_rms`, until its stress profile
+    /// is stationary (it then carries its weight). The default.
+    #[default]
+    Dynamic,
+    /// The geometric packing as it is (every contact at `1 + 1e-9` of its
+    /// distance, random velocities): it carries no weight.
+    Geometric,
+}
+
+crate::params::keyword_enum!(Prep {
+    Dynamic => "dynamic",
+    Geometric => "geometric",
+});
+
+fn default_prep_window_ms() -> f64 {
+    20.0
+}
+
+fn default_prep_rescale_ms() -> f64 {
+    0.25
+}
+
+fn default_prep_max_ms() -> f64 {
+    500.0
+}
+
 crate::params::keyword_enum!(Search {
     Auto => "auto",
     Cells => "cells",
@@ -170,6 +202,22 @@ pub struct PipeFallParams {
     /// auto.
     #[serde(default)]
     pub search: Search,
+    /// How the pile is prepared: `dynamic` (the paper's, the default) or
+    /// `geometric` (the packing as built, which carries no weight).
+    #[serde(default)]
+    pub prep: Prep,
+    /// Length of a stationarity window of the dynamic preparation, ms
+    /// (cut into ten blocks for the statistical error). Default 20.
+    #[serde(default = "default_prep_window_ms")]
+    pub prep_window_ms: f64,
+    /// Interval of the velocity rescaling (and of the kinetic-stress
+    /// samples) of the dynamic preparation, ms. Default 0.25.
+    #[serde(default = "default_prep_rescale_ms")]
+    pub prep_rescale_ms: f64,
+    /// Cap on the dynamic preparation's simulated length, ms: a pile not
+    /// stationary by then ends the run with an error. Default 500.
+    #[serde(default = "default_prep_max_ms")]
+    pub prep_max_ms: f64,
 }
 
 impl Default for PipeFallParams {
@@ -207,6 +255,10 @@ impl Default for PipeFallParams {
             wall_seed: 1,
             phi0: 0.0,
             search: Search::Auto,
+            prep: Prep::Dynamic,
+            prep_window_ms: default_prep_window_ms(),
+            prep_rescale_ms: default_prep_rescale_ms(),
+            prep_max_ms: default_prep_max_ms(),
         }
     }
 }
@@ -483,6 +535,36 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
             "initial bulk packing fraction by vertical dilation (0: the relaxed pile)",
             F64(|p| &mut p.phi0, Range::closed(0.0, PHI0_MAX)),
         ),
+        p(
+            "prep",
+            Unit::None,
+            "preparation before t = 0: dynamic (elastic on the bottom until the stress is stationary) or geometric (the packing as built)",
+            Choice(
+                |p, v| {
+                    p.prep = v.parse()?;
+                    Ok(())
+                },
+                vec!["dynamic", "geometric"],
+            ),
+        ),
+        p(
+            "prep_window",
+            Unit::Ms,
+            "stationarity window of the dynamic preparation",
+            F64(|p| &mut p.prep_window_ms, Range::closed(0.01, 1e4)),
+        ),
+        p(
+            "prep_rescale",
+            Unit::Ms,
+            "velocity-rescaling interval of the dynamic preparation",
+            F64(|p| &mut p.prep_rescale_ms, Range::closed(1e-3, 100.0)),
+        ),
+        p(
+            "prep_max",
+            Unit::Ms,
+            "cap on the dynamic preparation's length",
+            F64(|p| &mut p.prep_max_ms, Range::closed(0.01, 1e6)),
+        ),
     ]
 }
 
@@ -532,6 +614,28 @@ impl PipeFallParams {
                 "t_end / sample = {} samples, expected at most 1e6",
                 self.t_end_ms / self.sample_ms
             ));
+        }
+        if self.prep == Prep::Dynamic {
+            if self.prep_window_ms < 10.0 * self.prep_rescale_ms {
+                return bad(format!(
+                    "prep_window = {} ms must be at least 10 prep_rescale = {} ms (a window is ten blocks of whole rescaling intervals)",
+                    self.prep_window_ms,
+                    10.0 * self.prep_rescale_ms
+                ));
+            }
+            if self.prep_max_ms < 2.0 * self.prep_window_ms {
+                return bad(format!(
+                    "prep_max = {} ms must be at least 2 prep_window = {} ms (stationarity compares two windows)",
+                    self.prep_max_ms,
+                    2.0 * self.prep_window_ms
+                ));
+            }
+            if self.prep_max_ms / self.prep_rescale_ms > 1e7 {
+                return bad(format!(
+                    "prep_max / prep_rescale = {} rescalings, expected at most 1e7",
+                    self.prep_max_ms / self.prep_rescale_ms
+                ));
+            }
         }
         if self.v_rms_m_s > 0.0 && self.n < 2 {
             return bad("v_rms > 0 needs n >= 2 (the net momentum is removed)".into());
@@ -708,6 +812,10 @@ mod tests {
             "wall_seed=4",
             "phi0=0.7",
             "search=cells",
+            "prep=geometric",
+            "prep_window=20",
+            "prep_rescale=0.5",
+            "prep_max=100",
         ];
         let table = table();
         assert_eq!(sets.len(), table.len(), "one example per key");
@@ -747,6 +855,10 @@ mod tests {
             wall_seed: 4,
             phi0: 0.7,
             search: Search::Cells,
+            prep: Prep::Geometric,
+            prep_window_ms: 20.0,
+            prep_rescale_ms: 0.5,
+            prep_max_ms: 100.0,
         };
         assert_eq!(p, expect);
         p.validate().unwrap();
@@ -831,7 +943,7 @@ mod tests {
         let old = PipeFallParams::default().to_toml().unwrap();
         let old: String = old
             .lines()
-            .filter(|l| !l.starts_with("wall") && !l.starts_with("phi0"))
+            .filter(|l| !l.starts_with("wall") && !l.starts_with("phi0") && !l.starts_with("prep"))
             .map(|l| format!("{l}\n"))
             .collect();
         assert_eq!(

@@ -1,0 +1,498 @@
+//! The dynamic preparation of the pile (`prep = dynamic`,
+//! `docs/pipe-fall.md`, "Protocol"): the seed paper's "the ED method is
+//! dynamic, so that we first have to find a convenient initial condition as
+//! close to a static packing as possible".
+//!
+//! The geometric packing (`scene::packing::pipe_packing`: every contact at
+//! `(1 + 1e-9)` of its distance, random velocities) carries no weight. The
+//! preparation runs the event-driven engine on it with every material
+//! elastic and smooth (disk-disk, side walls, bottom), gravity on and the
+//! bottom in place, and holds `sqrt(<v^2>)` (the mean over the disks of
+//! `|v|^2`, translation only) at `v_rms` by rescaling every velocity
+//! ([`ed::Engine::scale_velocities`]) every `prep_rescale` of simulated
+//! time. A hard-disk pile in that state carries its weight through its
+//! collisions, and its stress grows with depth.
+//!
+//! **Stationarity.** The stress ([`crate::observables::stress`]) is
+//! measured in windows of `prep_window`, each cut into
+//! [`BLOCKS_PER_WINDOW`] blocks; a window's `sigma_yy` profile is the mean
+//! of its blocks' and its statistical error `e_k` the standard error of
+//! that mean. A window *agrees* with the one before when, over the counted
+//! slices ([`counted`]), `chi2 = mean_k (s_k - s'_k)^2 / (2 e_k^2) <=
+//! CHI2_MAX` (`s` the new window's profile, `s'` the previous one's, `e`
+//! the new window's error: the first windows of a settling pile scatter
+//! so much that their own errors would let anything agree with them). The
+//! pile is stationary when two comparisons in a row agree (three windows);
+//! the preparation then ends, and the stress at `t = 0` is the mean of the
+//! last two windows. A preparation that is not stationary after `prep_max`
+//! ends the run with [`CompareError::NotStationary`], never with a
+//! half-prepared pile.
+
+use super::PipeFallParams;
+use crate::error::CompareError;
+use crate::observables::profile::Slices;
+use crate::observables::stress::{SliceStress, StressProfile};
+use crate::output::{num, CsvOut};
+use scene::{CollisionRecord, Snapshot};
+use serde::{Deserialize, Serialize};
+
+/// Blocks per stationarity window. Ten blocks give a standard error from
+/// nine degrees of freedom: for a stationary pile the mean of `chi2` over
+/// many slices is then about `9 / 7 = 1.3` (the error estimate's own
+/// scatter raises it above 1).
+pub const BLOCKS_PER_WINDOW: usize = 10;
+
+/// The largest `chi2` (per counted slice) of two successive windows that
+/// counts as agreement: above the 1.3 a stationary pile gives, with room
+/// for the correlation of neighbouring blocks; a pile still settling gives
+/// tens to thousands (`docs/pipe-fall.md`, "The dynamic preparation").
+pub const CHI2_MAX: f64 = 2.0;
+
+/// Slices closer than this many mean diameters to the top of the pile are
+/// not counted: the top layers are loose, their weight above is a few
+/// disks, and their stress is dominated by the kinetic part and its noise.
+pub const TOP_SKIP_D0: f64 = 3.0;
+
+/// Which slices count for stationarity and the hydrostatic balance: those
+/// lying wholly above the bottom (`y >= 0`) and wholly below `y_top - 3 d0`
+/// ([`TOP_SKIP_D0`]), with `y_top` the top of the highest disk.
+pub fn counted(slices: &Slices, y_top: f64, d0: f64) -> Vec<bool> {
+    (0..slices.n)
+        .map(|k| {
+            let lo = slices.y0 + k as f64 * slices.dy;
+            lo >= -1e-12 * slices.dy && lo + slices.dy <= y_top - TOP_SKIP_D0 * d0
+        })
+        .collect()
+}
+
+/// The top of the highest disk of `snap`, m (`-inf` for none).
+pub fn pile_top(snap: &Snapshot) -> f64 {
+    snap.pos
+        .iter()
+        .zip(&snap.radius)
+        .map(|(p, a)| p.y + a)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// What the preparation reports once the pile is stationary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrepReport {
+    /// Simulated length of the preparation, ms.
+    pub t_ms: f64,
+    /// Stationarity windows run.
+    pub windows: usize,
+    /// Collisions during the preparation.
+    pub collisions: u64,
+    /// Velocity rescalings.
+    pub rescales: u64,
+    /// `chi2` of the last two windows' profiles.
+    pub chi2: f64,
+    /// Largest `|sigma_yy L - W| / W` over the counted slices of the last
+    /// window (`W` the weight above, per unit length).
+    pub hydrostatic_max_rel_err: f64,
+    /// Slices counted.
+    pub slices_counted: usize,
+    /// The stress profile of the last window (the pile at `t = 0`) with
+    /// the statistical error of `sigma_yy`, Pa, and whether the slice
+    /// counted ([`counted`]).
+    pub profile: Vec<(SavedSlice, f64, bool)>,
+}
+
+/// A [`SliceStress`] in a serializable form.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SavedSlice {
+    y: f64,
+    xx: f64,
+    yy: f64,
+    xy: f64,
+    yy_kinetic: f64,
+    weight: f64,
+    collisions: u64,
+}
+
+impl From<SliceStress> for SavedSlice {
+    fn from(s: SliceStress) -> Self {
+        Self {
+            y: s.y,
+            xx: s.xx,
+            yy: s.yy,
+            xy: s.xy,
+            yy_kinetic: s.yy_kinetic,
+            weight: s.weight,
+            collisions: s.collisions,
+        }
+    }
+}
+
+impl From<SavedSlice> for SliceStress {
+    fn from(s: SavedSlice) -> Self {
+        Self {
+            y: s.y,
+            xx: s.xx,
+            yy: s.yy,
+            xy: s.xy,
+            yy_kinetic: s.yy_kinetic,
+            weight: s.weight,
+            collisions: s.collisions,
+        }
+    }
+}
+
+/// One finished window: mean and error of `sigma_yy` per slice.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct WindowStats {
+    mean: Vec<f64>,
+    err: Vec<f64>,
+}
+
+/// The preparation in progress; serializable, so a checkpoint taken during
+/// it resumes it exactly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Prep {
+    /// Rescaling interval, s.
+    rescale_s: f64,
+    /// Rescalings per block.
+    per_block: usize,
+    /// Rescalings allowed in all (the cap `prep_max`).
+    max_steps: usize,
+    v_rms: f64,
+    d0: f64,
+    g_abs: f64,
+    /// Rescalings done; the next one is at `(steps + 1) rescale_s`.
+    steps: usize,
+    block: StressProfile,
+    window: StressProfile,
+    /// `sigma_yy` of each finished block of the current window.
+    blocks: Vec<Vec<f64>>,
+    prev: Option<WindowStats>,
+    windows: usize,
+    collisions: u64,
+    /// The last comparison of two windows agreed.
+    agreed: bool,
+    /// The stress of the previous window.
+    prev_stress: Option<Vec<SavedSlice>>,
+}
+
+/// What one call of [`Prep::advance`] reached.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PrepStep {
+    /// A window ended and the pile is not yet stationary; the time, ms.
+    Window(f64),
+    /// The pile is stationary: the preparation is over.
+    Done(Box<PrepReport>),
+}
+
+/// The preparation's observer: every collision goes to both accumulators.
+struct Obs<'a> {
+    block: &'a mut StressProfile,
+    window: &'a mut StressProfile,
+    collisions: &'a mut u64,
+}
+
+impl ed::Observer for Obs<'_> {
+    fn on_collision(&mut self, rec: &CollisionRecord) {
+        self.block.record(rec);
+        self.window.record(rec);
+        *self.collisions += 1;
+    }
+}
+
+impl Prep {
+    /// A preparation for the run `p`, measuring the stress over the slices
+    /// of `template` (an empty accumulator), under gravity of modulus
+    /// `g_abs` (m/s^2).
+    pub fn new(p: &PipeFallParams, template: &StressProfile, g_abs: f64) -> Self {
+        let rescale_s = p.prep_rescale_ms * 1e-3;
+        let per_block = ((p.prep_window_ms / p.prep_rescale_ms / BLOCKS_PER_WINDOW as f64).round()
+            as usize)
+            .max(1);
+        let per_window = per_block * BLOCKS_PER_WINDOW;
+        let max_steps = ((p.prep_max_ms / p.prep_rescale_ms).round() as usize).max(per_window);
+        let mut block = template.clone();
+        block.restart(0.0);
+        Self {
+            rescale_s,
+            per_block,
+            max_steps,
+            v_rms: p.v_rms_m_s,
+            d0: p.d0_mm * 1e-3,
+            g_abs,
+            steps: 0,
+            window: block.clone(),
+            block,
+            blocks: Vec::new(),
+            prev: None,
+            windows: 0,
+            collisions: 0,
+            agreed: false,
+            prev_stress: None,
+        }
+    }
+
+    /// Simulated time prepared so far, s.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.rescale_s
+    }
+
+    /// Runs the engine to the end of the next window (rescaling on the
+    /// way), writes the window's stress rows into `csv` (phase `prep`,
+    /// time since the preparation began) and says whether the pile is
+    /// stationary.
+    pub fn advance(
+        &mut self,
+        engine: &mut ed::Engine,
+        csv: &mut CsvOut,
+    ) -> Result<PrepStep, CompareError> {
+        let per_window = self.per_block * BLOCKS_PER_WINDOW;
+        loop {
+            self.steps += 1;
+            let t = self.time();
+            let mut obs = Obs {
+                block: &mut self.block,
+                window: &mut self.window,
+                collisions: &mut self.collisions,
+            };
+            engine.run_until(t, &mut obs)?;
+            let snap = engine.snapshot();
+            self.block.sample(&snap, self.g_abs);
+            self.window.sample(&snap, self.g_abs);
+            let v2 =
+                snap.vel.iter().map(|v| v.length_squared()).sum::<f64>() / snap.len().max(1) as f64;
+            if v2 > 0.0 && self.v_rms > 0.0 {
+                engine.scale_velocities(self.v_rms / v2.sqrt())?;
+            }
+            if self.steps % self.per_block == 0 {
+                let yy = self.block.stress(t).iter().map(|s| s.yy).collect();
+                self.blocks.push(yy);
+                self.block.restart(t);
+            }
+            if self.steps % per_window == 0 {
+                return self.end_window(t, &snap, csv);
+            }
+        }
+    }
+
+    fn end_window(
+        &mut self,
+        t: f64,
+        snap: &Snapshot,
+        csv: &mut CsvOut,
+    ) -> Result<PrepStep, CompareError> {
+        self.windows += 1;
+        let stats = window_stats(&self.blocks);
+        let stress = self.window.stress(t);
+        let slices = self.window.slices();
+        let use_k = counted(&slices, pile_top(snap), self.d0);
+        let t_ms = t * 1e3;
+        for (k, s) in stress.iter().enumerate() {
+            if slices.y0 + (k as f64 + 1.0) * slices.dy <= 0.0 {
+                continue;
+            }
+            csv.row(stress_row("prep", t_ms, s, stats.err[k], use_k[k]))?;
+        }
+        let chi2 = self
+            .prev
+            .as_ref()
+            .map_or(f64::INFINITY, |prev| chi2(prev, &stats, &use_k));
+        // Stationary: this window agrees with the last, which agreed with
+        // the one before.
+        let agrees = chi2 <= CHI2_MAX;
+        let done = agrees && self.agreed;
+        self.agreed = agrees;
+        if !done && self.steps + self.per_block * BLOCKS_PER_WINDOW > self.max_steps {
+            return Err(CompareError::NotStationary {
+                t_ms,
+                windows: self.windows,
+                chi2,
+                chi2_max: CHI2_MAX,
+            });
+        }
+        let prev_stress = self
+            .prev_stress
+            .replace(stress.iter().map(|&s| s.into()).collect());
+        let report = done.then(|| {
+            // The stress at t = 0: the mean of the last two windows, which
+            // agree, with the error of that mean.
+            let prev_stress = prev_stress.unwrap_or_default();
+            let prev_err = self
+                .prev
+                .as_ref()
+                .map(|w| w.err.clone())
+                .unwrap_or_default();
+            let (stress, err): (Vec<SliceStress>, Vec<f64>) = stress
+                .iter()
+                .zip(&prev_stress)
+                .zip(stats.err.iter().zip(&prev_err))
+                .map(|((a, &b), (ea, eb))| {
+                    (mean_slice(a, &b.into()), 0.5 * (ea * ea + eb * eb).sqrt())
+                })
+                .unzip();
+            let (max_err, n) = hydrostatic_error(&stress, &use_k);
+            PrepReport {
+                t_ms,
+                windows: self.windows,
+                collisions: self.collisions,
+                rescales: self.steps as u64,
+                chi2,
+                hydrostatic_max_rel_err: max_err,
+                slices_counted: n,
+                profile: stress
+                    .iter()
+                    .zip(&err)
+                    .zip(&use_k)
+                    .map(|((s, &e), &c)| ((*s).into(), e, c))
+                    .collect(),
+            }
+        });
+        self.prev = Some(stats);
+        self.blocks.clear();
+        self.window.restart(t);
+        Ok(match report {
+            Some(r) => PrepStep::Done(Box::new(r)),
+            None => PrepStep::Window(t_ms),
+        })
+    }
+}
+
+/// The mean of two windows' stress in one slice (equal lengths and
+/// sample counts).
+fn mean_slice(a: &SliceStress, b: &SliceStress) -> SliceStress {
+    let m = |x: f64, y: f64| 0.5 * (x + y);
+    SliceStress {
+        y: a.y,
+        xx: m(a.xx, b.xx),
+        yy: m(a.yy, b.yy),
+        xy: m(a.xy, b.xy),
+        yy_kinetic: m(a.yy_kinetic, b.yy_kinetic),
+        weight: m(a.weight, b.weight),
+        collisions: a.collisions + b.collisions,
+    }
+}
+
+/// One row of `stress.csv` (its header is [`STRESS_COLUMNS`]).
+pub fn stress_row(
+    phase: &str,
+    t_ms: f64,
+    s: &SliceStress,
+    yy_err: f64,
+    counted: bool,
+) -> [String; 11] {
+    [
+        phase.to_string(),
+        num(t_ms),
+        num(s.y * 1e3),
+        num(s.xx),
+        num(s.yy),
+        num(s.xy),
+        num(s.yy_kinetic),
+        num(yy_err),
+        num(s.weight),
+        s.collisions.to_string(),
+        u8::from(counted).to_string(),
+    ]
+}
+
+/// The columns of `stress.csv`.
+pub const STRESS_COLUMNS: [&str; 11] = [
+    "phase",
+    "t_ms",
+    "y_mm",
+    "sigma_xx_Pa",
+    "sigma_yy_Pa",
+    "sigma_xy_Pa",
+    "sigma_yy_kinetic_Pa",
+    "sigma_yy_err_Pa",
+    "weight_above_Pa",
+    "collisions",
+    "counted",
+];
+
+/// Mean and standard error of the mean over blocks, per slice.
+fn window_stats(blocks: &[Vec<f64>]) -> WindowStats {
+    let n = blocks.first().map_or(0, Vec::len);
+    let nb = blocks.len() as f64;
+    let mut mean = vec![0.0; n];
+    let mut err = vec![f64::NAN; n];
+    for k in 0..n {
+        let m = blocks.iter().map(|b| b[k]).sum::<f64>() / nb;
+        mean[k] = m;
+        if blocks.len() > 1 {
+            let var = blocks.iter().map(|b| (b[k] - m).powi(2)).sum::<f64>() / (nb - 1.0);
+            err[k] = (var / nb).sqrt();
+        }
+    }
+    WindowStats { mean, err }
+}
+
+/// `chi2` per counted slice of two windows' profiles; infinite when no
+/// slice counts or an error is zero where the means differ.
+fn chi2(a: &WindowStats, b: &WindowStats, use_k: &[bool]) -> f64 {
+    let mut sum = 0.0;
+    let mut n = 0usize;
+    for k in 0..use_k.len().min(a.mean.len()).min(b.mean.len()) {
+        if !use_k[k] {
+            continue;
+        }
+        let d = a.mean[k] - b.mean[k];
+        let e2 = 2.0 * b.err[k].powi(2);
+        sum += if d == 0.0 { 0.0 } else { d * d / e2 };
+        n += 1;
+    }
+    if n == 0 || sum.is_nan() {
+        f64::INFINITY
+    } else {
+        sum / n as f64
+    }
+}
+
+/// The largest `|sigma_yy - W / L| / (W / L)` over the counted slices, and
+/// how many slices counted (NaN and 0 for none).
+pub fn hydrostatic_error(stress: &[SliceStress], use_k: &[bool]) -> (f64, usize) {
+    let mut worst = f64::NAN;
+    let mut n = 0;
+    for (s, _) in stress.iter().zip(use_k).filter(|(_, &u)| u) {
+        let e = ((s.yy - s.weight) / s.weight).abs();
+        worst = if worst.is_nan() { e } else { worst.max(e) };
+        n += 1;
+    }
+    (worst, n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chi2_of_equal_profiles_is_zero_and_of_distant_ones_large() {
+        let a = WindowStats {
+            mean: vec![1.0, 2.0, 3.0],
+            err: vec![0.1, 0.1, 0.1],
+        };
+        let mut b = a.clone();
+        assert_eq!(chi2(&a, &b, &[true, true, false]), 0.0);
+        b.mean[0] = 1.1;
+        // (0.1)^2 / (2 * 0.01) = 0.5 in one of two counted slices.
+        assert!((chi2(&a, &b, &[true, true, false]) - 0.25).abs() < 1e-12);
+        assert_eq!(chi2(&a, &b, &[false, false, false]), f64::INFINITY);
+    }
+
+    #[test]
+    fn counted_slices_leave_out_the_bottom_side_and_the_top() {
+        let s = Slices {
+            y0: -2e-3,
+            dy: 1e-3,
+            n: 8,
+        };
+        // Top at 6 mm, d0 = 1 mm: slices wholly in [0, 3 mm] count.
+        let c = counted(&s, 6e-3, 1e-3);
+        assert_eq!(c, vec![false, false, true, true, true, false, false, false]);
+    }
+
+    #[test]
+    fn block_statistics() {
+        let w = window_stats(&[vec![1.0], vec![3.0]]);
+        assert_eq!(w.mean, vec![2.0]);
+        // Sample variance 2, standard error sqrt(2 / 2) = 1.
+        assert_eq!(w.err, vec![1.0]);
+    }
+}
