@@ -69,8 +69,10 @@ fn every_queue_gives_the_same_bytes_in_every_file() {
         let RunEnd::Done(r) = end else {
             panic!("the run stopped early: {end:?}")
         };
-        // Enough collisions for an ordering difference to show.
-        assert!(r.collisions > 1000, "{} collisions", r.collisions);
+        // Enough collisions for an ordering difference to show, the
+        // dynamic preparation's included (the queues order those too).
+        let all = r.collisions + r.prep.as_ref().map_or(0, |p| p.collisions);
+        assert!(all > 1000, "{all} collisions");
         outputs.push((q, files(&dir), r.events));
     }
     let (q0, reference, events0) = &outputs[0];

@@ -16,10 +16,13 @@
 //!   tracking in time;
 //! - [`spin`]: spin correlation of neighbours;
 //! - [`energy`]: translational, rotational, potential and dissipated energy;
+//! - [`arch`]: dilution bands, the dynamic arch and the activity front
+//!   (the monodisperse contrast);
 //! - [`stress`]: the kinetic plus collisional stress tensor in slices, and
 //!   the weight above each slice it balances in a pile at rest.
 
 pub mod activity;
+pub mod arch;
 pub mod cracks;
 pub mod energy;
 pub mod profile;

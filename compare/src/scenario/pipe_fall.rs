@@ -37,6 +37,7 @@
 //! a disk has left, the balance is no longer computed (NaN), since the
 //! engine does not report the energy a leaving disk carries.
 
+mod contrast;
 mod figures;
 pub mod params;
 pub mod prep;
@@ -246,6 +247,8 @@ pub struct PipeFallResult {
     /// What the dynamic preparation reported (`None` for the geometric
     /// one).
     pub prep: Option<prep::PrepReport>,
+    /// The contrast measures' summary fields and line.
+    pub contrast: (Vec<(String, String)>, String),
 }
 
 /// The observables at one Fig. 1 panel time: the values the summary
@@ -369,6 +372,7 @@ impl PipeFallResult {
                 opt(self.shear[1].map(|s| s.jump)),
             ),
         ]);
+        fields.extend(self.contrast.0.iter().cloned());
         let rate = self.events as f64 / self.wall_s.max(1e-9);
         let mut text = vec![
             format!(
@@ -418,6 +422,7 @@ impl PipeFallResult {
             ),
             None => format!("cracks: none (no gap >= {} mm spanning the pipe)", p.crack_gap_mm),
         });
+        text.push(self.contrast.1.clone());
         let side = |s: Option<ShearLine>| {
             s.map_or("n/a".into(), |s| {
                 format!("{:.2} mm (jump {:.3} m/s)", s.from_wall * 1e3, s.jump)
@@ -484,6 +489,8 @@ struct Outputs {
     spin: CsvOut,
     snapshots: CsvOut,
     stress: CsvOut,
+    bands: CsvOut,
+    arch: CsvOut,
 }
 
 impl Outputs {
@@ -565,11 +572,13 @@ impl Outputs {
                 ],
             )?,
             stress: CsvOut::create(out, "stress.csv", toml, &prep::STRESS_COLUMNS)?,
+            bands: CsvOut::create(out, "bands.csv", toml, &contrast::BAND_COLUMNS)?,
+            arch: CsvOut::create(out, "arch.csv", toml, &contrast::ARCH_COLUMNS)?,
         })
     }
 
     /// The file names, in the order of [`Outputs::all`].
-    const NAMES: [&'static str; 8] = [
+    const NAMES: [&'static str; 10] = [
         "energy.csv",
         "centre.csv",
         "velocity.csv",
@@ -578,9 +587,11 @@ impl Outputs {
         "spin.csv",
         "snapshots.csv",
         "stress.csv",
+        "bands.csv",
+        "arch.csv",
     ];
 
-    fn all(&mut self) -> [&mut CsvOut; 8] {
+    fn all(&mut self) -> [&mut CsvOut; 10] {
         [
             &mut self.energy,
             &mut self.centre,
@@ -590,6 +601,8 @@ impl Outputs {
             &mut self.spin,
             &mut self.snapshots,
             &mut self.stress,
+            &mut self.bands,
+            &mut self.arch,
         ]
     }
 
@@ -605,10 +618,12 @@ impl Outputs {
     /// says what is wrong if there are not as many as tables.
     fn resume(out: &Path, bytes: Vec<Vec<u8>>) -> Result<Self, String> {
         let n = bytes.len();
-        let [energy, centre, velocity, packing, cracks, spin, snapshots, stress]: [Vec<u8>; 8] =
-            bytes
-                .try_into()
-                .map_err(|_| format!("it holds {n} CSV tables, expected 8"))?;
+        let [energy, centre, velocity, packing, cracks, spin, snapshots, stress, bands, arch]: [Vec<
+            u8,
+        >;
+            10] = bytes
+            .try_into()
+            .map_err(|_| format!("it holds {n} CSV tables, expected 10"))?;
         let t = |k: usize, b: Vec<u8>| CsvOut::resume(out, Self::NAMES[k], b);
         Ok(Self {
             energy: t(0, energy),
@@ -619,6 +634,8 @@ impl Outputs {
             spin: t(5, spin),
             snapshots: t(6, snapshots),
             stress: t(7, stress),
+            bands: t(8, bands),
+            arch: t(9, arch),
         })
     }
 
@@ -917,6 +934,8 @@ pub struct RunState {
     /// Sample times, s, and `sigma_yy` profiles, Pa, of the stress picture.
     stress_times: Vec<f64>,
     stress_values: Vec<Vec<f64>>,
+    /// The measures of the monodisperse contrast.
+    contrast: contrast::Contrast,
 }
 
 /// The change at `t = 0` (protocol step 2): the bottom wall to remove and
@@ -1058,6 +1077,7 @@ impl<'a> Run<'a> {
             fall_start,
             stress_times: Vec::new(),
             stress_values: Vec::new(),
+            contrast: contrast::Contrast::new(&setup.slices, packing.top_m, setup.d0),
         };
         let outs = Outputs::create(out, &toml)?;
         let mut run = Self {
@@ -1172,7 +1192,8 @@ impl<'a> Run<'a> {
             .run_until(rec.t0 + t, rec)
             .map_err(|e| collapse(e, p))?;
         let mut snap = engine.snapshot();
-        snap.time -= rec.t0;
+        // The fall's clock (the engine's less t0 would round).
+        snap.time = t;
         for o in engine.check() {
             st.max_overlap = st.max_overlap.max(o.relative());
             if o.relative() > OVERLAP_BUG_REL {
@@ -1266,7 +1287,6 @@ impl<'a> Run<'a> {
                 .row([num(tm), num(setup.slices.centre(k) * 1e3), num(f)])?;
         }
         st.space_time_times.push(t);
-        st.space_time_values.push(phi);
 
         // Cracks.
         let cracks = find_cracks(&snap, pipe, &setup.crack_params);
@@ -1311,8 +1331,20 @@ impl<'a> Run<'a> {
         for (s, e, c) in &rows {
             outs.stress.row(prep::stress_row("fall", tm, s, *e, *c))?;
         }
+        let sigma_yy: Vec<f64> = rows.iter().map(|r| r.0.yy).collect();
+        st.contrast.sample(
+            t,
+            &snap,
+            &act,
+            (pipe, &setup.slices, d0, p.spin_tol),
+            &phi,
+            &sigma_yy,
+            &mut outs.bands,
+            &mut outs.arch,
+        )?;
+        st.space_time_values.push(phi);
         st.stress_times.push(t);
-        st.stress_values.push(rows.iter().map(|r| r.0.yy).collect());
+        st.stress_values.push(sigma_yy);
         rec.stress.restart(t);
 
         // Panels.
@@ -1649,6 +1681,7 @@ impl<'a> Run<'a> {
             widest_crack: widest,
             shear: [sl, sr],
             prep: st.prep_report.clone(),
+            contrast: (st.contrast.fields(), st.contrast.text()),
         };
         let summary = result.summary();
         let mut s = CsvOut::create(

@@ -623,11 +623,11 @@ impl PipeFallParams {
                     10.0 * self.prep_rescale_ms
                 ));
             }
-            if self.prep_max_ms < 2.0 * self.prep_window_ms {
+            if self.prep_max_ms < 3.0 * self.prep_window_ms {
                 return bad(format!(
-                    "prep_max = {} ms must be at least 2 prep_window = {} ms (stationarity compares two windows)",
+                    "prep_max = {} ms must be at least 3 prep_window = {} ms (stationarity is two agreeing comparisons of successive windows)",
                     self.prep_max_ms,
-                    2.0 * self.prep_window_ms
+                    3.0 * self.prep_window_ms
                 ));
             }
             if self.prep_max_ms / self.prep_rescale_ms > 1e7 {
