@@ -32,7 +32,7 @@ use std::path::{Path, PathBuf};
 pub const MAGIC: [u8; 8] = *b"CMPCKPT\n";
 
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The checkpoint's file name in a run's output folder.
 pub const FILE_NAME: &str = "checkpoint.bin";
@@ -254,11 +254,11 @@ mod tests {
         let last = flipped.len() - 1;
         flipped[last] ^= 1;
         assert!(msg(&flipped).contains("damaged"));
-        let mut v2 = b.clone();
-        v2[8] = 2;
+        let mut v3 = b.clone();
+        v3[8] = 3;
         assert_eq!(
-            msg(&v2),
-            "cannot resume from run/checkpoint.bin: checkpoint format version 2, but this compare reads version 1; resume it with the compare that wrote it"
+            msg(&v3),
+            "cannot resume from run/checkpoint.bin: checkpoint format version 3, but this compare reads version 2; resume it with the compare that wrote it"
         );
     }
 

@@ -190,7 +190,7 @@ fn a_run_interrupted_during_the_preparation_resumes_bit_identical() {
     let cut = tempfile::tempdir().unwrap();
     // A checkpoint at the first window's end (20 ms), then stop.
     let opts = RunOptions {
-        checkpoint_every_ms: Some(20.0),
+        checkpoint_every_ms: Some(0.5),
         stop_after_checkpoints: Some(1),
         ..RunOptions::default()
     };
@@ -201,8 +201,26 @@ fn a_run_interrupted_during_the_preparation_resumes_bit_identical() {
         }
         e => panic!("expected a stop during the preparation, got {e:?}"),
     }
-    let (_, end) = resume(cut.path(), &(), &RunOptions::default()).unwrap();
-    assert!(matches!(end, RunEnd::Done(_)));
+    // Resumed checkpoint by checkpoint: through the rest of the
+    // preparation's windows, then once in the fall (at 0.5 ms, the
+    // interval's next multiple), then to the end.
+    let once = RunOptions {
+        stop_after_checkpoints: Some(1),
+        ..RunOptions::default()
+    };
+    let mut stops = Vec::new();
+    loop {
+        match resume(cut.path(), &(), &once).unwrap().1 {
+            RunEnd::Stopped { t_ms, in_prep, .. } => stops.push((in_prep, t_ms)),
+            RunEnd::Done(_) => break,
+        }
+        assert!(stops.len() < 100, "{stops:?}");
+    }
+    assert_eq!(stops.last(), Some(&(false, 0.5)), "{stops:?}");
+    assert!(
+        stops.iter().all(|&(p, t)| !p || t % 20.0 == 0.0),
+        "{stops:?}"
+    );
     let (mut a, mut b) = (common::files(whole.path()), common::files(cut.path()));
     a.remove(Path::new("timing.toml"));
     b.remove(Path::new("timing.toml"));

@@ -17,11 +17,16 @@ fn compare() -> Command {
 }
 
 /// A small pipe: 200 disks, sampled every 0.5 ms, with VTK and XYZ frames
-/// so that the frame series is resumed too.
+/// so that the frame series is resumed too. The geometric preparation, so
+/// that checkpoints fall at the samples of the fall from the first one on
+/// (checkpoints during the dynamic preparation, and after it, are
+/// `tests/prep.rs`'s).
 fn run_args(out: &Path, t_end_ms: &str) -> Vec<String> {
     [
         "run",
         "pipe-fall",
+        "--set",
+        "prep=geometric",
         "--set",
         "n=200",
         "--set",
