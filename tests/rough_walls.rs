@@ -101,8 +101,15 @@ fn a_short_rough_wall_fall_runs_and_records_its_walls() {
     // engine's check covers them), and the energy balance to round-off.
     assert!(r.max_overlap_rel < 1e-9, "overlap {:e}", r.max_overlap_rel);
     assert!(r.max_balance_rel < 1e-9, "balance {:e}", r.max_balance_rel);
-    // The pile rubs on the rough walls and dissipates.
-    assert!(r.collisions > 1000 && r.e_diss > 0.0, "{r:?}");
+    // The pile rubs on the rough walls and dissipates: after the dynamic
+    // preparation it falls quietly at first (the geometric packing's
+    // picometre gaps gave some 1000 collisions in 3 ms, the prepared pile
+    // about 800), but every disk still collides several times on average.
+    assert!(
+        r.collisions > 2 * p.n as u64 && r.e_diss > 0.0,
+        "{} collisions",
+        r.collisions
+    );
 
     // The wall parameters are in params.toml and in every CSV's header.
     let toml = std::fs::read_to_string(dir.join("params.toml")).unwrap();

@@ -316,6 +316,10 @@ impl PipeFallResult {
                 opt(r.map(|r| r.hydrostatic_max_rel_err)),
             ),
             (
+                "hydrostatic_max_z".into(),
+                opt(r.map(|r| r.hydrostatic_max_z)),
+            ),
+            (
                 "hydrostatic_slices".into(),
                 opt(r.map(|r| r.slices_counted as f64)),
             ),
@@ -397,12 +401,13 @@ impl PipeFallResult {
             ),
             match r {
                 Some(r) => format!(
-                    "preparation: dynamic, {} ms ({} windows, {} collisions, chi2 {:.2}); at t = 0 sigma_yy L matches the weight above within {:.2} % over {} slices",
+                    "preparation: dynamic, {} ms ({} windows, {} collisions, chi2 {:.2}); at t = 0 sigma_yy L matches the weight above within {:.2} % ({:.1} standard errors) over {} slices",
                     r.t_ms,
                     r.windows,
                     r.collisions,
                     r.chi2,
                     100.0 * r.hydrostatic_max_rel_err,
+                    r.hydrostatic_max_z,
                     r.slices_counted
                 ),
                 None => "preparation: geometric (the packing as built, carrying no weight)".into(),

@@ -1,6 +1,11 @@
 //! Velocity rescaling: a system event that multiplies every active disk's
 //! velocity and spin by one factor (the rescaling thermostat of DynamO's
-//! habit: a thermostat is an ordinary action between events).
+//! habit: a thermostat is an ordinary action between events), or only the
+//! velocities' fluctuations about their mass-weighted mean
+//! ([`Engine::scale_fluctuations`]), which leaves the total momentum alone:
+//! a rescaling of the whole velocity would give a pile resting on a wall
+//! an impulse `(factor - 1) P` whenever its momentum `P` is not zero, a
+//! force that does not come from any collision.
 //!
 //! Kinetic energy scales by the factor squared, translational and
 //! rotational alike, so a driven steady state (a dissipative gas held at a
@@ -39,5 +44,44 @@ impl Engine {
             }
         }
         Ok(())
+    }
+
+    /// Multiplies every active disk's velocity relative to the
+    /// mass-weighted mean velocity of the active disks, `v -> u + factor (v
+    /// - u)`, and its spin, by `factor` (finite, `> 0`) at the current time,
+    /// and re-predicts every disk. The total momentum is unchanged. Returns
+    /// the mean velocity `u`, m/s.
+    pub fn scale_fluctuations(&mut self, factor: f64) -> Result<Vec2, EdError> {
+        if !(factor > 0.0 && factor.is_finite()) {
+            return Err(EdError::Param {
+                param: "velocity scale factor",
+                value: factor,
+                expected: "a finite factor > 0",
+            });
+        }
+        let n = self.props.len();
+        let (mut m, mut p) = (0.0, Vec2::ZERO);
+        for i in 0..n {
+            if self.active[i] {
+                self.advance(i);
+                m += self.props[i].mass;
+                p += self.props[i].mass * self.kin[i].vel;
+            }
+        }
+        let u = if m > 0.0 { p / m } else { Vec2::ZERO };
+        for i in 0..n {
+            if !self.active[i] {
+                continue;
+            }
+            self.kin[i].vel = u + factor * (self.kin[i].vel - u);
+            self.props[i].spin *= factor;
+            self.kin[i].version = self.kin[i].version.wrapping_add(1);
+        }
+        for i in 0..n {
+            if self.active[i] {
+                self.predict(i)?;
+            }
+        }
+        Ok(u)
     }
 }

@@ -7,10 +7,13 @@
 //! `(1 + 1e-9)` of its distance, random velocities) carries no weight. The
 //! preparation runs the event-driven engine on it with every material
 //! elastic and smooth (disk-disk, side walls, bottom), gravity on and the
-//! bottom in place, and holds `sqrt(<v^2>)` (the mean over the disks of
-//! `|v|^2`, translation only) at `v_rms` by rescaling every velocity
-//! ([`ed::Engine::scale_velocities`]) every `prep_rescale` of simulated
-//! time. A hard-disk pile in that state carries its weight through its
+//! bottom in place, and holds `sqrt(<v^2>)` at `v_rms` by rescaling the
+//! velocities every `prep_rescale` of simulated time. `<v^2>` is the mean
+//! over the disks of `|v - u|^2`, translation only, `u` the pile's
+//! mass-weighted mean velocity (near zero on the bottom), and the rescaling
+//! scales only the velocities about `u` ([`ed::Engine::scale_fluctuations`]):
+//! it leaves the pile's momentum alone, so that it does not hold the pile
+//! up or push it down with a force no collision made. A hard-disk pile in that state carries its weight through its
 //! collisions, and its stress grows with depth.
 //!
 //! **Stationarity.** The stress ([`crate::observables::stress`]) is
@@ -22,9 +25,9 @@
 //! CHI2_MAX` (`s` the new window's profile, `s'` the previous one's, `e`
 //! the new window's error: the first windows of a settling pile scatter
 //! so much that their own errors would let anything agree with them). The
-//! pile is stationary when two comparisons in a row agree (three windows);
-//! the preparation then ends, and the stress at `t = 0` is the mean of the
-//! last two windows. A preparation that is not stationary after `prep_max`
+//! pile is stationary when the last three windows agree pairwise (a drift
+//! below the noise of one window shows over two); the preparation then
+//! ends, and the stress at `t = 0` is the mean of the last two windows. A preparation that is not stationary after `prep_max`
 //! ends the run with [`CompareError::NotStationary`], never with a
 //! half-prepared pile.
 
@@ -85,11 +88,15 @@ pub struct PrepReport {
     pub collisions: u64,
     /// Velocity rescalings.
     pub rescales: u64,
-    /// `chi2` of the last two windows' profiles.
+    /// The largest `chi2` among the last three windows' profiles.
     pub chi2: f64,
     /// Largest `|sigma_yy L - W| / W` over the counted slices of the last
     /// window (`W` the weight above, per unit length).
     pub hydrostatic_max_rel_err: f64,
+    /// Largest `|sigma_yy - W / L| / e` over the counted slices, `e` the
+    /// statistical error of `sigma_yy`: below 2 to 3 the balance holds to
+    /// the profile's own noise.
+    pub hydrostatic_max_z: f64,
     /// Slices counted.
     pub slices_counted: usize,
     /// The stress profile of the last window (the pile at `t = 0`) with
@@ -165,6 +172,8 @@ pub struct Prep {
     /// `sigma_yy` of each finished block of the current window.
     blocks: Vec<Vec<f64>>,
     prev: Option<WindowStats>,
+    /// The window before `prev`.
+    prev2: Option<WindowStats>,
     windows: usize,
     collisions: u64,
     /// The last comparison of two windows agreed.
@@ -222,6 +231,7 @@ impl Prep {
             block,
             blocks: Vec::new(),
             prev: None,
+            prev2: None,
             windows: 0,
             collisions: 0,
             agreed: false,
@@ -256,10 +266,9 @@ impl Prep {
             let snap = engine.snapshot();
             self.block.sample(&snap, self.g_abs);
             self.window.sample(&snap, self.g_abs);
-            let v2 =
-                snap.vel.iter().map(|v| v.length_squared()).sum::<f64>() / snap.len().max(1) as f64;
+            let v2 = fluctuation_v2(&snap);
             if v2 > 0.0 && self.v_rms > 0.0 {
-                engine.scale_velocities(self.v_rms / v2.sqrt())?;
+                engine.scale_fluctuations(self.v_rms / v2.sqrt())?;
             }
             if self.steps % self.per_block == 0 {
                 let yy = self.block.stress(t).iter().map(|s| s.yy).collect();
@@ -290,14 +299,17 @@ impl Prep {
             }
             csv.row(stress_row("prep", t_ms, s, stats.err[k], use_k[k]))?;
         }
-        let chi2 = self
-            .prev
-            .as_ref()
-            .map_or(f64::INFINITY, |prev| chi2(prev, &stats, &use_k));
-        // Stationary: this window agrees with the last, which agreed with
-        // the one before.
-        let agrees = chi2 <= CHI2_MAX;
-        let done = agrees && self.agreed;
+        let against = |w: &Option<WindowStats>| {
+            w.as_ref()
+                .map_or(f64::INFINITY, |w| chi2(w, &stats, &use_k))
+        };
+        let (near, far) = (against(&self.prev), against(&self.prev2));
+        // Stationary: this window agrees with the last and with the one
+        // before, and those two agreed (three windows agree pairwise: a
+        // drift smaller than the noise of one step shows over two).
+        let agrees = near <= CHI2_MAX;
+        let done = agrees && self.agreed && far <= CHI2_MAX;
+        let chi2 = if done { near.max(far) } else { near };
         self.agreed = agrees;
         if !done && self.steps + self.per_block * BLOCKS_PER_WINDOW > self.max_steps {
             return Err(CompareError::NotStationary {
@@ -328,6 +340,13 @@ impl Prep {
                 })
                 .unzip();
             let (max_err, n) = hydrostatic_error(&stress, &use_k);
+            let max_z = stress
+                .iter()
+                .zip(&err)
+                .zip(&use_k)
+                .filter(|(_, &u)| u)
+                .map(|((s, e), _)| ((s.yy - s.weight) / e).abs())
+                .fold(0.0, f64::max);
             PrepReport {
                 t_ms,
                 windows: self.windows,
@@ -335,6 +354,7 @@ impl Prep {
                 rescales: self.steps as u64,
                 chi2,
                 hydrostatic_max_rel_err: max_err,
+                hydrostatic_max_z: max_z,
                 slices_counted: n,
                 profile: stress
                     .iter()
@@ -344,7 +364,7 @@ impl Prep {
                     .collect(),
             }
         });
-        self.prev = Some(stats);
+        self.prev2 = self.prev.replace(stats);
         self.blocks.clear();
         self.window.restart(t);
         Ok(match report {
@@ -367,6 +387,26 @@ fn mean_slice(a: &SliceStress, b: &SliceStress) -> SliceStress {
         weight: m(a.weight, b.weight),
         collisions: a.collisions + b.collisions,
     }
+}
+
+/// `<|v - u|^2>` over the disks of `snap`, `u` their mass-weighted mean
+/// velocity, m^2/s^2 (0 for none).
+fn fluctuation_v2(snap: &Snapshot) -> f64 {
+    let m: f64 = snap.mass.iter().sum();
+    if snap.is_empty() || m <= 0.0 {
+        return 0.0;
+    }
+    let u = snap
+        .vel
+        .iter()
+        .zip(&snap.mass)
+        .fold(scene::Vec2::ZERO, |p, (v, &w)| p + w * *v)
+        / m;
+    snap.vel
+        .iter()
+        .map(|v| (*v - u).length_squared())
+        .sum::<f64>()
+        / snap.len() as f64
 }
 
 /// One row of `stress.csv` (its header is [`STRESS_COLUMNS`]).
