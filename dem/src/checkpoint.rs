@@ -16,7 +16,8 @@
 //! order before it reaches the forces. A resumed engine builds a fresh
 //! rapier world; the next detection returns the same touching pairs.
 //!
-//! Format (version 1): the magic `GRDEMCKP`, the format version as a
+//! Format (version 2; version 1 lacked the tangential mapping among the
+//! parameters): the magic `GRDEMCKP`, the format version as a
 //! little-endian `u32`, the payload, and an FNV-1a 64-bit hash of everything
 //! before it (little-endian `u64`). Integers are little-endian, `f64` values
 //! their raw IEEE bits, booleans one byte (0 or 1), lengths `u64`, strings
@@ -31,7 +32,7 @@ use serde::{Deserialize, Serialize};
 /// The first bytes of every checkpoint.
 pub(crate) const MAGIC: &[u8; 8] = b"GRDEMCKP";
 /// The format version this crate writes and reads.
-pub(crate) const VERSION: u32 = 1;
+pub(crate) const VERSION: u32 = 2;
 
 /// The complete state of a spring-dashpot [`crate::Engine`], from
 /// [`crate::Engine::checkpoint`]; [`crate::Engine::from_checkpoint`] resumes

@@ -14,21 +14,43 @@
 //! Matter 10, 235 (2008); the spring alone, `k_t |xi| = mu F_n`, lets the
 //! dashpot charge the spring and is kept as an option, see
 //! [`TangentialRescale`]). With the contact
-//! point's effective mass `m_t = m_ij q / (1 + q)` a sticking contact rebounds
-//! with `v_t' = -beta0 v_t`:
+//! point's effective mass `m_t = m_ij q / (1 + q)` the free (uncapped)
+//! tangential oscillation rebounds with `v_t' = -beta0 v_t` after a time `T`:
 //!
-//! - `beta0 > 0`: `k_t = m_t (pi^2 + ln^2 beta0) / t_c^2`,
-//!   `gamma_t = -2 m_t ln(beta0) / t_c` (half a damped period in `t_c`);
-//! - `beta0 <= 0`: an undamped spring with `w_t t_c = arccos(-beta0)`,
-//!   `k_t = m_t (arccos(-beta0) / t_c)^2` (`beta0 = -1`: `k_t = 0`).
+//! - `beta0 > 0`: `k_t = m_t (pi^2 + ln^2 beta0) / T^2`,
+//!   `gamma_t = -2 m_t ln(beta0) / T` (half a damped period in `T`);
+//! - `beta0 <= 0`: an undamped spring with `w_t T = arccos(-beta0)`,
+//!   `k_t = m_t (arccos(-beta0) / T)^2` (`beta0 = -1`: `k_t = 0`).
+//!
+//! `T` is set by [`TangentialMapping`]: by default the release time `t_*` at
+//! which the normal force returns to zero ([`release_time`]; from then on
+//! the cap `mu max(F_n, 0)` is zero, so the tangential force ends there
+//! whether or not the attractive end is clipped), so that a sticking impact
+//! rebounds with `beta0` in the limit `tan psi / mu -> 0` at every `eps`;
+//! or `t_c` (the half-period mapping). Derivation and measurements:
+//! docs/dem.md, "Tangential mapping".
 //!
 //! Every coefficient is proportional to the pair's reduced mass (walls:
 //! `m_ij = m_i`), so a [`ContactLaw`] stores them per unit reduced mass and
 //! `t_c` is the same for every pair.
 
-use crate::{DemError, TangentialRescale};
+use crate::{DemError, TangentialMapping, TangentialRescale};
 use scene::{Material, Q_DISK};
 use std::f64::consts::PI;
+
+/// The release time `t_*` of a binary collision with the linear normal law of
+/// restitution `eps` and duration `t_c`, s: the first instant after the
+/// onset at which `F_n = k_n delta + gamma_n d(delta)/dt` is zero again.
+/// With `delta = (v / w) e^(-eta t) sin(w t)`, `w = pi / t_c`,
+/// `eta = -ln(eps) / t_c`, `F_n / m_ij = v e^(-eta t) [((w^2 - eta^2) / w)
+/// sin(w t) + 2 eta cos(w t)]`, zero at `tan(w t_*) = -2 eta w / (w^2 -
+/// eta^2)` with `w t_*` in `(pi / 2, pi]`: `w t_* = pi - atan2(2 eta w, w^2 -
+/// eta^2)` (docs/dem.md, "The normal force sign"). `t_* = t_c` at `eps = 1`.
+pub fn release_time(eps: f64, t_c: f64) -> f64 {
+    let w = PI / t_c;
+    let eta = -eps.ln() / t_c;
+    (PI - (2.0 * eta * w).atan2(w * w - eta * eta)) / w
+}
 
 /// The coefficients of one material, per unit reduced mass `m_ij`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,13 +94,15 @@ pub struct LawForce {
 }
 
 impl ContactLaw {
-    /// The law of `material` for contact duration `t_c`. `owner` names the
-    /// material in errors. `eps = 0` (infinite damping) is refused.
+    /// The law of `material` for contact duration `t_c`, the tangential
+    /// spring tuned by `mapping`. `owner` names the material in errors.
+    /// `eps = 0` (infinite damping) is refused.
     pub fn new(
         material: &Material,
         t_c: f64,
         clip: bool,
         rescale: TangentialRescale,
+        mapping: TangentialMapping,
         owner: &dyn Fn() -> String,
     ) -> Result<Self, DemError> {
         let Material { eps, mu, beta0 } = *material;
@@ -106,13 +130,18 @@ impl ContactLaw {
         let gn = -2.0 * le / t_c;
         // Contact-point effective mass per unit reduced mass: q / (1 + q).
         let mt = Q_DISK / (1.0 + Q_DISK);
+        // The time the free tangential oscillation rebounds in.
+        let t = match mapping {
+            TangentialMapping::Release => release_time(eps, t_c),
+            TangentialMapping::HalfPeriod => t_c,
+        };
         let (kt, gt) = if mu == 0.0 {
             (0.0, 0.0)
         } else if beta0 > 0.0 {
             let lb = beta0.ln();
-            (mt * (PI * PI + lb * lb) / (t_c * t_c), -2.0 * mt * lb / t_c)
+            (mt * (PI * PI + lb * lb) / (t * t), -2.0 * mt * lb / t)
         } else {
-            let w = (-beta0).acos() / t_c;
+            let w = (-beta0).acos() / t;
             (mt * w * w, 0.0)
         };
         Ok(Self {
@@ -180,11 +209,15 @@ impl ContactLaw {
 mod tests {
     use super::*;
 
-    fn law(m: Material) -> ContactLaw {
-        ContactLaw::new(&m, 1e-5, false, TangentialRescale::Spring, &|| {
+    fn law_with(m: Material, mapping: TangentialMapping) -> ContactLaw {
+        ContactLaw::new(&m, 1e-5, false, TangentialRescale::Spring, mapping, &|| {
             "test".into()
         })
         .unwrap()
+    }
+
+    fn law(m: Material) -> ContactLaw {
+        law_with(m, TangentialMapping::Release)
     }
 
     /// The normal oscillator `m delta'' = -k delta - gamma delta'` has
@@ -207,22 +240,59 @@ mod tests {
     }
 
     /// The tangential oscillator with `m_t = m_ij / 3` rebounds with
-    /// `beta0` after `t_c`: `beta = -exp(-eta_t t_c) [cos(w_t t_c) -
-    /// (eta_t / w_t) sin(w_t t_c)]`.
+    /// `beta0` after the mapping's time `T` (the release time `t_*` or
+    /// `t_c`): `beta = -exp(-eta_t T) [cos(w_t T) - (eta_t / w_t) sin(w_t
+    /// T)]`.
     #[test]
     fn tangential_coefficients_give_beta0() {
-        for beta0 in [-0.9, -0.5, 0.0, 0.3, 0.5, 0.9, 1.0] {
-            let l = law(Material::new(0.9, 0.5, beta0));
-            let mt = Q_DISK / (1.0 + Q_DISK);
-            let eta = l.gt / (2.0 * mt);
-            let w = (l.kt / mt - eta * eta).sqrt();
-            let t = 1e-5;
-            let beta = -(-eta * t).exp() * ((w * t).cos() - eta / w * (w * t).sin());
-            // Round-off only (1e-12).
-            assert!((beta - beta0).abs() < 1e-12, "beta0 {beta0}: got {beta}");
+        let t_c = 1e-5;
+        for eps in [0.5, 0.9, 1.0] {
+            for (mapping, t) in [
+                (TangentialMapping::Release, release_time(eps, t_c)),
+                (TangentialMapping::HalfPeriod, t_c),
+            ] {
+                for beta0 in [-0.9, -0.5, 0.0, 0.3, 0.5, 0.9, 1.0] {
+                    let l = law_with(Material::new(eps, 0.5, beta0), mapping);
+                    let mt = Q_DISK / (1.0 + Q_DISK);
+                    let eta = l.gt / (2.0 * mt);
+                    let w = (l.kt / mt - eta * eta).sqrt();
+                    let beta = -(-eta * t).exp() * ((w * t).cos() - eta / w * (w * t).sin());
+                    // Round-off only (1e-12).
+                    assert!(
+                        (beta - beta0).abs() < 1e-12,
+                        "{mapping:?} eps {eps} beta0 {beta0}: got {beta}"
+                    );
+                }
+            }
         }
         let smooth = law(Material::new(0.9, 0.5, -1.0));
         assert_eq!((smooth.kt, smooth.gt), (0.0, 0.0));
+    }
+
+    /// The normal force of the free binary collision vanishes at the release
+    /// time, is positive before it, and the release is `t_c` without damping.
+    #[test]
+    fn release_time_is_where_the_normal_force_vanishes() {
+        let t_c = 1e-5;
+        assert_eq!(release_time(1.0, t_c), t_c);
+        for eps in [0.1, 0.5, 0.9, 0.98] {
+            let l = law(Material::new(eps, 0.5, 0.5));
+            let (w, eta) = (PI / t_c, l.gn / 2.0);
+            // F_n / m_ij of delta = (1 / w) e^(-eta t) sin(w t), v = 1 m/s.
+            let f = |t: f64| {
+                let (s, c) = (w * t).sin_cos();
+                let delta = (-eta * t).exp() * s / w;
+                let rate = (-eta * t).exp() * (c - eta / w * s);
+                l.kn * delta + l.gn * rate
+            };
+            let ts = release_time(eps, t_c);
+            // Relative to the peak force, about w: round-off (1e-9 of it).
+            assert!(f(ts).abs() < 1e-9 * w, "eps {eps}: F_n(t_*) = {}", f(ts));
+            assert!(ts > 0.5 * t_c && ts < t_c, "eps {eps}: t_* = {ts:e}");
+            for k in 0..100 {
+                assert!(f(ts * k as f64 / 100.0) > 0.0, "eps {eps}: k {k}");
+            }
+        }
     }
 
     #[test]
@@ -269,6 +339,7 @@ mod tests {
             1e-5,
             false,
             TangentialRescale::SpringDashpot,
+            TangentialMapping::Release,
             &|| "disk-disk material".into(),
         )
         .unwrap_err();

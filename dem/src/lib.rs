@@ -43,7 +43,7 @@ mod soft;
 pub use checkpoint::Checkpoint;
 pub use error::DemError;
 pub use observer::{ContactForce, ContactSummary, Observer, Stats};
-pub use params::{DemMode, DemParams, TangentialRescale};
+pub use params::{DemMode, DemParams, TangentialMapping, TangentialRescale};
 
 use checkpoint::{Reader, Writer};
 use scene::{Material, Scene, Snapshot};
@@ -73,6 +73,7 @@ impl Engine {
                     params.t_c,
                     false,
                     Default::default(),
+                    Default::default(),
                     &|| "disk-disk material".into(),
                 )?;
                 for w in &scene.walls {
@@ -80,6 +81,7 @@ impl Engine {
                         &w.material,
                         params.t_c,
                         false,
+                        Default::default(),
                         Default::default(),
                         &|| format!("wall '{}'", w.name),
                     )?;
@@ -275,6 +277,10 @@ fn put_params(w: &mut Writer, p: &DemParams) {
         TangentialRescale::SpringDashpot => 0,
         TangentialRescale::Spring => 1,
     });
+    w.u8(match p.tangential_mapping {
+        TangentialMapping::Release => 0,
+        TangentialMapping::HalfPeriod => 1,
+    });
     w.f64(p.native_frequency_dt);
     w.f64(p.native_damping_ratio);
 }
@@ -305,6 +311,16 @@ fn get_params(r: &mut Reader) -> Result<DemParams, DemError> {
             })
         }
     };
+    let tangential_mapping = match r.u8("tangential_mapping")? {
+        0 => TangentialMapping::Release,
+        1 => TangentialMapping::HalfPeriod,
+        b => {
+            return Err(DemError::Checkpoint {
+                problem: format!("tangential_mapping is {b}"),
+                expected: "0 (release) or 1 (half-period)",
+            })
+        }
+    };
     Ok(DemParams {
         t_c,
         dt_fraction,
@@ -313,6 +329,7 @@ fn get_params(r: &mut Reader) -> Result<DemParams, DemError> {
         clip_attractive,
         edge_correction,
         tangential_rescale,
+        tangential_mapping,
         native_frequency_dt: r.f64("native_frequency_dt")?,
         native_damping_ratio: r.f64("native_damping_ratio")?,
     })

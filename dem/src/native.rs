@@ -579,13 +579,23 @@ impl Native {
                 expected: self.hooks.walls.len(),
             });
         }
-        crate::law::ContactLaw::new(&disk, 1.0, false, Default::default(), &|| {
-            "disk-disk material".into()
-        })?;
+        crate::law::ContactLaw::new(
+            &disk,
+            1.0,
+            false,
+            Default::default(),
+            Default::default(),
+            &|| "disk-disk material".into(),
+        )?;
         for (k, m) in walls.iter().enumerate() {
-            crate::law::ContactLaw::new(m, 1.0, false, Default::default(), &|| {
-                format!("wall {k}")
-            })?;
+            crate::law::ContactLaw::new(
+                m,
+                1.0,
+                false,
+                Default::default(),
+                Default::default(),
+                &|| format!("wall {k}"),
+            )?;
         }
         self.hooks.disk = disk;
         self.hooks.walls = walls.to_vec();

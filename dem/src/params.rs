@@ -50,6 +50,34 @@ pub enum TangentialRescale {
     Spring,
 }
 
+/// How the Cundall-Strack spring `k_t` and dashpot `gamma_t` are chosen
+/// from `beta0` (docs/dem.md, "Tangential mapping"). Both make the free
+/// (uncapped) tangential oscillation of the contact point, effective mass
+/// `m_t = m_ij q / (1 + q)`, rebound with `v_t' = -beta0 v_t` after a time
+/// `T`: for `beta0 > 0` half a damped period, `k_t = m_t (pi^2 + ln^2
+/// beta0) / T^2`, `gamma_t = -2 m_t ln(beta0) / T`; for `beta0 <= 0` an
+/// undamped spring with `w_t T = arccos(-beta0)`. They differ in `T`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum TangentialMapping {
+    /// `T = t_*`, the release time of the normal force: the instant at which
+    /// `F_n = k_n delta + gamma_n d(delta)/dt` returns to zero,
+    /// `w t_* = pi - atan2(2 eta w, w^2 - eta^2)` with `w = pi / t_c`,
+    /// `eta = -ln(eps) / t_c` (`t_* = t_c` at `eps = 1`, `0.9959 t_c` at
+    /// 0.98, `0.9787 t_c` at 0.9, `0.8618 t_c` at 0.5). The Coulomb cap
+    /// `mu max(F_n, 0)` is zero from `t_*` on, with or without
+    /// `clip_attractive`, so this is when the tangential force really ends:
+    /// a sticking impact then rebounds with exactly `beta0` in the limit
+    /// `tan psi / mu -> 0`, at every `eps`. The default.
+    #[default]
+    Release,
+    /// `T = t_c` (the half-period setting of MercuryDPM-style codes, this
+    /// crate's mapping before the release time was taken into account): the
+    /// oscillation is cut at `t_*` before it completes, and a sticking impact
+    /// rebounds with `beta0 + 0.0030` at `eps = 0.98`, `+ 0.014` at 0.9,
+    /// `+ 0.050` at 0.5 (`beta0 = 0.5`, `tan psi -> 0`).
+    HalfPeriod,
+}
+
 /// DEM parameters. Every field has a default; parameter files may give any
 /// subset (unknown keys are rejected).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -86,6 +114,10 @@ pub struct DemParams {
     /// How the tangential spring is rescaled on sliding. Default
     /// [`TangentialRescale::SpringDashpot`].
     pub tangential_rescale: TangentialRescale,
+    /// Which time the tangential spring and dashpot are tuned to (the
+    /// rebound `beta0` after the release time `t_*` or after `t_c`).
+    /// Dimensionless choice. Default [`TangentialMapping::Release`].
+    pub tangential_mapping: TangentialMapping,
     /// Rapier-native mode only: the contact constraint's natural frequency
     /// times `dt` (rapier's `contact_softness.natural_frequency * dt`).
     /// Larger is stiffer. In `(0, 10]`. Default 1.
@@ -105,6 +137,7 @@ impl Default for DemParams {
             clip_attractive: false,
             edge_correction: true,
             tangential_rescale: TangentialRescale::SpringDashpot,
+            tangential_mapping: TangentialMapping::Release,
             native_frequency_dt: 1.0,
             native_damping_ratio: 1.0,
         }

@@ -37,7 +37,7 @@ use crate::checkpoint::{invalid, Reader, Writer};
 use crate::detect::{key, Detector, Layout, Other};
 use crate::law::ContactLaw;
 use crate::observer::{ContactForce, ContactSummary, Observer, Stats};
-use crate::{DemError, DemParams, TangentialRescale};
+use crate::{DemError, DemParams, TangentialMapping, TangentialRescale};
 use scene::{Material, Partner, Scene, Snapshot, Vec2};
 
 /// One live contact's history.
@@ -153,6 +153,7 @@ pub(crate) struct Soft {
     edge: bool,
     clip: bool,
     rescale: TangentialRescale,
+    mapping: TangentialMapping,
     stats: Stats,
 }
 
@@ -163,12 +164,17 @@ fn laws(
     t_c: f64,
     clip: bool,
     rescale: TangentialRescale,
+    mapping: TangentialMapping,
 ) -> Result<(ContactLaw, Vec<ContactLaw>), DemError> {
-    let d = ContactLaw::new(disk, t_c, clip, rescale, &|| "disk-disk material".into())?;
+    let d = ContactLaw::new(disk, t_c, clip, rescale, mapping, &|| {
+        "disk-disk material".into()
+    })?;
     let w = walls
         .iter()
         .zip(names)
-        .map(|(m, name)| ContactLaw::new(m, t_c, clip, rescale, &|| format!("wall '{name}'")))
+        .map(|(m, name)| {
+            ContactLaw::new(m, t_c, clip, rescale, mapping, &|| format!("wall '{name}'"))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((d, w))
 }
@@ -184,6 +190,7 @@ impl Soft {
             params.t_c,
             params.clip_attractive,
             params.tangential_rescale,
+            params.tangential_mapping,
         )?;
         let n = scene.disks.len();
         let min_radius = scene
@@ -274,6 +281,7 @@ impl Soft {
             edge: params.edge_correction,
             clip: params.clip_attractive,
             rescale: params.tangential_rescale,
+            mapping: params.tangential_mapping,
             stats: Stats::default(),
         };
         s.redetect();
@@ -823,6 +831,7 @@ impl Soft {
             self.t_c,
             self.clip,
             self.rescale,
+            self.mapping,
         )?;
         self.disk_law = d;
         self.wall_laws = w;
@@ -1278,6 +1287,7 @@ impl Soft {
             params.t_c,
             params.clip_attractive,
             params.tangential_rescale,
+            params.tangential_mapping,
         )?;
         let gravity = r.vec2("the gravity")?;
         let periodic = [r.bool("periodic x")?, r.bool("periodic y")?];
@@ -1419,6 +1429,7 @@ impl Soft {
             edge: params.edge_correction,
             clip: params.clip_attractive,
             rescale: params.tangential_rescale,
+            mapping: params.tangential_mapping,
             stats: Stats {
                 steps,
                 contacts_begun,

@@ -353,11 +353,11 @@ fn bad_bytes_are_errors() {
         msg(&good[..14]),
         "unreadable DEM checkpoint: only 14 bytes, expected at least a header, a version and a hash (20 bytes)"
     );
-    let mut v2 = good.clone();
-    v2[8] = 2;
+    let mut v3 = good.clone();
+    v3[8] = 3;
     assert_eq!(
-        msg(&v2),
-        "unreadable DEM checkpoint: format version 2, expected format version 1 (the one this build reads)"
+        msg(&v3),
+        "unreadable DEM checkpoint: format version 3, expected format version 2 (the one this build reads)"
     );
     let hash = "unreadable DEM checkpoint: the hash does not match the contents (truncated or corrupted bytes), expected the bytes exactly as Checkpoint::to_bytes wrote them";
     assert_eq!(msg(&good[..good.len() - 1]), hash);

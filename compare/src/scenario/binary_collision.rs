@@ -68,6 +68,37 @@ pub struct BinaryCollisionParams {
     pub gap_steps: f64,
     /// Also run rapier's own solver. Default true.
     pub native: bool,
+    /// What the DEM's tangential spring and dashpot are tuned to
+    /// (`dem::TangentialMapping`, docs/dem.md "Tangential mapping"):
+    /// `release`, the rebound `beta0` at the release time of the normal
+    /// force, or `half-period`, the rebound after `t_c`. Default `release`.
+    pub tangential_mapping: Mapping,
+}
+
+/// The words of `dem::TangentialMapping` for `--set tangential_mapping=`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mapping {
+    /// `dem::TangentialMapping::Release` (the default).
+    #[default]
+    Release,
+    /// `dem::TangentialMapping::HalfPeriod`.
+    HalfPeriod,
+}
+
+crate::params::keyword_enum!(Mapping {
+    Release => "release",
+    HalfPeriod => "half-period",
+});
+
+impl Mapping {
+    /// The DEM's setting.
+    pub fn dem(self) -> dem::TangentialMapping {
+        match self {
+            Self::Release => dem::TangentialMapping::Release,
+            Self::HalfPeriod => dem::TangentialMapping::HalfPeriod,
+        }
+    }
 }
 
 impl Default for BinaryCollisionParams {
@@ -88,6 +119,7 @@ impl Default for BinaryCollisionParams {
             dt_fraction: 50.0,
             gap_steps: 3.25,
             native: true,
+            tangential_mapping: Mapping::Release,
         }
     }
 }
@@ -205,6 +237,18 @@ impl ScenarioParams for BinaryCollisionParams {
                 "also run rapier's own solver",
                 Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
             ),
+            p(
+                "tangential_mapping",
+                Unit::None,
+                "what the DEM's tangential spring is tuned to: release (beta0 when F_n returns to 0) or half-period (beta0 after t_c)",
+                Choice(
+                    |p, v| {
+                        p.tangential_mapping = v.parse()?;
+                        Ok(())
+                    },
+                    vec!["release", "half-period"],
+                ),
+            ),
         ]
     }
 }
@@ -243,6 +287,7 @@ impl BinaryCollisionParams {
             t_c: self.t_c,
             dt_fraction: self.dt_fraction,
             mode,
+            tangential_mapping: self.tangential_mapping.dem(),
             ..dem::DemParams::default()
         }
     }
