@@ -227,7 +227,7 @@ impl<'a> Reader<'a> {
         if version != VERSION {
             return Err(bad(
                 format!("format version {version}"),
-                "format version 1 (the one this build reads)",
+                "format version 2 (the one this build reads)",
             ));
         }
         let (body, hash) = bytes.split_at(bytes.len() - 8);

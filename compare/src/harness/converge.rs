@@ -8,9 +8,21 @@
 //! DEM against ED the order `p` of `d ~ C t_c^p` is fitted by least squares
 //! on `ln d = ln C + p ln t_c` over the runs where `d` is finite and
 //! positive (a zero discrepancy has no logarithm; fewer than two such runs
-//! give no order). A metric that does not shrink has `p <= 0`; a
-//! discrepancy that stops at a floor shows as a falling local order
-//! between the smaller `t_c`.
+//! give no order). A metric that does not shrink has `p <= 0`.
+//!
+//! A fitted order can hide a floor: `1.08, 0.172, 0.172` fits `p = 0.40`
+//! over three decades although the last decade gained nothing. So each
+//! metric also gets its local orders at both ends, over the usable points
+//! ordered by `t_c`: the head order between the two largest `t_c` and the
+//! tail order between the two smallest, `ln(d_a / d_b) / ln(t_a / t_b)`.
+//! With at least three usable points a metric is on a **plateau** when its
+//! tail order is below [`PLATEAU_ORDER`] = 1/4: the two smallest contact
+//! durations improve it by less than a factor `(t_a / t_b)^(1/4)` (1.78
+//! per decade of `t_c`), so a smaller `t_c` no longer buys agreement and
+//! what is left is a floor (a model difference, or the time-step error at
+//! the fixed `t_c / dt`, which is scale-free too: docs/dem.md, "Tangential
+//! mapping"). The flag goes to `converge.csv`, the terminal table and the
+//! JSON.
 
 use super::comparison::Comparison;
 use super::metrics::MetricKind;
@@ -43,6 +55,60 @@ pub fn fit_order(t_c: &[f64], d: &[f64]) -> Option<f64> {
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
+/// The tail order below which a metric is reported as a plateau: the two
+/// smallest contact durations improve it by less than `(t_a / t_b)^(1/4)`.
+pub const PLATEAU_ORDER: f64 = 0.25;
+
+/// The usable points `(t_c, d)` (both finite and positive) ordered by
+/// decreasing `t_c`.
+fn usable(t_c: &[f64], d: &[f64]) -> Vec<(f64, f64)> {
+    let mut pts: Vec<(f64, f64)> = t_c
+        .iter()
+        .zip(d)
+        .filter(|(t, v)| t.is_finite() && **t > 0.0 && v.is_finite() && **v > 0.0)
+        .map(|(t, v)| (*t, *v))
+        .collect();
+    pts.sort_by(|a, b| b.0.total_cmp(&a.0));
+    pts
+}
+
+/// The local order `ln(d_a / d_b) / ln(t_a / t_b)` of two points; `None`
+/// for equal `t_c`.
+fn local_order(a: (f64, f64), b: (f64, f64)) -> Option<f64> {
+    (a.0 != b.0).then(|| (a.1 / b.1).ln() / (a.0 / b.0).ln())
+}
+
+/// How a discrepancy ends: the local orders over the two largest and the
+/// two smallest usable `t_c`, and whether it sits on a plateau.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ends {
+    /// Local order between the two largest `t_c`.
+    pub head: f64,
+    /// Local order between the two smallest `t_c`.
+    pub tail: f64,
+    /// `tail < PLATEAU_ORDER`; `None` with fewer than three usable points
+    /// (the tail is then the whole study, and the fitted order says it).
+    pub plateau: Option<bool>,
+}
+
+/// The [`Ends`] of a discrepancy `d` at `t_c` (points with a non-finite or
+/// non-positive value are left out, as in [`fit_order`]); `None` with fewer
+/// than two usable points of distinct `t_c`.
+pub fn ends(t_c: &[f64], d: &[f64]) -> Option<Ends> {
+    let pts = usable(t_c, d);
+    let n = pts.len();
+    if n < 2 {
+        return None;
+    }
+    let head = local_order(pts[0], pts[1])?;
+    let tail = local_order(pts[n - 2], pts[n - 1])?;
+    Some(Ends {
+        head,
+        tail,
+        plateau: (n >= 3).then_some(tail < PLATEAU_ORDER),
+    })
+}
+
 /// The fitted order of one DEM-vs-ED metric.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Order {
@@ -56,6 +122,16 @@ pub struct Order {
     pub values: Vec<f64>,
     /// The fitted order `p` of `d ~ t_c^p` (NaN if it could not be fitted).
     pub order: f64,
+    /// Local order between the two largest `t_c` (NaN without two usable
+    /// points).
+    pub head_order: f64,
+    /// Local order between the two smallest `t_c` (NaN without two usable
+    /// points).
+    pub tail_order: f64,
+    /// True if the tail order is below [`PLATEAU_ORDER`]: the discrepancy
+    /// has stopped shrinking. `None` (JSON `null`) with fewer than three
+    /// usable points.
+    pub plateau: Option<bool>,
 }
 
 /// A convergence study.
@@ -117,11 +193,15 @@ impl Convergence {
                         .unwrap_or(f64::NAN)
                 })
                 .collect();
+            let e = ends(t_c, &values);
             orders.push(Order {
                 series: m.series.clone(),
                 observable: m.observable.clone(),
                 kind: m.kind,
                 order: fit_order(t_c, &values).unwrap_or(f64::NAN),
+                head_order: e.map_or(f64::NAN, |e| e.head),
+                tail_order: e.map_or(f64::NAN, |e| e.tail),
+                plateau: e.and_then(|e| e.plateau),
                 values,
             });
         }
@@ -146,34 +226,41 @@ impl Convergence {
         let tcs: Vec<String> = self.t_c.iter().map(|t| format!("d_at_{t:e}")).collect();
         let mut header = vec!["series", "observable", "metric"];
         header.extend(tcs.iter().map(String::as_str));
-        header.push("order");
+        header.extend(["order", "head_order", "tail_order", "plateau"]);
         let mut w = CsvOut::create(out, "converge.csv", &params, &header)?;
         for o in &self.orders {
             let mut row = vec![o.series.clone(), o.observable.clone(), o.kind.name().into()];
             row.extend(o.values.iter().map(|&v| num(v)));
-            row.push(num(o.order));
+            row.extend([num(o.order), num(o.head_order), num(o.tail_order)]);
+            row.push(plateau_word(o.plateau).into());
             w.row(row)?;
         }
         w.finish()
     }
 
     /// Lines for people: for `kind`, each observable's DEM-vs-ED value at
-    /// each `t_c` and the fitted order.
+    /// each `t_c`, the fitted order, the head and tail orders and the
+    /// plateau flag, then one line naming the metrics on a plateau.
     pub fn table(&self, kind: MetricKind) -> Vec<String> {
         let mut rows = vec![{
             let mut h = vec!["observable".to_string()];
             h.extend(self.t_c.iter().map(|t| format!("t_c={t:e}")));
-            h.push("order".into());
+            h.extend(["order", "head", "tail", "plateau"].map(String::from));
             h
         }];
-        for o in self.orders.iter().filter(|o| o.kind == kind) {
-            let mut r = vec![format!("{}/{}", o.series, o.observable)];
-            r.extend(o.values.iter().map(|&v| cell(v)));
-            r.push(if o.order.is_nan() {
+        let order = |p: f64| {
+            if p.is_nan() {
                 "-".into()
             } else {
-                format!("{:.2}", o.order)
-            });
+                format!("{p:.2}")
+            }
+        };
+        let shown: Vec<&Order> = self.orders.iter().filter(|o| o.kind == kind).collect();
+        for o in &shown {
+            let mut r = vec![format!("{}/{}", o.series, o.observable)];
+            r.extend(o.values.iter().map(|&v| cell(v)));
+            r.extend([order(o.order), order(o.head_order), order(o.tail_order)]);
+            r.push(plateau_word(o.plateau).into());
             rows.push(r);
         }
         let n = rows[0].len();
@@ -202,6 +289,20 @@ impl Convergence {
                 .collect();
             lines.push(format!("  {}", cells.join("  ").trim_end()));
         }
+        let flat: Vec<String> = shown
+            .iter()
+            .filter(|o| o.plateau == Some(true))
+            .map(|o| format!("{}/{}", o.series, o.observable))
+            .collect();
+        lines.push(format!(
+            "  head, tail: local orders over the two largest and the two smallest t_c; plateau: tail < {PLATEAU_ORDER} (less than a factor 1.78 per decade of t_c)"
+        ));
+        if !flat.is_empty() {
+            lines.push(format!(
+                "  on a plateau (a smaller t_c no longer reduces the discrepancy): {}",
+                flat.join(", ")
+            ));
+        }
         lines
     }
 
@@ -218,6 +319,15 @@ impl Convergence {
     }
 }
 
+/// The CSV and table word of a plateau flag.
+fn plateau_word(p: Option<bool>) -> &'static str {
+    match p {
+        Some(true) => "yes",
+        Some(false) => "no",
+        None => "-",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -231,5 +341,32 @@ mod tests {
         assert_eq!(fit_order(&t, &[0.0, f64::NAN, 1.0]), None);
         assert!((fit_order(&t, &[1e-3, 0.0, 1e-5]).unwrap() - 1.0).abs() < 1e-9);
         assert_eq!(fit_order(&[1.0, 1.0], &[1.0, 2.0]), None);
+    }
+
+    #[test]
+    fn a_floor_is_a_plateau_that_the_fit_hides() {
+        let t = [1e-5, 1e-6, 1e-7, 1e-8];
+        // The issue's spin1 before the release mapping: the fit says 0.24.
+        let d = [1.07595, 0.172291, 0.172412, 0.172425];
+        let e = ends(&t, &d).unwrap();
+        assert!(fit_order(&t, &d).unwrap() > 0.2);
+        assert!((e.head - 0.7956).abs() < 1e-3, "{e:?}");
+        assert!(e.tail.abs() < 1e-3, "{e:?}");
+        assert_eq!(e.plateau, Some(true));
+        // A power law with a floor far below: no plateau yet. In any order.
+        let d: Vec<f64> = t.iter().map(|x: &f64| x + 1e-12).collect();
+        let e = ends(&[1e-7, 1e-5, 1e-8, 1e-6], &[d[2], d[0], d[3], d[1]]).unwrap();
+        assert!((e.tail - 1.0).abs() < 1e-3 && (e.head - 1.0).abs() < 1e-3);
+        assert_eq!(e.plateau, Some(false));
+        // Tail order 0.25 exactly is shrinking; just below is a plateau.
+        let at = |p: f64| ends(&[1.0, 0.1, 0.01], &[1.0, 0.1, 0.1 * 0.1f64.powf(p)]);
+        assert_eq!(at(0.26).unwrap().plateau, Some(false));
+        assert_eq!(at(0.24).unwrap().plateau, Some(true));
+        // Growing is a plateau too; two points give orders but no flag; a
+        // zero drops out.
+        assert_eq!(ends(&t[..3], &[1.0, 0.5, 0.6]).unwrap().plateau, Some(true));
+        assert_eq!(ends(&t[..2], &[1.0, 0.1]).unwrap().plateau, None);
+        assert_eq!(ends(&t[..3], &[1.0, 0.0, 0.1]).unwrap().plateau, None);
+        assert_eq!(ends(&t[..1], &[1.0]), None);
     }
 }

@@ -41,7 +41,7 @@ pub mod series;
 pub mod table;
 
 pub use comparison::{Comparison, FinalValue, Versions};
-pub use converge::{fit_order, Convergence, Order};
+pub use converge::{ends, fit_order, Convergence, Ends, Order, PLATEAU_ORDER};
 pub use file::ScenarioFile;
 pub use metrics::{Metric, MetricKind};
 pub use series::{Curve, Observable, Series, Source};
