@@ -94,9 +94,12 @@ fn dem_beta_sticks_near_beta0_and_slides_near_walton() {
             let d = (b_dem - b_ed).abs();
             if psi < stick - 5.0 {
                 // Stick: the Coulomb cap acts where F_n is small, at the
-                // start and end of the contact (physics.md section 6).
-                // Measured up to 0.0104 over onset phases gap_steps = 3.0
-                // to 4.1 (0.0089 at the default 3.25): bound 0.015.
+                // start and end of the contact (docs/dem.md, "Tangential
+                // mapping"), and the step resolves those short slides at
+                // t_c/dt = 50 only to about 0.006. Measured up to 0.0081
+                // over onset phases gap_steps = 3.0 to 4.1 (0.0063 at the
+                // default 3.25; with the former half-period mapping 0.0104
+                // and 0.0089): bound 0.015, kept.
                 assert!(d < 0.015, "{name}: psi {psi}: stick beta {b_dem} vs {b_ed}");
             } else if psi > stick + 5.0 {
                 // Slip: Walton's Coulomb value up to the normal's turn
@@ -150,7 +153,8 @@ fn the_normal_turn_shrinks_with_t_c() {
 #[test]
 fn stick_bound_holds_over_onset_phases() {
     // Where in a time step the contact begins moves the DEM's stick beta
-    // by up to 0.0104 (gap_steps 3.0 to 4.1, measured); the 0.015 bound of
+    // by up to 0.0081 (gap_steps 3.0 to 4.1, measured; 0.0073 of it at
+    // 60 deg, just below the transition); the 0.015 bound of
     // dem_beta_sticks_near_beta0_and_slides_near_walton must hold at any
     // phase.
     for k in 0..=16 {

@@ -154,7 +154,8 @@ fn dem_tangential_restitution_sticks_and_slides_as_walton() {
             }
             let d = (b_dem - b_ed).abs();
             // Stick: the Coulomb cap at the contact's ends (measured up to
-            // 7.3e-4 here, 0.011 over onset phases in wall-friction);
+            // 4.7e-4 here, 7.3e-4 with the former half-period mapping;
+            // 0.010 over onset phases in wall-friction);
             // slip: Coulomb's value within 1.1e-3 on a wall (docs/dem.md;
             // measured 5.5e-5). One bound, 0.015.
             assert!(d < 0.015, "{series}: x {x}: beta {b_dem} vs {b_ed}");

@@ -29,14 +29,17 @@ fn at(c: &Comparison, series: &str, obs: &str, src: Source, x: f64) -> f64 {
 
 /// Near the stick-slip transition the DEM's Coulomb cap, active where the
 /// normal force is small (start and end of the contact), makes its beta
-/// differ from Walton's beta0 even though Walton's rule says "stick"
-/// (physics.md section 6). The deviation is scale-free: it does not shrink
-/// with t_c.
+/// differ from Walton's beta0 even though Walton's rule says "stick". The
+/// deviation is scale-free: it does not shrink with t_c, and no tangential
+/// mapping removes it (docs/dem.md, "Tangential mapping": a contact that
+/// stuck throughout at the transition would need F_t proportional to F_n).
 #[test]
 fn dem_beta_departs_from_beta0_just_below_the_stick_slip_transition() {
     // Equal disks, paper materials: Walton sticks up to 63.2 deg; at
-    // 60 deg the DEM gives beta0 - 0.0052 (0.0041 to 0.0070 over onset
-    // phases gap_steps = 3.0 to 4.1), and still 0.0052 at t_c = 1e-7 s.
+    // 60 deg the DEM gives beta0 - 0.0070 (0.0034 to 0.0073 over onset
+    // phases gap_steps = 3.0 to 4.1; 0.0049 at t_c/dt = 1000), and still
+    // 0.0070 at t_c = 1e-7 s. (The former half-period mapping: 0.0052,
+    // 0.0041 to 0.0070.) Floor unchanged.
     for t_c in [1e-5, 1e-7] {
         let p = binary_collision::BinaryCollisionParams {
             t_c,
@@ -54,7 +57,8 @@ fn dem_beta_departs_from_beta0_just_below_the_stick_slip_transition() {
         );
     }
     // Walls (mu_low = 0.2, transition at 38.5 deg): at 35 deg the DEM's
-    // beta is 0.0047 to 0.0077 below beta0_w over the same phases.
+    // beta is 0.0043 to 0.0078 below beta0_w over the same phases (0.0054
+    // at the default phase).
     let c = wall_friction::compute(&wall_friction::WallFrictionParams {
         samples: 2,
         native: false,
@@ -69,7 +73,7 @@ fn dem_beta_departs_from_beta0_just_below_the_stick_slip_transition() {
         "wall: DEM beta now within {d:e} of beta0_w at 35 deg"
     );
     // Glass, two equal disks spinning at 36 rad/s: tan psi = 0.36, just
-    // below the transition (0.378): the DEM's beta is 0.026 off.
+    // below the transition (0.378): the DEM's beta is 0.025 off.
     let c = chung_ooi::compute(&chung_ooi::ChungOoiParams {
         native: false,
         ..Default::default()

@@ -74,8 +74,9 @@ fn dem_wall_impacts_stick_and_slide_as_walton() {
             let d = (b_dem - b_ed).abs();
             if psi > 0.0 && psi < stick - 5.0 {
                 // Stick: the Coulomb cap where F_n is small (measured up
-                // to 0.011 over onset phases gap_steps = 3.0 to 4.1,
-                // 0.0054 at the default).
+                // to 0.010 over onset phases gap_steps = 3.0 to 4.1,
+                // 0.0041 at the default; 0.011 and 0.0054 with the former
+                // half-period mapping).
                 assert!(d < 0.015, "{series}: psi {psi}: beta {b_dem} vs {b_ed}");
             } else if psi > stick + 5.0 {
                 // Slip on a wall: within 1.1e-3 for tan psi >= 2.5
