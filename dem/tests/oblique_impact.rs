@@ -4,9 +4,11 @@
 //!
 //! The spring-dashpot contact is not Walton's instantaneous collision: the
 //! Coulomb cap `mu F_n` acts where the normal force is small, at the start
-//! and the end of the contact (and, with the attractive end of the
-//! unclipped normal force, cuts the tangential force there entirely). The
-//! measured deviations below are those of the model, not tuning targets.
+//! and the end of the contact (and, from the release time `t_*` on, where
+//! the unclipped normal force turns attractive, cuts the tangential force
+//! entirely; the default tangential mapping tunes the spring to rebound
+//! with `beta0` at `t_*`, docs/dem.md "Tangential mapping"). The measured
+//! deviations below are those of the model, not tuning targets.
 //! Material: eps = 0.9, mu = 0.5, beta0 = 0.5; sticking for
 //! tan psi <= mu (1 + eps) 3 / (1 + beta0) = 1.9.
 
@@ -26,10 +28,12 @@ fn beta(target: Target, m: Material, tan_psi: f64, v_n: f64, params: DemParams) 
 }
 
 /// Sticking impacts rebound tangentially with beta near beta0. Measured on
-/// the wall at t_c/dt = 50: 0.511 (tan psi 0.1), 0.518 (0.3), 0.511 (0.5),
-/// 0.503 (1.0), 0.500 (1.5); near the transition 0.486 (1.8, Walton 0.5).
-/// Bound 0.03 around beta0: the largest deviation, +0.018, comes from the
-/// cap cutting the tangential spring at the contact's end.
+/// the wall at t_c/dt = 50: 0.498 (tan psi 0.1), 0.506 (0.3), 0.504 (0.5),
+/// 0.500 (1.0), 0.500 (1.5); near the transition 0.486 (1.8, Walton 0.5),
+/// where the cap must act (docs/dem.md, "Tangential mapping"). With the
+/// former half-period mapping 0.511, 0.518, 0.511, 0.503, 0.500, 0.486:
+/// its oscillation was cut at `t_*` before it completed. Bound 0.03
+/// around beta0, kept: the largest deviation is now -0.014, at 1.8.
 #[test]
 fn sticking_rebounds_with_beta0() {
     for target in [Target::Wall, Target::Disk] {
@@ -45,10 +49,10 @@ fn sticking_rebounds_with_beta0() {
 
 /// With the seed paper's wall material (eps_w = 0.99, mu_w = 10) the
 /// contact sticks at every angle tried. Measured beta at t_c/dt = 50:
-/// 0.4987 (tan psi 0.1), 0.5007 (1), 0.5058 (3), 0.5010 (10); at 400:
-/// 0.5008, 0.5017, 0.5005, 0.5001. (With eps = 0.9 the attractive end of
-/// the normal force, where the cap is zero, is longer and beta converges to
-/// 0.514.) Bound 0.01 around beta0.
+/// 0.4972 (tan psi 0.1), 0.4992 (1), 0.5045 (3), 0.5007 (10); at 400:
+/// 0.4994, 0.5006, 0.5002, 0.5000 (half-period mapping: 0.4987, 0.5007,
+/// 0.5058, 0.5010 and 0.5008, 0.5017, 0.5005, 0.5001). Bound 0.01 around
+/// beta0.
 #[test]
 fn high_friction_wall_sticks_at_all_angles() {
     let m = Material::new(0.99, 10.0, 0.5);
@@ -98,9 +102,11 @@ fn sliding_follows_walton_between_disks() {
 /// The rescale that puts the spring alone at the Coulomb limit (the
 /// shorthand of physics.md section 6) lets the dashpot charge the spring
 /// when it alone pushes the trial force over the cap, early in the impact:
-/// measured beta = 1.19 at tan psi = 0.3 and t_c/dt = 200 (0.52 at 50: it
+/// measured beta = 1.10 at tan psi = 0.3 and t_c/dt = 200 (0.51 at 50: it
 /// does not converge), above 1, where the default (spring plus dashpot at
-/// the limit) gives 0.514. This test keeps the reason for the default.
+/// the limit) gives 0.504 (1.19, 0.52 and 0.514 with the half-period
+/// mapping). This test
+/// keeps the reason for the default.
 #[test]
 fn spring_only_rescale_overshoots() {
     let fine = |rescale| DemParams {
