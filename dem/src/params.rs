@@ -73,7 +73,7 @@ pub enum TangentialMapping {
     /// `T = t_c` (the half-period setting of MercuryDPM-style codes, this
     /// crate's mapping before the release time was taken into account): the
     /// oscillation is cut at `t_*` before it completes, and a sticking impact
-    /// rebounds with `beta0 + 0.0030` at `eps = 0.98`, `+ 0.014` at 0.9,
+    /// rebounds with `beta0 + 0.0028` at `eps = 0.98`, `+ 0.014` at 0.9,
     /// `+ 0.050` at 0.5 (`beta0 = 0.5`, `tan psi -> 0`).
     HalfPeriod,
 }
