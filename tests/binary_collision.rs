@@ -179,3 +179,47 @@ fn stick_bound_holds_over_onset_phases() {
         }
     }
 }
+
+#[test]
+fn converge_separates_the_normal_turn_from_the_documented_floor() {
+    // compare converge binary-collision --tc 1e-5,1e-6,1e-7,1e-8
+    // --set native=false (docs/dem.md, "Tangential mapping"; 0.2 s).
+    use compare::harness::Convergence;
+    let s = compare::scenario::find("binary-collision").unwrap();
+    let out = std::env::temp_dir().join(format!("bc-converge-{}", std::process::id()));
+    let set = vec![("native".to_string(), "false".to_string())];
+    let c = Convergence::run(s.as_ref(), &set, &[1e-5, 1e-6, 1e-7, 1e-8], &out, &()).unwrap();
+    let csv = std::fs::read_to_string(out.join("converge.csv")).unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+    assert!(
+        csv.contains(",order,head_order,tail_order,plateau"),
+        "{csv}"
+    );
+    let o = |obs: &str| {
+        c.orders
+            .iter()
+            .find(|o| o.observable == obs && o.kind == MetricKind::MaxAbsErr)
+            .unwrap()
+    };
+    // eps: the normal's turn, first order in t_c (measured order 0.89,
+    // head 0.99, tail 0.70 as it nears the normal law's own time-step
+    // error 4.4e-5 at t_c/dt = 50). Bounds: order above 0.75, tail above
+    // 0.5, well clear of the plateau's 0.25.
+    let eps = o("eps");
+    assert!(eps.order > 0.75 && eps.tail_order > 0.5, "{eps:?}");
+    assert_eq!(eps.plateau, Some(false));
+    // beta and what follows from it: the scale-free floor, reached from
+    // t_c = 1e-6 s on (measured tail orders within 0.002 of 0).
+    for obs in ["beta", "spin1", "spin2", "vt1", "rebound_angle"] {
+        assert_eq!(o(obs).plateau, Some(true), "{obs}: {:?}", o(obs));
+    }
+    // The floor's size: the transition floor at 60 deg, 0.0047 at
+    // t_c/dt -> infinity, plus the step's share at t_c/dt = 50 and this
+    // onset phase (measured 0.00701 at 1e-7 and 1e-8 s; 0.0034 to 0.0073
+    // over onset phases). Bounds: that phase range widened by 5e-4; the
+    // two smallest t_c agree to 1e-4 (self-similar; measured 2e-6, the
+    // normal's turn at 1e-7 s).
+    let b = &o("beta").values;
+    assert!(b[3] > 0.0029 && b[3] < 0.0078, "beta floor {}", b[3]);
+    assert!((b[2] - b[3]).abs() < 1e-4, "{b:?}");
+}

@@ -409,13 +409,31 @@ fn converge_fits_the_order_of_the_discrepancy() {
             .as_f64()
             .unwrap()
     };
+    let field = |obs: &str, key: &str| {
+        j["orders"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["observable"] == obs && r["kind"] == "max_abs_err")
+            .unwrap()[key]
+            .clone()
+    };
     // The normal's turn v_t t_c / (a_1 + a_2) dominates eps: first order
     // (measured 0.97). The Coulomb cap's beta deviation is scale-free: no
-    // convergence (measured -0.00).
+    // convergence (measured 0.01), and flagged as a plateau (tail order
+    // 0.00, below 1/4); eps is not (tail 0.96).
     assert!((order("eps") - 1.0).abs() < 0.15, "{}", order("eps"));
     assert!(order("beta").abs() < 0.1, "{}", order("beta"));
+    assert_eq!(field("eps", "plateau"), serde_json::json!(false));
+    assert_eq!(field("beta", "plateau"), serde_json::json!(true));
+    assert!(field("beta", "tail_order").as_f64().unwrap().abs() < 0.1);
     assert_eq!(j["runs"].as_array().unwrap().len(), 3);
-    assert!(out.join("converge.csv").exists());
+    let csv = std::fs::read_to_string(out.join("converge.csv")).unwrap();
+    assert!(
+        csv.lines()
+            .any(|l| l.starts_with("sweep,beta,max_abs_err,") && l.ends_with(",yes")),
+        "{csv}"
+    );
     let o = compare(&["converge", "pipe-fall", "--tc", "1e-5"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
