@@ -209,11 +209,8 @@ fn a_run_interrupted_during_the_preparation_resumes_bit_identical() {
         ..RunOptions::default()
     };
     let mut stops = Vec::new();
-    loop {
-        match resume(cut.path(), &(), &once).unwrap().1 {
-            RunEnd::Stopped { t_ms, in_prep, .. } => stops.push((in_prep, t_ms)),
-            RunEnd::Done(_) => break,
-        }
+    while let RunEnd::Stopped { t_ms, in_prep, .. } = resume(cut.path(), &(), &once).unwrap().1 {
+        stops.push((in_prep, t_ms));
         assert!(stops.len() < 100, "{stops:?}");
     }
     assert_eq!(stops.last(), Some(&(false, 0.5)), "{stops:?}");

@@ -270,12 +270,12 @@ impl Prep {
             if v2 > 0.0 && self.v_rms > 0.0 {
                 engine.scale_fluctuations(self.v_rms / v2.sqrt())?;
             }
-            if self.steps % self.per_block == 0 {
+            if self.steps.is_multiple_of(self.per_block) {
                 let yy = self.block.stress(t).iter().map(|s| s.yy).collect();
                 self.blocks.push(yy);
                 self.block.restart(t);
             }
-            if self.steps % per_window == 0 {
+            if self.steps.is_multiple_of(per_window) {
                 return self.end_window(t, &snap, csv);
             }
         }
@@ -469,10 +469,8 @@ fn window_stats(blocks: &[Vec<f64>]) -> WindowStats {
 fn chi2(a: &WindowStats, b: &WindowStats, use_k: &[bool]) -> f64 {
     let mut sum = 0.0;
     let mut n = 0usize;
-    for k in 0..use_k.len().min(a.mean.len()).min(b.mean.len()) {
-        if !use_k[k] {
-            continue;
-        }
+    let n_k = use_k.len().min(a.mean.len()).min(b.mean.len());
+    for (k, _) in use_k.iter().enumerate().take(n_k).filter(|(_, &u)| u) {
         let d = a.mean[k] - b.mean[k];
         let e2 = 2.0 * b.err[k].powi(2);
         sum += if d == 0.0 { 0.0 } else { d * d / e2 };
