@@ -514,6 +514,11 @@ fn the_neighbour_searches_give_the_same_pipe_fall() {
             "width=10.1",
             "--set",
             "t_end=5",
+            // From the packing as built: a dynamic preparation's 1e5
+            // collisions amplify the searches' round-off differences
+            // (a hard-disk pile is chaotic) into different trajectories.
+            "--set",
+            "prep=geometric",
             "--set",
             &format!("search={search}"),
             "--quiet",
