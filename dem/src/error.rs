@@ -70,6 +70,18 @@ pub enum DemError {
         /// The mode's name.
         mode: &'static str,
     },
+    /// A mode that cannot rescale velocities was asked to.
+    #[error("the {mode} mode cannot rescale velocities (rapier's solver keeps its own), expected the spring-dashpot mode")]
+    NoRescale {
+        /// The mode's name.
+        mode: &'static str,
+    },
+    /// A velocity scale factor that is not finite and positive.
+    #[error("velocity scale factor {factor}, expected a finite factor > 0")]
+    ScaleFactor {
+        /// The factor given.
+        factor: f64,
+    },
     /// The state became NaN or infinite.
     #[error("disk {disk} has a non-finite state at t = {time} s, expected finite positions and velocities (is dt small enough for the contact stiffness?)")]
     NonFinite {

@@ -203,6 +203,23 @@ impl Engine {
         a.into_iter().flatten().chain(b.into_iter().flatten())
     }
 
+    /// Multiplies every live disk's velocity relative to the mass-weighted
+    /// mean velocity `u` of the live disks, `v -> u + factor (v - u)`, and
+    /// its spin, by `factor` (finite, `> 0`), between two steps (the
+    /// preparation of a pile held at a granular temperature); the total
+    /// momentum is unchanged. Returns `u`, m/s. Spring-dashpot mode only.
+    pub fn scale_fluctuations(&mut self, factor: f64) -> Result<scene::Vec2, DemError> {
+        if !(factor > 0.0 && factor.is_finite()) {
+            return Err(DemError::ScaleFactor { factor });
+        }
+        match &mut self.inner {
+            Inner::Soft(s) => Ok(s.scale_fluctuations(factor)),
+            Inner::Native(_) => Err(DemError::NoRescale {
+                mode: "rapier-native",
+            }),
+        }
+    }
+
     /// Removes wall `wall` (e.g. the pipe's bottom). Its live contacts end at
     /// once and are reported at the next step.
     pub fn remove_wall(&mut self, wall: usize) -> Result<(), DemError> {

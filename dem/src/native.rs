@@ -524,6 +524,7 @@ impl Native {
                     overlap,
                     force: imp / dt,
                     branch,
+                    pos: pi,
                 }
             })
             .collect()

@@ -90,6 +90,8 @@ pub struct ContactForce {
     /// disk `i`'s centre (minimum image) for a disk pair; from the contact
     /// point on the wall to disk `i`'s centre for a wall. m.
     pub branch: Vec2,
+    /// Centre of disk `i` (wrapped into the periodic cell), m.
+    pub pos: Vec2,
 }
 
 /// Counters of a run.

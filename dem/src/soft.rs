@@ -752,8 +752,30 @@ impl Soft {
                 overlap: c.overlap,
                 force: c.f_prev,
                 branch: c.normal * reach,
+                pos: self.wrap(self.pos[i]),
             })
         })
+    }
+
+    /// Velocities and spins of the live disks scaled about their
+    /// mass-weighted mean velocity `u`, `v -> u + f (v - u)`, `w -> f w`,
+    /// between two steps; returns `u`. The step's state is the positions,
+    /// the full-step velocities and the forces of the last step (velocity
+    /// Verlet), so scaling `vel` and `spin` is the whole change; the
+    /// previous-step copies only serve the dissipated-energy bookkeeping of
+    /// contacts that end at the next step.
+    pub(crate) fn scale_fluctuations(&mut self, f: f64) -> Vec2 {
+        let (mut m, mut p) = (0.0, Vec2::ZERO);
+        for &k in &self.alive_ids {
+            m += self.mass[k];
+            p += self.mass[k] * self.vel[k];
+        }
+        let u = if m > 0.0 { p / m } else { Vec2::ZERO };
+        for &k in &self.alive_ids {
+            self.vel[k] = u + f * (self.vel[k] - u);
+            self.spin[k] *= f;
+        }
+        u
     }
 
     pub(crate) fn remove_wall(&mut self, w: usize) -> Result<(), DemError> {
