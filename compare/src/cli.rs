@@ -436,6 +436,14 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
                 )
                 .and_then(|opts| {
                     let p = PipeFall::params_from(&set)?;
+                    if p.engine == pipe_fall::params::EngineKind::Both {
+                        if special {
+                            return Err(CompareError::Inconsistent(
+                                "engine = both writes no frames and no checkpoints (--vtk, --dump, --checkpoint-every); run engine = ed or dem for those".into(),
+                            ));
+                        }
+                        return pipe_fall::both::run_both(&p, &dir, &bar);
+                    }
                     let _listening = Listening::start();
                     let end = pipe_fall::run_with(&p, &dir, &bar, &opts)?;
                     pipe_fall_end(&p, end, &dir)

@@ -14,8 +14,12 @@ fn falling_column() -> Scene {
     for k in 0..6 {
         let x = if k % 2 == 0 { -0.3e-3 } else { 0.3e-3 };
         sc.add_disk(
-            Disk::with_density(Vec2::new(x, 1.0e-3 + 1.2e-3 * k as f64), 0.5e-3, GLASS_DENSITY)
-                .with_vel(Vec2::new(0.01 * k as f64 - 0.02, -0.05)),
+            Disk::with_density(
+                Vec2::new(x, 1.0e-3 + 1.2e-3 * k as f64),
+                0.5e-3,
+                GLASS_DENSITY,
+            )
+            .with_vel(Vec2::new(0.01 * k as f64 - 0.02, -0.05)),
         );
     }
     sc.material = Material::ELASTIC_SMOOTH;

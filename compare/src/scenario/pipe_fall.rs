@@ -37,7 +37,9 @@
 //! a disk has left, the balance is no longer computed (NaN), since the
 //! engine does not report the energy a leaving disk carries.
 
+pub mod both;
 mod contrast;
+pub mod engine;
 mod figures;
 pub mod params;
 pub mod prep;
@@ -124,6 +126,7 @@ impl Scenario for PipeFall {
                         "wall" => d.wall.to_string(),
                         "search" => d.search.to_string(),
                         "prep" => d.prep.to_string(),
+                        "engine" => d.engine.to_string(),
                         _ => String::new(),
                     },
                 };
@@ -153,6 +156,9 @@ impl Scenario for PipeFall {
         progress: &dyn Progress,
     ) -> Result<Summary, CompareError> {
         let p = Self::params_from(settings)?;
+        if p.engine == params::EngineKind::Both {
+            return Ok(both::run_both(&p, out, progress)?.summary());
+        }
         let r = run(&p, out, progress)?;
         Ok(r.summary())
     }
@@ -180,6 +186,34 @@ struct Recorder {
 
 impl ed::Observer for Recorder {
     fn on_collision(&mut self, rec: &CollisionRecord) {
+        self.collision(rec);
+    }
+
+    fn on_exit(&mut self, _id: usize, _time: f64) {
+        self.exits += 1;
+    }
+}
+
+impl dem::Observer for Recorder {
+    fn on_collision(&mut self, rec: &CollisionRecord) {
+        self.collision(rec);
+    }
+
+    fn on_exit(&mut self, _id: usize, _time: f64) {
+        self.exits += 1;
+    }
+}
+
+impl engine::PileObserver for Recorder {
+    fn contact_impulse(&mut self, y_i: f64, r: scene::Vec2, dp: scene::Vec2) {
+        self.stress.deposit(y_i, r, dp);
+    }
+}
+
+impl Recorder {
+    /// A collision (ED) or a completed contact (DEM, reported at its end
+    /// with the time it began).
+    fn collision(&mut self, rec: &CollisionRecord) {
         let rec = &CollisionRecord {
             time: rec.time - self.t0,
             ..*rec
@@ -196,10 +230,6 @@ impl ed::Observer for Recorder {
                 *c += 1;
             }
         }
-    }
-
-    fn on_exit(&mut self, _id: usize, _time: f64) {
-        self.exits += 1;
     }
 }
 
@@ -496,6 +526,7 @@ struct Outputs {
     stress: CsvOut,
     bands: CsvOut,
     arch: CsvOut,
+    pile: CsvOut,
 }
 
 impl Outputs {
@@ -579,11 +610,17 @@ impl Outputs {
             stress: CsvOut::create(out, "stress.csv", toml, &prep::STRESS_COLUMNS)?,
             bands: CsvOut::create(out, "bands.csv", toml, &contrast::BAND_COLUMNS)?,
             arch: CsvOut::create(out, "arch.csv", toml, &contrast::ARCH_COLUMNS)?,
+            pile: CsvOut::create(
+                out,
+                "pile.csv",
+                toml,
+                &["t_ms", "phi_core", "cracks", "bands", "arch"],
+            )?,
         })
     }
 
     /// The file names, in the order of [`Outputs::all`].
-    const NAMES: [&'static str; 10] = [
+    const NAMES: [&'static str; 11] = [
         "energy.csv",
         "centre.csv",
         "velocity.csv",
@@ -594,9 +631,10 @@ impl Outputs {
         "stress.csv",
         "bands.csv",
         "arch.csv",
+        "pile.csv",
     ];
 
-    fn all(&mut self) -> [&mut CsvOut; 10] {
+    fn all(&mut self) -> [&mut CsvOut; 11] {
         [
             &mut self.energy,
             &mut self.centre,
@@ -608,6 +646,7 @@ impl Outputs {
             &mut self.stress,
             &mut self.bands,
             &mut self.arch,
+            &mut self.pile,
         ]
     }
 
@@ -623,12 +662,11 @@ impl Outputs {
     /// says what is wrong if there are not as many as tables.
     fn resume(out: &Path, bytes: Vec<Vec<u8>>) -> Result<Self, String> {
         let n = bytes.len();
-        let [energy, centre, velocity, packing, cracks, spin, snapshots, stress, bands, arch]: [Vec<
-            u8,
-        >;
-            10] = bytes
+        let tables: [Vec<u8>; 11] = bytes
             .try_into()
-            .map_err(|_| format!("it holds {n} CSV tables, expected 10"))?;
+            .map_err(|_| format!("it holds {n} CSV tables, expected 11"))?;
+        let [energy, centre, velocity, packing, cracks, spin, snapshots, stress, bands, arch, pile] =
+            tables;
         let t = |k: usize, b: Vec<u8>| CsvOut::resume(out, Self::NAMES[k], b);
         Ok(Self {
             energy: t(0, energy),
@@ -641,6 +679,7 @@ impl Outputs {
             stress: t(7, stress),
             bands: t(8, bands),
             arch: t(9, arch),
+            pile: t(10, pile),
         })
     }
 
@@ -998,7 +1037,7 @@ struct Run<'a> {
     p: PipeFallParams,
     out: &'a Path,
     setup: Setup,
-    engine: ed::Engine,
+    engine: engine::PileEngine,
     state: RunState,
     outs: Outputs,
     started: Instant,
@@ -1008,6 +1047,11 @@ impl<'a> Run<'a> {
     /// Builds the packing and the engine at t = 0 (protocol steps 1 and 2).
     fn start(p: &PipeFallParams, out: &'a Path) -> Result<Self, CompareError> {
         p.validate()?;
+        if p.engine == params::EngineKind::Both {
+            return Err(CompareError::Inconsistent(
+                "engine = both runs the two engines and compares them (pipe_fall::both::run_both); one run takes engine = ed or dem".into(),
+            ));
+        }
         create_dir(out)?;
         remove_checkpoint(out)?;
         let toml = p.to_toml()?;
@@ -1023,14 +1067,15 @@ impl<'a> Run<'a> {
             .ok_or_else(|| CompareError::Inconsistent("the packing has no bottom wall".into()))?;
         let started = Instant::now();
 
-        let engine = ed::Engine::new(
+        let engine = engine::PileEngine::new(
             scene,
-            ed::EdParams {
+            (p.engine != params::EngineKind::Dem).then_some(ed::EdParams {
                 t_c: p.t_c_s,
                 queue: p.queue,
                 neighbours: p.search.neighbours(),
                 ..ed::EdParams::default()
-            },
+            }),
+            p.dem_params(),
         )?;
         let fall_start = FallStart {
             bottom,
@@ -1133,10 +1178,9 @@ impl<'a> Run<'a> {
                 p.seed, data.seed
             )));
         }
-        let cp = ed::Checkpoint::from_bytes(&data.engine)
-            .map_err(|e| bad(format!("its engine state does not decode ({e})")))?;
-        let engine = ed::Engine::from_checkpoint(&cp)
-            .map_err(|e| bad(format!("its engine state is refused ({e})")))?;
+        let engine =
+            engine::PileEngine::from_checkpoint(p.engine == params::EngineKind::Dem, &data.engine)
+                .map_err(bad)?;
         let (state, csv): (RunState, Vec<Vec<u8>>) = checkpoint::decode(&data.state, &path)?;
         let setup = Setup::new(&p, &state.geometry)?;
         let t_ok = match &state.prep {
@@ -1193,19 +1237,14 @@ impl<'a> Run<'a> {
         let tm = setup.schedule[st.next];
         let t = tm * 1e-3;
         let rec = &mut st.rec;
-        engine
-            .run_until(rec.t0 + t, rec)
-            .map_err(|e| collapse(e, p))?;
+        engine.run_until(rec.t0 + t, rec, &|e| collapse(e, p))?;
         let mut snap = engine.snapshot();
         // The fall's clock (the engine's less t0 would round).
         snap.time = t;
-        for o in engine.check() {
-            st.max_overlap = st.max_overlap.max(o.relative());
-            if o.relative() > OVERLAP_BUG_REL {
-                return Err(CompareError::Overlap {
-                    time_s: t,
-                    what: format!("disk {} and {:?} by {:e} m", o.i, o.partner, o.depth),
-                });
+        for (rel, what) in engine.overlaps() {
+            st.max_overlap = st.max_overlap.max(rel);
+            if rel > OVERLAP_BUG_REL {
+                return Err(CompareError::Overlap { time_s: t, what });
             }
         }
         let act = rec.activity.activity(t);
@@ -1337,7 +1376,7 @@ impl<'a> Run<'a> {
             outs.stress.row(prep::stress_row("fall", tm, s, *e, *c))?;
         }
         let sigma_yy: Vec<f64> = rows.iter().map(|r| r.0.yy).collect();
-        st.contrast.sample(
+        let (n_bands, arch) = st.contrast.sample(
             t,
             &snap,
             &act,
@@ -1347,6 +1386,13 @@ impl<'a> Run<'a> {
             &mut outs.bands,
             &mut outs.arch,
         )?;
+        outs.pile.row([
+            num(tm),
+            num(core_fraction(&snap, pipe)),
+            cracks.len().to_string(),
+            n_bands.to_string(),
+            u8::from(arch).to_string(),
+        ])?;
         st.space_time_values.push(phi);
         st.stress_times.push(t);
         st.stress_values.push(sigma_yy);
@@ -1415,7 +1461,7 @@ impl<'a> Run<'a> {
             checkpoint_every_ms: opts.checkpoint_every_ms,
             vtk: opts.vtk,
             dump: opts.dump,
-            engine: self.engine.checkpoint().to_bytes(),
+            engine: self.engine.checkpoint_bytes()?,
             state: state?,
         };
         data.write(self.out)
@@ -1479,7 +1525,7 @@ impl<'a> Run<'a> {
         };
         while !self.done() {
             let tm = self.sample(exporters)?;
-            progress.update(tm * 1e-3, self.setup.t_end, self.engine.stats().events);
+            progress.update(tm * 1e-3, self.setup.t_end, self.engine.events());
             if self.done() {
                 break;
             }
@@ -1671,7 +1717,7 @@ impl<'a> Run<'a> {
             params: p.clone(),
             phi_bulk: st.geometry.phi_bulk,
             phi_whole: st.geometry.phi_whole,
-            events: engine.stats().events,
+            events: engine.events(),
             collisions: st.rec.activity.total(),
             wall_s,
             max_balance_rel: st.max_rel,

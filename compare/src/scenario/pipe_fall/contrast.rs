@@ -75,7 +75,8 @@ impl Contrast {
     /// Measures one sample at `t` s (from `t > 0` on: at `t = 0` the
     /// activity window is empty): the disks `snap`, their activity by scene
     /// index, the packing fraction and `sigma_yy` (Pa) per slice; writes
-    /// the sample's rows.
+    /// the sample's rows and returns the number of dilution bands and
+    /// whether there is an arch.
     #[allow(clippy::too_many_arguments)]
     pub fn sample(
         &mut self,
@@ -87,9 +88,9 @@ impl Contrast {
         sigma_yy: &[f64],
         bands_csv: &mut CsvOut,
         arch_csv: &mut CsvOut,
-    ) -> Result<(), CompareError> {
+    ) -> Result<(usize, bool), CompareError> {
         if t <= 0.0 {
-            return Ok(());
+            return Ok((0, false));
         }
         let tm = t * 1e3;
         let bands = dilution_bands(snap, phi, slices, &BandParams::default());
@@ -117,6 +118,7 @@ impl Contrast {
             &ArchParams::default(),
         );
         let nan = || num(f64::NAN);
+        let found = (bands.len(), arch.is_some());
         match arch {
             Some(a) => {
                 self.arch_samples += 1;
@@ -151,7 +153,7 @@ impl Contrast {
                 nan(),
             ])?,
         }
-        Ok(())
+        Ok(found)
     }
 
     /// The summary fields.

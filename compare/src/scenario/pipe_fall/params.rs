@@ -76,6 +76,35 @@ crate::params::keyword_enum!(Prep {
     Geometric => "geometric",
 });
 
+/// Which engine runs the pipe (`docs/pipe-fall.md`, "The pipe in the
+/// DEM").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EngineKind {
+    /// The event-driven hard-disk engine (the default).
+    #[default]
+    Ed,
+    /// The soft-sphere reference (spring-dashpot contacts of duration
+    /// `dem_t_c`).
+    Dem,
+    /// Both, into `OUT/ed` and `OUT/dem`, and their comparison into `OUT`.
+    Both,
+}
+
+crate::params::keyword_enum!(EngineKind {
+    Ed => "ed",
+    Dem => "dem",
+    Both => "both",
+});
+
+fn default_dem_t_c_s() -> f64 {
+    1e-5
+}
+
+fn default_dem_dt_fraction() -> f64 {
+    50.0
+}
+
 fn default_prep_window_ms() -> f64 {
     20.0
 }
@@ -218,6 +247,17 @@ pub struct PipeFallParams {
     /// stationary by then ends the run with an error. Default 500.
     #[serde(default = "default_prep_max_ms")]
     pub prep_max_ms: f64,
+    /// Which engine runs the pipe: `ed` (the default), `dem` or `both`.
+    #[serde(default)]
+    pub engine: EngineKind,
+    /// Contact duration of the DEM's spring-dashpot law, s. Default 1e-5
+    /// (`docs/pipe-fall.md`, "The pipe in the DEM": the pile's weight
+    /// then overlaps the lowest contacts by some 1e-5 diameters).
+    #[serde(default = "default_dem_t_c_s")]
+    pub dem_t_c_s: f64,
+    /// DEM time steps per contact duration. Default 50.
+    #[serde(default = "default_dem_dt_fraction")]
+    pub dem_dt_fraction: f64,
 }
 
 impl Default for PipeFallParams {
@@ -259,6 +299,9 @@ impl Default for PipeFallParams {
             prep_window_ms: default_prep_window_ms(),
             prep_rescale_ms: default_prep_rescale_ms(),
             prep_max_ms: default_prep_max_ms(),
+            engine: EngineKind::Ed,
+            dem_t_c_s: default_dem_t_c_s(),
+            dem_dt_fraction: default_dem_dt_fraction(),
         }
     }
 }
@@ -560,6 +603,30 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
             F64(|p| &mut p.prep_rescale_ms, Range::closed(1e-3, 100.0)),
         ),
         p(
+            "engine",
+            Unit::None,
+            "engine: ed (event-driven), dem (soft-sphere reference) or both (and their comparison)",
+            Choice(
+                |p, v| {
+                    p.engine = v.parse()?;
+                    Ok(())
+                },
+                vec!["ed", "dem", "both"],
+            ),
+        ),
+        p(
+            "dem_t_c",
+            Unit::S,
+            "contact duration of the DEM's spring-dashpot law",
+            F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
+        ),
+        p(
+            "dem_dt_fraction",
+            Unit::None,
+            "DEM time steps per contact duration",
+            F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
+        ),
+        p(
             "prep_max",
             Unit::Ms,
             "cap on the dynamic preparation's length",
@@ -722,6 +789,16 @@ impl PipeFallParams {
         }
     }
 
+    /// The DEM's parameters (`engine = dem`): spring-dashpot contacts of
+    /// duration `dem_t_c`, `dem_dt_fraction` steps each.
+    pub fn dem_params(&self) -> dem::DemParams {
+        dem::DemParams {
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
+            ..dem::DemParams::default()
+        }
+    }
+
     /// The disk-disk material switched on at t = 0.
     pub fn disk_material(&self) -> Material {
         Material::new(self.eps, self.mu, self.beta0)
@@ -816,6 +893,9 @@ mod tests {
             "prep_window=20",
             "prep_rescale=0.5",
             "prep_max=100",
+            "engine=dem",
+            "dem_t_c=1e-6",
+            "dem_dt_fraction=100",
         ];
         let table = table();
         assert_eq!(sets.len(), table.len(), "one example per key");
@@ -859,6 +939,9 @@ mod tests {
             prep_window_ms: 20.0,
             prep_rescale_ms: 0.5,
             prep_max_ms: 100.0,
+            engine: EngineKind::Dem,
+            dem_t_c_s: 1e-6,
+            dem_dt_fraction: 100.0,
         };
         assert_eq!(p, expect);
         p.validate().unwrap();
@@ -943,7 +1026,13 @@ mod tests {
         let old = PipeFallParams::default().to_toml().unwrap();
         let old: String = old
             .lines()
-            .filter(|l| !l.starts_with("wall") && !l.starts_with("phi0") && !l.starts_with("prep"))
+            .filter(|l| {
+                !l.starts_with("wall")
+                    && !l.starts_with("phi0")
+                    && !l.starts_with("prep")
+                    && !l.starts_with("engine")
+                    && !l.starts_with("dem_")
+            })
             .map(|l| format!("{l}\n"))
             .collect();
         assert_eq!(

@@ -31,6 +31,7 @@
 //! ends the run with [`CompareError::NotStationary`], never with a
 //! half-prepared pile.
 
+use super::engine::{PileEngine, PileObserver};
 use super::PipeFallParams;
 use crate::error::CompareError;
 use crate::observables::profile::Slices;
@@ -198,11 +199,30 @@ struct Obs<'a> {
     collisions: &'a mut u64,
 }
 
-impl ed::Observer for Obs<'_> {
-    fn on_collision(&mut self, rec: &CollisionRecord) {
+impl Obs<'_> {
+    fn collision(&mut self, rec: &CollisionRecord) {
         self.block.record(rec);
         self.window.record(rec);
         *self.collisions += 1;
+    }
+}
+
+impl ed::Observer for Obs<'_> {
+    fn on_collision(&mut self, rec: &CollisionRecord) {
+        self.collision(rec);
+    }
+}
+
+impl dem::Observer for Obs<'_> {
+    fn on_collision(&mut self, rec: &CollisionRecord) {
+        self.collision(rec);
+    }
+}
+
+impl PileObserver for Obs<'_> {
+    fn contact_impulse(&mut self, y_i: f64, r: scene::Vec2, dp: scene::Vec2) {
+        self.block.deposit(y_i, r, dp);
+        self.window.deposit(y_i, r, dp);
     }
 }
 
@@ -250,7 +270,7 @@ impl Prep {
     /// stationary.
     pub fn advance(
         &mut self,
-        engine: &mut ed::Engine,
+        engine: &mut PileEngine,
         csv: &mut CsvOut,
     ) -> Result<PrepStep, CompareError> {
         let per_window = self.per_block * BLOCKS_PER_WINDOW;
@@ -262,7 +282,7 @@ impl Prep {
                 window: &mut self.window,
                 collisions: &mut self.collisions,
             };
-            engine.run_until(t, &mut obs)?;
+            engine.run_until(t, &mut obs, &|e| CompareError::Engine(e))?;
             let snap = engine.snapshot();
             self.block.sample(&snap, self.g_abs);
             self.window.sample(&snap, self.g_abs);
