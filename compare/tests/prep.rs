@@ -30,16 +30,22 @@ fn the_prepared_pile_carries_its_weight() {
         let dir = tempfile::tempdir().unwrap();
         let r = run(&tall_small(seed), dir.path(), &()).unwrap();
         let prep = r.prep.as_ref().expect("dynamic is the default");
-        // Stationary means two comparisons of windows agreed (three
-        // windows at least), each within the criterion.
+        // Stationary means three windows agreeing pairwise.
         assert!(prep.windows >= 3, "{prep:?}");
-        assert!(prep.chi2 <= compare::scenario::pipe_fall::prep::CHI2_MAX);
         // Hydrostatic balance, sigma_yy L = weight above, in every counted
         // slice to 5 % (the bound). The statistical error of a slice
         // over the 40 ms the profile is averaged on is about
-        // v_rms / (g T sqrt(n_above)), some 1 % for the few rows under the
-        // skipped top; 5 % leaves room for the largest of ~35 slices and
+        // v_rms / (g T sqrt(n_above)), some 2 % for the 17 or so disks under
+        // the skipped top; 5 % leaves room for the largest of ~35 slices and
         // still catches a pile still settling (20 to 60 % early on).
+        // In the run's own standard errors (the momentum above each slice,
+        // docs/pipe-fall.md): the largest of ~35 correlated slices within
+        // 3.5 (a normal variable exceeds 3.5 once in 2000).
+        assert!(
+            prep.hydrostatic_max_z < 3.5,
+            "seed {seed}: z {}",
+            prep.hydrostatic_max_z
+        );
         assert!(prep.slices_counted >= 30, "{}", prep.slices_counted);
         assert!(
             prep.hydrostatic_max_rel_err < 0.05,

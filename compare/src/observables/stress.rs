@@ -27,6 +27,19 @@
 //! the reference, the weight above averaged over each slice,
 //! `W_k = |g| sum_i m_i clamp((y_i - y_k) / h, 0, 1)`, at the same samples.
 //!
+//! **Statistical error.** Over a window `T` the momentum balance of the
+//! disks above the slice's lines is exact: `sigma_yy L = W + dQ / T`, with
+//! `Q_k = sum_i m_i v_iy clamp((y_i - y_k) / h, 0, 1)` the vertical momentum
+//! above, averaged over the slice like `W`, and `dQ` its change over the
+//! window. In a stationary pile `Q` fluctuates about zero (the pile
+//! breathes and bounces on its bottom), so the window's `sigma_yy` scatters
+//! about `W` by `dQ / (T L)`: [`SliceStress::yy_noise`] estimates that as
+//! `sqrt(2) sd(Q) / (T L)` from the window's samples of `Q` (the
+//! difference of two values of standard deviation `sd(Q)` that the window
+//! decorrelates). Block averages inside the window would not do: by the
+//! same balance, neighbouring blocks are anti-correlated, and their scatter
+//! overstates the window's noise several times.
+//!
 //! Units: masses are per unit length of cylinder (kg/m), so the stress is in
 //! Pa and `sigma_yy L` and `W` are forces per unit length (N/m).
 
@@ -51,6 +64,10 @@ pub struct SliceStress {
     /// width (`W_k / L`), Pa: what `sigma_yy` equals in hydrostatic
     /// balance.
     pub weight: f64,
+    /// The statistical error of `yy` over the window,
+    /// `sqrt(2) sd(Q) / (T L)` (module docs), Pa; NaN with fewer than two
+    /// samples.
+    pub yy_noise: f64,
     /// Collisions whose branch vector reaches into the slice.
     pub collisions: u64,
 }
@@ -74,6 +91,10 @@ pub struct StressProfile {
     kinetic: Vec<[f64; 3]>,
     /// Per slice, the sum over samples of the weight above, N/m.
     weight: Vec<f64>,
+    /// Per slice, the sums over samples of the momentum above `Q` and of
+    /// its square.
+    q_sum: Vec<f64>,
+    q_sq: Vec<f64>,
     /// Per slice, collisions reaching into it.
     collisions: Vec<u64>,
     samples: usize,
@@ -93,6 +114,8 @@ impl StressProfile {
             moments: vec![[0.0; 4]; slices.n],
             kinetic: vec![[0.0; 3]; slices.n],
             weight: vec![0.0; slices.n],
+            q_sum: vec![0.0; slices.n],
+            q_sq: vec![0.0; slices.n],
             collisions: vec![0; slices.n],
             samples: 0,
         }
@@ -123,6 +146,8 @@ impl StressProfile {
         self.moments.iter_mut().for_each(|m| *m = [0.0; 4]);
         self.kinetic.iter_mut().for_each(|m| *m = [0.0; 3]);
         self.weight.iter_mut().for_each(|w| *w = 0.0);
+        self.q_sum.iter_mut().for_each(|w| *w = 0.0);
+        self.q_sq.iter_mut().for_each(|w| *w = 0.0);
         self.collisions.iter_mut().for_each(|c| *c = 0);
         self.samples = 0;
     }
@@ -193,6 +218,8 @@ impl StressProfile {
         // share inside its own slice.
         let mut inside = vec![0.0; n];
         let mut above_all = 0.0;
+        let mut q_inside = vec![0.0; n];
+        let mut q_above_all = 0.0;
         for k in 0..snap.len() {
             let (p, v, m) = (snap.pos[k], snap.vel[k], snap.mass[k]);
             match slice_of(p.y) {
@@ -201,15 +228,24 @@ impl StressProfile {
                     mom[s] += m * v;
                     let y_s = self.y0 + s as f64 * self.dy;
                     inside[s] += m * (p.y - y_s) / self.dy;
+                    q_inside[s] += m * v.y * (p.y - y_s) / self.dy;
                 }
-                None if p.y >= self.y0 + n as f64 * self.dy => above_all += m,
+                None if p.y >= self.y0 + n as f64 * self.dy => {
+                    above_all += m;
+                    q_above_all += m * v.y;
+                }
                 None => {}
             }
         }
         let mut above = above_all;
+        let mut q_above = q_above_all;
         for s in (0..n).rev() {
             self.weight[s] += g_abs * (above + inside[s]);
             above += mass[s];
+            let q = q_above + q_inside[s];
+            self.q_sum[s] += q;
+            self.q_sq[s] += q * q;
+            q_above += mom[s].y;
         }
         for k in 0..snap.len() {
             let Some(s) = slice_of(snap.pos[k].y) else {
@@ -246,6 +282,13 @@ impl StressProfile {
                     yy_kinetic: kin(e[2]) / area,
                     weight: if ns > 0.0 {
                         self.weight[k] / ns / self.width
+                    } else {
+                        f64::NAN
+                    },
+                    yy_noise: if ns > 1.0 && t > 0.0 {
+                        let mean = self.q_sum[k] / ns;
+                        let var = (self.q_sq[k] / ns - mean * mean).max(0.0);
+                        std::f64::consts::SQRT_2 * var.sqrt() / (t * self.width)
                     } else {
                         f64::NAN
                     },

@@ -430,7 +430,7 @@ impl PipeFallResult {
                 }
             ),
             match r {
-                Some(r) => format!(
+                Some(r) if p.wall == params::WallKind::Flat => format!(
                     "preparation: dynamic, {} ms ({} windows, {} collisions, chi2 {:.2}); at t = 0 sigma_yy L matches the weight above within {:.2} % ({:.1} standard errors) over {} slices",
                     r.t_ms,
                     r.windows,
@@ -439,6 +439,14 @@ impl PipeFallResult {
                     100.0 * r.hydrostatic_max_rel_err,
                     r.hydrostatic_max_z,
                     r.slices_counted
+                ),
+                Some(r) => format!(
+                    "preparation: dynamic, {} ms ({} windows, {} collisions, chi2 {:.2}); at t = 0 the rough walls carry {:.1} % of the weight above at most (their disks' normal forces have vertical parts; no hydrostatic balance expected)",
+                    r.t_ms,
+                    r.windows,
+                    r.collisions,
+                    r.chi2,
+                    100.0 * r.hydrostatic_max_rel_err,
                 ),
                 None => "preparation: geometric (the packing as built, carrying no weight)".into(),
             },
@@ -1153,6 +1161,9 @@ impl<'a> Run<'a> {
         self.engine.set_materials(fs.disk, &fs.walls)?;
         self.state.rec.t0 = self.engine.time();
         self.state.rec.stress.restart(0.0);
+        // The activity front's slices: the pile as it is at t = 0.
+        let top = prep::pile_top(&self.engine.snapshot());
+        self.state.contrast = contrast::Contrast::new(&self.setup.slices, top, self.setup.d0);
         Ok(())
     }
 

@@ -685,9 +685,29 @@ impl PipeFallParams {
         if self.prep == Prep::Dynamic {
             if self.prep_window_ms < 10.0 * self.prep_rescale_ms {
                 return bad(format!(
-                    "prep_window = {} ms must be at least 10 prep_rescale = {} ms (a window is ten blocks of whole rescaling intervals)",
+                    "prep_window = {} ms must be at least 10 prep_rescale = {} ms (a window's samples give its kinetic stress and its statistical error)",
                     self.prep_window_ms,
                     10.0 * self.prep_rescale_ms
+                ));
+            }
+            let steps = self.prep_window_ms / self.prep_rescale_ms;
+            if (steps - steps.round()).abs() > 1e-6 * steps {
+                return bad(format!(
+                    "prep_window = {} ms must be a whole number of prep_rescale = {} ms intervals",
+                    self.prep_window_ms, self.prep_rescale_ms
+                ));
+            }
+            if self.v_rms_m_s == 0.0 {
+                return bad(
+                    "prep = dynamic needs v_rms > 0 (the preparation holds sqrt(<v^2>) at v_rms); use prep = geometric for a pile at rest"
+                        .into(),
+                );
+            }
+            let rows = self.n as f64 / (self.width_mm / self.d0_mm).max(1.0);
+            if rows < 5.0 {
+                return bad(format!(
+                    "prep = dynamic needs a pile of at least 5 rows (n = {} disks in width = {} mm make {rows:.1}), since the top 3 diameters are not counted and the rest must have slices to compare; use prep = geometric",
+                    self.n, self.width_mm
                 ));
             }
             if self.prep_max_ms < 3.0 * self.prep_window_ms {
@@ -787,6 +807,13 @@ impl PipeFallParams {
             phi0: (self.phi0 > 0.0).then_some(self.phi0),
             ..PipePacking::default()
         }
+    }
+
+    /// Rescaling intervals per stationarity window of the dynamic
+    /// preparation (`prep_window / prep_rescale`, a whole number by
+    /// [`Self::validate`]).
+    pub fn prep_window_steps(&self) -> usize {
+        ((self.prep_window_ms / self.prep_rescale_ms).round() as usize).max(1)
     }
 
     /// The DEM's parameters (`engine = dem`): spring-dashpot contacts of

@@ -11,16 +11,20 @@
 //! velocities every `prep_rescale` of simulated time. `<v^2>` is the mean
 //! over the disks of `|v - u|^2`, translation only, `u` the pile's
 //! mass-weighted mean velocity (near zero on the bottom), and the rescaling
-//! scales only the velocities about `u` ([`ed::Engine::scale_fluctuations`]):
-//! it leaves the pile's momentum alone, so that it does not hold the pile
-//! up or push it down with a force no collision made. A hard-disk pile in that state carries its weight through its
-//! collisions, and its stress grows with depth.
+//! scales only the velocities about `u` ([`ed::Engine::scale_fluctuations`]
+//! or [`dem::Engine::scale_fluctuations`]): it leaves the pile's momentum
+//! alone, so that it does not hold the whole pile up or push it down with
+//! a force no collision made (it still acts on parts of the pile: a
+//! slice's momentum above changes with the factor, a small push of order
+//! the top rows' share of the mass). A hard-disk pile in that state carries
+//! its weight through its collisions, and its stress grows with depth.
 //!
 //! **Stationarity.** The stress ([`crate::observables::stress`]) is
-//! measured in windows of `prep_window`, each cut into
-//! [`BLOCKS_PER_WINDOW`] blocks; a window's `sigma_yy` profile is the mean
-//! of its blocks' and its statistical error `e_k` the standard error of
-//! that mean. A window *agrees* with the one before when, over the counted
+//! measured in windows of `prep_window` (a whole number of rescaling
+//! intervals, whose samples give the kinetic part and the statistical
+//! error); a window's statistical error `e_k` is the stress module's
+//! `yy_noise`, the scatter the momentum above the slice gives a window
+//! mean. A window *agrees* with the one before when, over the counted
 //! slices ([`counted`]), `chi2 = mean_k (s_k - s'_k)^2 / (2 e_k^2) <=
 //! CHI2_MAX` (`s` the new window's profile, `s'` the previous one's, `e`
 //! the new window's error: the first windows of a settling pile scatter
@@ -40,16 +44,13 @@ use crate::output::{num, CsvOut};
 use scene::{CollisionRecord, Snapshot};
 use serde::{Deserialize, Serialize};
 
-/// Blocks per stationarity window. Ten blocks give a standard error from
-/// nine degrees of freedom: for a stationary pile the mean of `chi2` over
-/// many slices is then about `9 / 7 = 1.3` (the error estimate's own
-/// scatter raises it above 1).
-pub const BLOCKS_PER_WINDOW: usize = 10;
-
 /// The largest `chi2` (per counted slice) of two successive windows that
-/// counts as agreement: above the 1.3 a stationary pile gives, with room
-/// for the correlation of neighbouring blocks; a pile still settling gives
-/// tens to thousands (`docs/pipe-fall.md`, "The dynamic preparation").
+/// counts as agreement. For a stationary pile `chi2` is about 1 (the
+/// difference of two windows' means has twice the variance `e^2` of one);
+/// 2 leaves room for the error estimate's own scatter and for the
+/// correlation of neighbouring slices (the momentum above two neighbouring
+/// lines is nearly the same); a pile still settling gives tens to
+/// thousands (`docs/pipe-fall.md`, "The dynamic preparation").
 pub const CHI2_MAX: f64 = 2.0;
 
 /// Slices closer than this many mean diameters to the top of the pile are
@@ -115,6 +116,7 @@ pub struct SavedSlice {
     xy: f64,
     yy_kinetic: f64,
     weight: f64,
+    yy_noise: f64,
     collisions: u64,
 }
 
@@ -127,6 +129,7 @@ impl From<SliceStress> for SavedSlice {
             xy: s.xy,
             yy_kinetic: s.yy_kinetic,
             weight: s.weight,
+            yy_noise: s.yy_noise,
             collisions: s.collisions,
         }
     }
@@ -141,6 +144,7 @@ impl From<SavedSlice> for SliceStress {
             xy: s.xy,
             yy_kinetic: s.yy_kinetic,
             weight: s.weight,
+            yy_noise: s.yy_noise,
             collisions: s.collisions,
         }
     }
@@ -159,8 +163,8 @@ struct WindowStats {
 pub struct Prep {
     /// Rescaling interval, s.
     rescale_s: f64,
-    /// Rescalings per block.
-    per_block: usize,
+    /// Rescalings per window.
+    per_window: usize,
     /// Rescalings allowed in all (the cap `prep_max`).
     max_steps: usize,
     v_rms: f64,
@@ -168,10 +172,7 @@ pub struct Prep {
     g_abs: f64,
     /// Rescalings done; the next one is at `(steps + 1) rescale_s`.
     steps: usize,
-    block: StressProfile,
     window: StressProfile,
-    /// `sigma_yy` of each finished block of the current window.
-    blocks: Vec<Vec<f64>>,
     prev: Option<WindowStats>,
     /// The window before `prev`.
     prev2: Option<WindowStats>,
@@ -192,16 +193,15 @@ pub enum PrepStep {
     Done(Box<PrepReport>),
 }
 
-/// The preparation's observer: every collision goes to both accumulators.
+/// The preparation's observer: every collision goes to the window's
+/// accumulator.
 struct Obs<'a> {
-    block: &'a mut StressProfile,
     window: &'a mut StressProfile,
     collisions: &'a mut u64,
 }
 
 impl Obs<'_> {
     fn collision(&mut self, rec: &CollisionRecord) {
-        self.block.record(rec);
         self.window.record(rec);
         *self.collisions += 1;
     }
@@ -221,7 +221,6 @@ impl dem::Observer for Obs<'_> {
 
 impl PileObserver for Obs<'_> {
     fn contact_impulse(&mut self, y_i: f64, r: scene::Vec2, dp: scene::Vec2) {
-        self.block.deposit(y_i, r, dp);
         self.window.deposit(y_i, r, dp);
     }
 }
@@ -232,24 +231,19 @@ impl Prep {
     /// `g_abs` (m/s^2).
     pub fn new(p: &PipeFallParams, template: &StressProfile, g_abs: f64) -> Self {
         let rescale_s = p.prep_rescale_ms * 1e-3;
-        let per_block = ((p.prep_window_ms / p.prep_rescale_ms / BLOCKS_PER_WINDOW as f64).round()
-            as usize)
-            .max(1);
-        let per_window = per_block * BLOCKS_PER_WINDOW;
+        let per_window = p.prep_window_steps();
         let max_steps = ((p.prep_max_ms / p.prep_rescale_ms).round() as usize).max(per_window);
-        let mut block = template.clone();
-        block.restart(0.0);
+        let mut window = template.clone();
+        window.restart(0.0);
         Self {
             rescale_s,
-            per_block,
+            per_window,
             max_steps,
             v_rms: p.v_rms_m_s,
             d0: p.d0_mm * 1e-3,
             g_abs,
             steps: 0,
-            window: block.clone(),
-            block,
-            blocks: Vec::new(),
+            window,
             prev: None,
             prev2: None,
             windows: 0,
@@ -273,29 +267,21 @@ impl Prep {
         engine: &mut PileEngine,
         csv: &mut CsvOut,
     ) -> Result<PrepStep, CompareError> {
-        let per_window = self.per_block * BLOCKS_PER_WINDOW;
         loop {
             self.steps += 1;
             let t = self.time();
             let mut obs = Obs {
-                block: &mut self.block,
                 window: &mut self.window,
                 collisions: &mut self.collisions,
             };
             engine.run_until(t, &mut obs, &|e| CompareError::Engine(e))?;
             let snap = engine.snapshot();
-            self.block.sample(&snap, self.g_abs);
             self.window.sample(&snap, self.g_abs);
             let v2 = fluctuation_v2(&snap);
             if v2 > 0.0 && self.v_rms > 0.0 {
                 engine.scale_fluctuations(self.v_rms / v2.sqrt())?;
             }
-            if self.steps.is_multiple_of(self.per_block) {
-                let yy = self.block.stress(t).iter().map(|s| s.yy).collect();
-                self.blocks.push(yy);
-                self.block.restart(t);
-            }
-            if self.steps.is_multiple_of(per_window) {
+            if self.steps.is_multiple_of(self.per_window) {
                 return self.end_window(t, &snap, csv);
             }
         }
@@ -308,8 +294,11 @@ impl Prep {
         csv: &mut CsvOut,
     ) -> Result<PrepStep, CompareError> {
         self.windows += 1;
-        let stats = window_stats(&self.blocks);
         let stress = self.window.stress(t);
+        let stats = WindowStats {
+            mean: stress.iter().map(|s| s.yy).collect(),
+            err: stress.iter().map(|s| s.yy_noise).collect(),
+        };
         let slices = self.window.slices();
         let use_k = counted(&slices, pile_top(snap), self.d0);
         let t_ms = t * 1e3;
@@ -331,7 +320,7 @@ impl Prep {
         let done = agrees && self.agreed && far <= CHI2_MAX;
         let chi2 = if done { near.max(far) } else { near };
         self.agreed = agrees;
-        if !done && self.steps + self.per_block * BLOCKS_PER_WINDOW > self.max_steps {
+        if !done && self.steps + self.per_window > self.max_steps {
             return Err(CompareError::NotStationary {
                 t_ms,
                 windows: self.windows,
@@ -385,7 +374,6 @@ impl Prep {
             }
         });
         self.prev2 = self.prev.replace(stats);
-        self.blocks.clear();
         self.window.restart(t);
         Ok(match report {
             Some(r) => PrepStep::Done(Box::new(r)),
@@ -405,6 +393,7 @@ fn mean_slice(a: &SliceStress, b: &SliceStress) -> SliceStress {
         xy: m(a.xy, b.xy),
         yy_kinetic: m(a.yy_kinetic, b.yy_kinetic),
         weight: m(a.weight, b.weight),
+        yy_noise: 0.5 * a.yy_noise.hypot(b.yy_noise),
         collisions: a.collisions + b.collisions,
     }
 }
@@ -467,23 +456,6 @@ pub const STRESS_COLUMNS: [&str; 11] = [
     "counted",
 ];
 
-/// Mean and standard error of the mean over blocks, per slice.
-fn window_stats(blocks: &[Vec<f64>]) -> WindowStats {
-    let n = blocks.first().map_or(0, Vec::len);
-    let nb = blocks.len() as f64;
-    let mut mean = vec![0.0; n];
-    let mut err = vec![f64::NAN; n];
-    for k in 0..n {
-        let m = blocks.iter().map(|b| b[k]).sum::<f64>() / nb;
-        mean[k] = m;
-        if blocks.len() > 1 {
-            let var = blocks.iter().map(|b| (b[k] - m).powi(2)).sum::<f64>() / (nb - 1.0);
-            err[k] = (var / nb).sqrt();
-        }
-    }
-    WindowStats { mean, err }
-}
-
 /// `chi2` per counted slice of two windows' profiles; infinite when no
 /// slice counts or an error is zero where the means differ.
 fn chi2(a: &WindowStats, b: &WindowStats, use_k: &[bool]) -> f64 {
@@ -544,13 +516,5 @@ mod tests {
         // Top at 6 mm, d0 = 1 mm: slices wholly in [0, 3 mm] count.
         let c = counted(&s, 6e-3, 1e-3);
         assert_eq!(c, vec![false, false, true, true, true, false, false, false]);
-    }
-
-    #[test]
-    fn block_statistics() {
-        let w = window_stats(&[vec![1.0], vec![3.0]]);
-        assert_eq!(w.mean, vec![2.0]);
-        // Sample variance 2, standard error sqrt(2 / 2) = 1.
-        assert_eq!(w.err, vec![1.0]);
     }
 }
