@@ -448,6 +448,81 @@ mod tests {
         assert!(dilution_bands(&column(&[]), &phi, &s, &BandParams::default()).is_empty());
     }
 
+    /// A 4 m wide pipe of ten 1 m slices, four disks per slice (one per
+    /// column), hot (activity 50, stress 10) in slices 4 to 7, cold (1, 1)
+    /// elsewhere; the hot band falls at `v_hot`, everything else at -0.5.
+    fn banded(v_hot: f64) -> (Snapshot, Vec<u32>, Vec<f64>) {
+        let mut s = Snapshot::default();
+        let mut act = Vec::new();
+        for k in 0..10 {
+            for c in 0..4 {
+                let hot = (4..8).contains(&k);
+                s.id.push(s.pos.len());
+                s.pos.push(Vec2::new(c as f64 + 0.5, k as f64 + 0.5));
+                s.vel.push(Vec2::new(0.0, if hot { v_hot } else { -0.5 }));
+                s.spin.push(if (k + c) % 2 == 0 { 1.0 } else { -1.0 });
+                s.radius.push(0.5);
+                s.mass.push(1.0);
+                act.push(if hot { 50 } else { 1 });
+            }
+        }
+        let sigma = (0..10)
+            .map(|k| if (4..8).contains(&k) { 10.0 } else { 1.0 })
+            .collect();
+        (s, act, sigma)
+    }
+
+    #[test]
+    fn a_hot_band_falling_slower_than_below_is_an_arch() {
+        let pipe = Pipe::new(0.0, 4.0);
+        let sl = Slices {
+            y0: 0.0,
+            dy: 1.0,
+            n: 10,
+        };
+        let phi = vec![0.8; 10];
+        let (s, act, sigma) = banded(-0.1);
+        let a = find_arch(
+            &s,
+            &act,
+            &pipe,
+            &sl,
+            &phi,
+            &sigma,
+            1.0,
+            0.05,
+            &ArchParams::default(),
+        )
+        .expect("an arch");
+        assert_eq!((a.y_lo, a.y_hi), (4.0, 8.0));
+        assert_eq!((a.activity, a.sigma_yy), (50.0, 10.0));
+        // Mass-weighted means of 16 and 12 equal values: round-off only.
+        assert!((a.v_y + 0.1).abs() < 1e-15 && (a.v_y_below + 0.5).abs() < 1e-15);
+        // Touching neighbours with opposite spins: perfectly alternating.
+        assert_eq!(a.spin, Some(-1.0));
+        // Falling as fast as the disks below, or faster: no arch.
+        let (s, act, sigma) = banded(-0.5);
+        assert!(find_arch(
+            &s,
+            &act,
+            &pipe,
+            &sl,
+            &phi,
+            &sigma,
+            1.0,
+            0.05,
+            &ArchParams::default()
+        )
+        .is_none());
+        // Too thin (three diameters required): no arch.
+        let ap = ArchParams {
+            min_height_d0: 5.0,
+            ..ArchParams::default()
+        };
+        let (s, act, sigma) = banded(-0.1);
+        assert!(find_arch(&s, &act, &pipe, &sl, &phi, &sigma, 1.0, 0.05, &ap).is_none());
+    }
+
     #[test]
     fn the_front_runs_at_the_speed_it_was_given() {
         let s = Slices {
