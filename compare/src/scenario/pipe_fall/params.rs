@@ -603,6 +603,12 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
             F64(|p| &mut p.prep_rescale_ms, Range::closed(1e-3, 100.0)),
         ),
         p(
+            "prep_max",
+            Unit::Ms,
+            "cap on the dynamic preparation's length",
+            F64(|p| &mut p.prep_max_ms, Range::closed(0.01, 1e6)),
+        ),
+        p(
             "engine",
             Unit::None,
             "engine: ed (event-driven), dem (soft-sphere reference) or both (and their comparison)",
@@ -625,12 +631,6 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
             Unit::None,
             "DEM time steps per contact duration",
             F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
-        ),
-        p(
-            "prep_max",
-            Unit::Ms,
-            "cap on the dynamic preparation's length",
-            F64(|p| &mut p.prep_max_ms, Range::closed(0.01, 1e6)),
         ),
     ]
 }
@@ -703,11 +703,13 @@ impl PipeFallParams {
                         .into(),
                 );
             }
-            let rows = self.n as f64 / (self.width_mm / self.d0_mm).max(1.0);
+            // A row holds floor(L / d0) disks (20 in the paper's 20.2 mm).
+            let rows = self.n as f64 / (self.width_mm / self.d0_mm).floor().max(1.0);
             if rows < 5.0 {
                 return bad(format!(
-                    "prep = dynamic needs a pile of at least 5 rows (n = {} disks in width = {} mm make {rows:.1}), since the top 3 diameters are not counted and the rest must have slices to compare; use prep = geometric",
-                    self.n, self.width_mm
+                    "prep = dynamic needs a pile of at least 5 rows (n = {} disks in rows of floor(width / d0) = {} make {rows:.2}), since the top 3 diameters are not counted and the rest must have slices to compare; use prep = geometric",
+                    self.n,
+                    (self.width_mm / self.d0_mm).floor().max(1.0)
                 ));
             }
             if self.prep_max_ms < 3.0 * self.prep_window_ms {
