@@ -190,7 +190,23 @@ fn geometric_preparation_reproduces_the_outputs_of_before() {
 
 #[test]
 fn a_run_interrupted_during_the_preparation_resumes_bit_identical() {
-    let p = tall_small(4);
+    interrupted_and_resumed(tall_small(4));
+}
+
+#[test]
+fn a_dem_run_interrupted_during_the_preparation_resumes_bit_identical() {
+    // The soft-sphere reference through the same protocol: its exact
+    // checkpoint, the preparation's state and the fall's.
+    interrupted_and_resumed(PipeFallParams {
+        engine: compare::scenario::pipe_fall::params::EngineKind::Dem,
+        ..tall_small(2)
+    });
+}
+
+/// Runs `p` whole, and again stopped at its first checkpoint (during the
+/// preparation) and resumed checkpoint by checkpoint; the outputs must be
+/// the same bytes.
+fn interrupted_and_resumed(p: PipeFallParams) {
     let whole = tempfile::tempdir().unwrap();
     run(&p, whole.path(), &()).unwrap();
     let cut = tempfile::tempdir().unwrap();
