@@ -554,3 +554,51 @@ fn the_neighbour_searches_give_the_same_pipe_fall() {
     // below any physical difference.
     assert!((e[0] - e[1]).abs() < 1e-12 * e[0], "{e:?}");
 }
+
+#[test]
+fn converge_pipe_fall_runs_both_engines_at_each_contact_duration() {
+    // A small pipe (200 disks, 5.2 mm, 10 ms) at two DEM contact
+    // durations; converge sets engine = both itself.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let o = compare(&[
+        "converge",
+        "pipe-fall",
+        "--tc",
+        "1e-4,3e-5",
+        "--set",
+        "n=200",
+        "--set",
+        "width=5.2",
+        "--set",
+        "t_end=10",
+        "--quiet",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let order = |obs: &str| {
+        j["orders"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["observable"] == obs && r["kind"] == "max_abs_err")
+            .and_then(|r| r["order"].as_f64())
+            .unwrap_or_else(|| panic!("no order for {obs}: {j}"))
+    };
+    // At dem_t_c = 1e-4 s a contact lasts a tenth of a millisecond, ten
+    // times the ED's fastest collision intervals, and the DEM's pile lags
+    // by 0.08 mm more than the ED's at 10 ms (six times the ED's own seed
+    // spread, tests/pipe_fall_both.rs); at 3e-5 s that gap has closed to
+    // the spread. So the lag's and the wall layer's discrepancies shrink:
+    // a positive order (measured 3.5 and 1.3).
+    assert!(order("com_lag") > 0.0, "{j}");
+    assert!(order("vy_wall") > 0.0, "{j}");
+    for t in ["tc_1e-4", "tc_3e-5"] {
+        assert!(out.join(t).join("metrics.csv").exists(), "{t}");
+        assert!(out.join(t).join("dem").join("summary.csv").exists(), "{t}");
+    }
+    assert!(out.join("converge.csv").exists());
+}

@@ -131,6 +131,13 @@ pub trait Scenario: Sync {
     fn dem_t_c_key(&self) -> Option<&'static str> {
         None
     }
+
+    /// Settings `compare converge` applies before the user's (a scenario
+    /// that runs one engine by default says here how to run both); none
+    /// by default.
+    fn converge_settings(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
 }
 
 /// A scenario that compares engines and returns a [`Comparison`]; the

@@ -162,6 +162,37 @@ impl Scenario for PipeFall {
         let r = run(&p, out, progress)?;
         Ok(r.summary())
     }
+
+    /// With `engine = both`, the comparison of the two engines (series
+    /// and metrics); otherwise the plain run's summary.
+    fn run_comparison(
+        &self,
+        settings: &[(String, String)],
+        out: &Path,
+        progress: &dyn Progress,
+    ) -> Result<crate::harness::Comparison, CompareError> {
+        let p = Self::params_from(settings)?;
+        if p.engine == params::EngineKind::Both {
+            return both::run_both(&p, out, progress);
+        }
+        let r = run(&p, out, progress)?;
+        Ok(crate::harness::Comparison::from_summary(
+            self.name(),
+            p.to_toml()?,
+            r.summary(),
+        ))
+    }
+
+    /// `compare converge pipe-fall --tc ...` varies the DEM's contact
+    /// duration; the runs compare both engines (`engine = both` is set
+    /// for them).
+    fn dem_t_c_key(&self) -> Option<&'static str> {
+        Some("dem_t_c")
+    }
+
+    fn converge_settings(&self) -> Vec<(String, String)> {
+        vec![("engine".into(), "both".into())]
+    }
 }
 
 /// Collects what the engine reports between samples.
