@@ -48,7 +48,7 @@ use scene::{CollisionRecord, Partner, Snapshot, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// The stress of one slice over one window.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SliceStress {
     /// Centre height of the slice, m.
     pub y: f64,

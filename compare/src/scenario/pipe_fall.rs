@@ -1402,11 +1402,7 @@ impl<'a> Run<'a> {
         // window (the pile as it was when the bottom went).
         rec.stress.sample(&snap, g.length());
         let rows: Vec<(SliceStress, f64, bool)> = match (&st.prep_report, t == 0.0) {
-            (Some(r), true) => r
-                .profile
-                .iter()
-                .map(|&(s, e, c)| (s.into(), e, c))
-                .collect(),
+            (Some(r), true) => r.profile.to_vec(),
             _ => rec
                 .stress
                 .stress(t)
@@ -1519,16 +1515,13 @@ impl<'a> Run<'a> {
         opts: &RunOptions<'_>,
     ) -> Result<Option<(f64, PathBuf, bool)>, CompareError> {
         let every = opts.checkpoint_every_ms;
-        // The first multiple of the interval after `tm` (times within a
-        // picosecond of a multiple count as on it).
-        let next_after = |tm: f64| every.map(|dt| ((tm + 1e-9) / dt).floor() * dt + dt);
         let mut written = 0;
         // The dynamic preparation, window by window, with checkpoints at
         // window ends on the preparation's own clock.
         if let Some(prep) = &self.state.prep {
             let mut next_checkpoint = match prep.time() {
                 0.0 => every,
-                t => next_after(t * 1e3),
+                t => next_after(every, t * 1e3),
             };
             loop {
                 let Self {
@@ -1542,15 +1535,10 @@ impl<'a> Run<'a> {
                 };
                 match prep.advance(engine, &mut outs.stress)? {
                     prep::PrepStep::Window(tm) => {
-                        let stop = opts.stop.is_some_and(|s| s.load(Ordering::SeqCst));
-                        let due = next_checkpoint.is_some_and(|tc| tm + 1e-9 >= tc);
-                        if stop || due {
-                            let path = self.checkpoint(tm, opts)?;
-                            written += 1;
-                            next_checkpoint = next_after(tm);
-                            if stop || opts.stop_after_checkpoints.is_some_and(|n| written >= n) {
-                                return Ok(Some((tm, path, true)));
-                            }
+                        if let Some(path) =
+                            self.checkpoint_point(tm, opts, &mut next_checkpoint, &mut written)?
+                        {
+                            return Ok(Some((tm, path, true)));
                         }
                     }
                     prep::PrepStep::Done(report) => {
@@ -1563,7 +1551,7 @@ impl<'a> Run<'a> {
         }
         let mut next_checkpoint = match self.state.next {
             0 => every,
-            k => next_after(self.setup.schedule[k - 1]),
+            k => next_after(every, self.setup.schedule[k - 1]),
         };
         while !self.done() {
             let tm = self.sample(exporters)?;
@@ -1571,18 +1559,36 @@ impl<'a> Run<'a> {
             if self.done() {
                 break;
             }
-            let stop = opts.stop.is_some_and(|s| s.load(Ordering::SeqCst));
-            let due = next_checkpoint.is_some_and(|tc| tm + 1e-9 >= tc);
-            if stop || due {
-                let path = self.checkpoint(tm, opts)?;
-                written += 1;
-                next_checkpoint = next_after(tm);
-                if stop || opts.stop_after_checkpoints.is_some_and(|n| written >= n) {
-                    return Ok(Some((tm, path, false)));
-                }
+            if let Some(path) =
+                self.checkpoint_point(tm, opts, &mut next_checkpoint, &mut written)?
+            {
+                return Ok(Some((tm, path, false)));
             }
         }
         Ok(None)
+    }
+
+    /// At a sample or window end `tm` (ms): writes a checkpoint if one is
+    /// due (`next`, moved on to the following one) or a stop was asked
+    /// for, counting it in `written`; returns its path if the run must
+    /// stop now.
+    fn checkpoint_point(
+        &mut self,
+        tm: f64,
+        opts: &RunOptions<'_>,
+        next: &mut Option<f64>,
+        written: &mut usize,
+    ) -> Result<Option<PathBuf>, CompareError> {
+        let stop = opts.stop.is_some_and(|s| s.load(Ordering::SeqCst));
+        let due = next.is_some_and(|tc| tm + 1e-9 >= tc);
+        if !(stop || due) {
+            return Ok(None);
+        }
+        let path = self.checkpoint(tm, opts)?;
+        *written += 1;
+        *next = next_after(opts.checkpoint_every_ms, tm);
+        let enough = opts.stop_after_checkpoints.is_some_and(|n| *written >= n);
+        Ok((stop || enough).then_some(path))
     }
 
     /// Protocol step 4: crack tracks, figures, summary and timing; removes
@@ -1718,12 +1724,7 @@ impl<'a> Run<'a> {
         let finite_max =
             |v: &mut dyn Iterator<Item = f64>| v.filter(|x| x.is_finite()).fold(0.0, f64::max);
         let stress_max = match &st.prep_report {
-            Some(r) => finite_max(
-                &mut r
-                    .profile
-                    .iter()
-                    .map(|(s, _, _)| SliceStress::from(*s).weight),
-            ),
+            Some(r) => finite_max(&mut r.profile.iter().map(|(s, _, _)| s.weight)),
             None => finite_max(&mut st.stress_values.iter().flatten().copied()),
         };
         let stress_st = SpaceTime {
@@ -1801,6 +1802,13 @@ impl<'a> Run<'a> {
         remove_checkpoint(out)?;
         Ok(result)
     }
+}
+
+/// The first multiple of the checkpoint interval `every` (ms) after `tm`
+/// (ms; times within a picosecond of a multiple count as on it); `None`
+/// without an interval.
+fn next_after(every: Option<f64>, tm: f64) -> Option<f64> {
+    every.map(|dt| ((tm + 1e-9) / dt).floor() * dt + dt)
 }
 
 /// Median of counts (mean of the two middle ones for an even count; NaN

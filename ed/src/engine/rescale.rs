@@ -21,37 +21,20 @@ impl Engine {
     /// `> 0`) at the current time and re-predicts every disk. Collision
     /// counts and last-collision times (the TC model) are kept.
     pub fn scale_velocities(&mut self, factor: f64) -> Result<(), EdError> {
-        if !(factor > 0.0 && factor.is_finite()) {
-            return Err(EdError::Param {
-                param: "velocity scale factor",
-                value: factor,
-                expected: "a finite factor > 0",
-            });
-        }
-        let n = self.props.len();
-        for i in 0..n {
-            if !self.active[i] {
-                continue;
-            }
-            self.advance(i);
-            self.kin[i].vel *= factor;
-            self.props[i].spin *= factor;
-            self.kin[i].version = self.kin[i].version.wrapping_add(1);
-        }
-        for i in 0..n {
-            if self.active[i] {
-                self.predict(i)?;
-            }
-        }
-        Ok(())
+        self.rescale(factor, false).map(|_| ())
     }
 
     /// Multiplies every active disk's velocity relative to the
-    /// mass-weighted mean velocity of the active disks, `v -> u + factor (v
-    /// - u)`, and its spin, by `factor` (finite, `> 0`) at the current time,
-    /// and re-predicts every disk. The total momentum is unchanged. Returns
-    /// the mean velocity `u`, m/s.
+    /// mass-weighted mean velocity `u` of the active disks, `v -> u + factor
+    /// (v - u)`, and its spin, by `factor` (finite, `> 0`) at the current
+    /// time, and re-predicts every disk. The total momentum is unchanged.
+    /// Returns `u`, m/s.
     pub fn scale_fluctuations(&mut self, factor: f64) -> Result<Vec2, EdError> {
+        self.rescale(factor, true)
+    }
+
+    /// Both rescalings: about the mean velocity (returned) or about zero.
+    fn rescale(&mut self, factor: f64, about_mean: bool) -> Result<Vec2, EdError> {
         if !(factor > 0.0 && factor.is_finite()) {
             return Err(EdError::Param {
                 param: "velocity scale factor",
@@ -68,12 +51,22 @@ impl Engine {
                 p += self.props[i].mass * self.kin[i].vel;
             }
         }
-        let u = if m > 0.0 { p / m } else { Vec2::ZERO };
+        let u = if about_mean && m > 0.0 {
+            p / m
+        } else {
+            Vec2::ZERO
+        };
         for i in 0..n {
             if !self.active[i] {
                 continue;
             }
-            self.kin[i].vel = u + factor * (self.kin[i].vel - u);
+            // About zero exactly `v * factor` (the sign of a zero component
+            // kept), as before the mean-velocity variant existed.
+            self.kin[i].vel = if about_mean {
+                u + factor * (self.kin[i].vel - u)
+            } else {
+                self.kin[i].vel * factor
+            };
             self.props[i].spin *= factor;
             self.kin[i].version = self.kin[i].version.wrapping_add(1);
         }

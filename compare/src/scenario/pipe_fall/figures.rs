@@ -6,7 +6,6 @@ use super::prep::PrepReport;
 use crate::error::CompareError;
 use crate::harness::plot::plot;
 use crate::harness::{Curve, Observable, Series, Source};
-use crate::observables::stress::SliceStress;
 use crate::render::spacetime::{render_spacetime, SpaceTime, SpaceTimeStyle};
 use std::path::Path;
 
@@ -17,7 +16,6 @@ pub fn write_hydrostatic(r: &PrepReport, width: f64, path: &Path) -> Result<(), 
     let mut ed = Curve::empty(Source::Ed);
     let mut weight = Curve::empty(Source::Analytic);
     for &(s, _, counted) in &r.profile {
-        let s: SliceStress = s.into();
         if counted {
             ed.push(s.y * 1e3, s.yy * width);
             weight.push(s.y * 1e3, s.weight * width);

@@ -104,50 +104,7 @@ pub struct PrepReport {
     /// The stress profile of the last window (the pile at `t = 0`) with
     /// the statistical error of `sigma_yy`, Pa, and whether the slice
     /// counted ([`counted`]).
-    pub profile: Vec<(SavedSlice, f64, bool)>,
-}
-
-/// A [`SliceStress`] in a serializable form.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SavedSlice {
-    y: f64,
-    xx: f64,
-    yy: f64,
-    xy: f64,
-    yy_kinetic: f64,
-    weight: f64,
-    yy_noise: f64,
-    collisions: u64,
-}
-
-impl From<SliceStress> for SavedSlice {
-    fn from(s: SliceStress) -> Self {
-        Self {
-            y: s.y,
-            xx: s.xx,
-            yy: s.yy,
-            xy: s.xy,
-            yy_kinetic: s.yy_kinetic,
-            weight: s.weight,
-            yy_noise: s.yy_noise,
-            collisions: s.collisions,
-        }
-    }
-}
-
-impl From<SavedSlice> for SliceStress {
-    fn from(s: SavedSlice) -> Self {
-        Self {
-            y: s.y,
-            xx: s.xx,
-            yy: s.yy,
-            xy: s.xy,
-            yy_kinetic: s.yy_kinetic,
-            weight: s.weight,
-            yy_noise: s.yy_noise,
-            collisions: s.collisions,
-        }
-    }
+    pub profile: Vec<(SliceStress, f64, bool)>,
 }
 
 /// One finished window: mean and error of `sigma_yy` per slice.
@@ -181,7 +138,7 @@ pub struct Prep {
     /// The last comparison of two windows agreed.
     agreed: bool,
     /// The stress of the previous window.
-    prev_stress: Option<Vec<SavedSlice>>,
+    prev_stress: Option<Vec<SliceStress>>,
 }
 
 /// What one call of [`Prep::advance`] reached.
@@ -328,9 +285,7 @@ impl Prep {
                 chi2_max: CHI2_MAX,
             });
         }
-        let prev_stress = self
-            .prev_stress
-            .replace(stress.iter().map(|&s| s.into()).collect());
+        let prev_stress = self.prev_stress.replace(stress.clone());
         let report = done.then(|| {
             // The stress at t = 0: the mean of the last two windows, which
             // agree, with the error of that mean.
@@ -344,9 +299,7 @@ impl Prep {
                 .iter()
                 .zip(&prev_stress)
                 .zip(stats.err.iter().zip(&prev_err))
-                .map(|((a, &b), (ea, eb))| {
-                    (mean_slice(a, &b.into()), 0.5 * (ea * ea + eb * eb).sqrt())
-                })
+                .map(|((a, b), (ea, eb))| (mean_slice(a, b), 0.5 * ea.hypot(*eb)))
                 .unzip();
             let (max_err, n) = hydrostatic_error(&stress, &use_k);
             let max_z = stress
@@ -369,7 +322,7 @@ impl Prep {
                     .iter()
                     .zip(&err)
                     .zip(&use_k)
-                    .map(|((s, &e), &c)| ((*s).into(), e, c))
+                    .map(|((s, &e), &c)| (*s, e, c))
                     .collect(),
             }
         });
