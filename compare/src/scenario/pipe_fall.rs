@@ -1535,6 +1535,9 @@ impl<'a> Run<'a> {
                 };
                 match prep.advance(engine, &mut outs.stress)? {
                     prep::PrepStep::Window(tm) => {
+                        // The fall has not begun: its clock shows 0, the
+                        // events counter moves.
+                        progress.update(0.0, self.setup.t_end, self.engine.events());
                         if let Some(path) =
                             self.checkpoint_point(tm, opts, &mut next_checkpoint, &mut written)?
                         {
