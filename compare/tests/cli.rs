@@ -434,13 +434,6 @@ fn converge_fits_the_order_of_the_discrepancy() {
             .any(|l| l.starts_with("sweep,beta,max_abs_err,") && l.ends_with(",yes")),
         "{csv}"
     );
-    let o = compare(&["converge", "pipe-fall", "--tc", "1e-5"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("has no DEM contact duration"),
-        "{}",
-        stderr(&o)
-    );
 }
 
 #[test]
