@@ -8,7 +8,7 @@
 //! - `ed::collisions/gas_phi0.5_n{1024,99856,1000000}`: the same gas at
 //!   other sizes (the scaling series), and `ed::collisions/gas_phi0.7_n10000`:
 //!   the dense gas.
-//! - `ed::events/pipe_n1600_5ms`: the seed paper's pipe (physics.md section
+//! - `ed::events/pipe_n1600_5ms`: the seed paper's pipe (docs/model.md section
 //!   5): 1600 disks from `scene::packing` (width 20.2 d0, d0 = 1 mm,
 //!   w0 = 0.2 mm, Fig. 1 materials), the first 5 ms after the bottom is
 //!   removed, TC off (the run does not collapse in that time). Each sample

@@ -1,7 +1,7 @@
 //! `binary-collision` at its default size (18 impact angles, 0 to 85 deg):
 //! the event-driven engine applies Walton's rule to round-off, and the
 //! DEM's deviations stay within what the soft-contact physics explains
-//! (physics.md sections 3 and 6; docs/validation.md). Bounds carry their
+//! (docs/model.md sections 3 and 6; docs/validation.md). Bounds carry their
 //! reason; the measured values are quoted.
 
 use compare::harness::{Comparison, Curve, MetricKind, Source};

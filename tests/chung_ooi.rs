@@ -1,5 +1,5 @@
 //! Chung & Ooi's particle-impact benchmarks (Granular Matter 13, 643
-//! (2011); physics.md section 8) with glass disks (eps 0.97, mu 0.092,
+//! (2011); docs/model.md section 8) with glass disks (eps 0.97, mu 0.092,
 //! beta0 0.44; Walton sticks up to 20.7 deg). The event-driven engine is
 //! Walton's rule to round-off in all eight; the DEM's normal impacts last
 //! `t_c` and peak at the damped oscillator's overlap; its restitutions

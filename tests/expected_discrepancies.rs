@@ -1,6 +1,6 @@
 //! Where the models legitimately differ, and by how much at least.
 //!
-//! Each case is a discrepancy that the physics predicts (physics.md
+//! Each case is a discrepancy that the physics predicts (docs/model.md
 //! sections 4, 6 and 7; docs/validation.md): it is asserted to stay ABOVE
 //! a floor, with the reason. If one of these starts to agree, something
 //! changed in an engine or in the harness (a model that should not be

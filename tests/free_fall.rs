@@ -1,7 +1,7 @@
 //! `free-fall`: a disk thrown under gravity for 40 ms. The event-driven
 //! engine moves on the exact parabola and the DEM's velocity Verlet is
 //! exact for a constant force, so both agree with
-//! `r0 + v0 t + g t^2 / 2` to round-off (physics.md section 2). rapier's
+//! `r0 + v0 t + g t^2 / 2` to round-off (docs/model.md section 2). rapier's
 //! own integrator lags by `g t dt / 8` (symplectic Euler over four
 //! substeps): asserted as a measured fact in
 //! `tests/expected_discrepancies.rs`.

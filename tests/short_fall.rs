@@ -207,7 +207,7 @@ fn long_dem_contacts_hold_the_pile_back() {
 #[ignore = "about 15 s of DEM on two cores; run with --ignored"]
 fn dem_lag_shrinks_with_the_contact_duration() {
     // The same paired lag at four DEM contact durations, 16 seeds each:
-    // hard-disk behaviour is the limit t_c -> 0 (physics.md section 6), so
+    // hard-disk behaviour is the limit t_c -> 0 (docs/model.md section 6), so
     // the excess lag of the soft pile must fall from 1e-4 s to 3e-6 s.
     let lag = |t_c: f64| {
         let p = ShortFallParams {

@@ -1,7 +1,7 @@
 //! `stack`: five disks released a nanometre apart on a floor. Hard disks
 //! (the event-driven engine with the TC model) stay put; soft disks (the
 //! DEM) sink to the closed-form static overlaps `n m g / k_w` on the floor
-//! and `(n - 1 - k) m g / k_n` between disks `k` and `k + 1` (physics.md
+//! and `(n - 1 - k) m g / k_n` between disks `k` and `k + 1` (docs/model.md
 //! section 6), which vanish as `t_c^2`. Bounds carry their reason;
 //! measured values are quoted.
 
@@ -67,7 +67,7 @@ fn hard_disks_stay_put_and_create_no_energy() {
 
 #[test]
 fn the_static_overlap_vanishes_as_t_c_squared() {
-    // Hard disks are the limit t_c -> 0 (physics.md section 6): the
+    // Hard disks are the limit t_c -> 0 (docs/model.md section 6): the
     // static overlaps scale as m g / k ~ g t_c^2, so the ED/DEM offset of
     // the lowest disk falls by (1e-5 / 1e-6)^2 = 100 (measured 0.4949 to
     // 0.00513 nm, order 1.98). Bound: more than 50, an order above 1.7.

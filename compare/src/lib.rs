@@ -9,7 +9,7 @@
 //!   that carry every parameter of their run;
 //! - [`checkpoint`]: checkpoint files, to resume a run bit for bit;
 //! - [`params`]: `key=value` parameter tables with units and ranges;
-//! - [`scenario`]: the experiments (`pipe-fall`: physics.md section 5);
+//! - [`scenario`]: the experiments (`pipe-fall`: docs/model.md section 5);
 //! - [`sweep`]: parameter grids run in parallel;
 //! - [`harness`]: ED/DEM/analytic series, discrepancy metrics, tables,
 //!   plots, JSON and the convergence study;

@@ -1,6 +1,6 @@
 //! Contact detection through rapier2d: its BVH broad phase and parry2d's
 //! narrow phase, run as a [`CollisionPipeline`] on colliders that have no
-//! rigid bodies (we integrate the motion ourselves, physics.md section 7).
+//! rigid bodies (we integrate the motion ourselves, docs/model.md section 7).
 //!
 //! The detection runs with a prediction distance `skin` and returns every
 //! pair whose surfaces are closer than it: a Verlet list. The engine repeats

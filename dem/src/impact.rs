@@ -1,10 +1,10 @@
-//! Binary-impact measurements (physics.md section 8, after Chung & Ooi 2011):
+//! Binary-impact measurements (docs/model.md section 8, after Chung & Ooi 2011):
 //! one disk against a flat wall, or two disks against each other, without
 //! gravity, at a given normal and tangential contact-point speed. The run
 //! goes until the contact has ended and reports the realised normal and
 //! tangential restitution, the contact duration and the rebound spin.
 //!
-//! Conventions of physics.md section 3: `n` points from the partner to the
+//! Conventions of docs/model.md section 3: `n` points from the partner to the
 //! disk, `t = (-n_y, n_x)`, the contact-point velocity is
 //! `v_c = (v_i - v_j) - (a_i w_i + a_j w_j) t`; realised
 //! `eps = -v_c'.n / v_c.n` and `beta = -v_c'.t / v_c.t`.
@@ -130,7 +130,7 @@ pub struct ImpactOutcome {
     pub steps: u64,
 }
 
-/// Walton's prediction of the tangential restitution (physics.md section 3):
+/// Walton's prediction of the tangential restitution (docs/model.md section 3):
 /// `min(beta0, -1 + mu (1 + eps) (1 + 1/q) / tan psi)`.
 pub fn walton_beta(m: &Material, tan_psi: f64) -> f64 {
     m.beta0

@@ -1,4 +1,4 @@
-//! The contact force law of the soft-sphere reference (physics.md section 6).
+//! The contact force law of the soft-sphere reference (docs/model.md section 6).
 //!
 //! Normal: a linear spring-dashpot on the overlap `delta`,
 //! `F_n = k_n delta + gamma_n d(delta)/dt` with
@@ -222,7 +222,7 @@ mod tests {
 
     /// The normal oscillator `m delta'' = -k delta - gamma delta'` has
     /// frequency `w = sqrt(k/m - eta^2) = pi / t_c` and decay
-    /// `exp(-eta t_c) = eps` (physics.md section 6).
+    /// `exp(-eta t_c) = eps` (docs/model.md section 6).
     #[test]
     fn normal_coefficients_give_t_c_and_eps() {
         for eps in [0.5, 0.9, 0.98, 1.0] {

@@ -1,5 +1,5 @@
 //! The soft-sphere DEM reference of the suite, on rapier2d-f64
-//! (physics.md sections 6 and 7).
+//! (docs/model.md sections 6 and 7).
 //!
 //! Two modes over one [`Engine`]:
 //!

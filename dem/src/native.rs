@@ -1,5 +1,5 @@
 //! The rapier-native mode: rapier2d's own `PhysicsPipeline` and impulse
-//! solver on the same scene (physics.md section 7).
+//! solver on the same scene (docs/model.md section 7).
 //!
 //! Each disk is a dynamic rigid body with a ball collider of the disk's mass
 //! (rapier then gives it `I = m a^2 / 2`, the solid disk); each wall a fixed

@@ -2,7 +2,7 @@
 //! mode and the few numerical knobs, each validated with its allowed range.
 //!
 //! The contact duration `t_c` fixes every stiffness and damping through the
-//! formulas of physics.md section 6; `dt = t_c / dt_fraction` follows. With
+//! formulas of docs/model.md section 6; `dt = t_c / dt_fraction` follows. With
 //! `k_n` proportional to the pair's reduced mass `m_ij`, `t_c` (and so the
 //! step) is the same for every pair, the smallest reduced mass included.
 
@@ -12,13 +12,13 @@ use serde::{Deserialize, Serialize};
 /// Which contact model drives the disks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum DemMode {
-    /// The granular soft-sphere model (physics.md section 6): rapier's
+    /// The granular soft-sphere model (docs/model.md section 6): rapier's
     /// collision detection finds the contacts, our linear spring-dashpot and
     /// Cundall-Strack laws give the forces, a velocity-Verlet integrator moves
     /// the disks. The default.
     #[default]
     SpringDashpot,
-    /// rapier2d's own impulse solver (physics.md section 7): restitution and
+    /// rapier2d's own impulse solver (docs/model.md section 7): restitution and
     /// friction coefficients, its contact softness made stiff. Measures how far
     /// a game-physics solver sits from the granular collision model.
     RapierNative,
@@ -35,7 +35,7 @@ impl DemMode {
 }
 
 /// How the Cundall-Strack spring is rescaled when the Coulomb cap acts
-/// (physics.md section 6; docs/dem.md, "Tangential rescale").
+/// (docs/model.md section 6; docs/dem.md, "Tangential rescale").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum TangentialRescale {
     /// Spring plus dashpot sit at the limit: `-k_t xi - gamma_t v_t = F_t`
@@ -83,7 +83,7 @@ pub enum TangentialMapping {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DemParams {
-    /// Contact duration `t_c` of a binary collision, s (physics.md section 6).
+    /// Contact duration `t_c` of a binary collision, s (docs/model.md section 6).
     /// Default `1e-5` s: for the pipe experiment's 1 mm glass disks at
     /// `~0.03 m/s` this is an overlap of `~1e-7 m` (1e-4 of a diameter).
     pub t_c: f64,

@@ -1,7 +1,7 @@
 //! The spring-dashpot engine: rapier finds the contacts, the law of
 //! [`crate::law`] gives the forces, velocity Verlet moves the disks.
 //!
-//! Integrator (velocity Verlet with a predicted velocity, physics.md
+//! Integrator (velocity Verlet with a predicted velocity, docs/model.md
 //! section 6 for the forces):
 //!
 //! ```text
@@ -30,7 +30,7 @@
 //!
 //! Partners: other disks (reduced mass `m_i m_j / (m_i + m_j)`), flat walls
 //! and wall disks (the immobile disks of rough walls), the last two of
-//! infinite mass and inertia (`m_ij = m_i`, physics.md section 3) with the
+//! infinite mass and inertia (`m_ij = m_i`, docs/model.md section 3) with the
 //! wall's law; a wall disk has the geometry of a disk that never moves.
 
 use crate::checkpoint::{invalid, Reader, Writer};

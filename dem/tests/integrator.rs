@@ -1,5 +1,5 @@
 //! The integrator's order (velocity Verlet with a predicted velocity for the
-//! dashpots, physics.md section 6; docs/dem.md "Integrator").
+//! dashpots, docs/model.md section 6; docs/dem.md "Integrator").
 
 use dem::{ContactSummary, DemParams, Engine, Observer};
 use scene::{Disk, Material, Rect, Scene, Vec2, Wall, GLASS_DENSITY};

@@ -1,4 +1,4 @@
-//! The rapier-native mode (physics.md section 7): rapier's own impulse
+//! The rapier-native mode (docs/model.md section 7): rapier's own impulse
 //! solver, restitution and friction coefficients, contact softness made
 //! stiff, on the binary collisions of the spring-dashpot tests. It reports
 //! realised eps and beta, whatever they are: that is the measurement.

@@ -1,7 +1,7 @@
 //! Normal impacts on a wall and between two disks (Chung & Ooi, Granular
 //! Matter 13, 643 (2011), tests 1-3 and 8): realised restitution and
 //! contact duration of the spring-dashpot model against the targets `eps`
-//! and `t_c` it was built from (physics.md section 6).
+//! and `t_c` it was built from (docs/model.md section 6).
 //!
 //! Each figure is the worst over eight onset phases (where inside a time
 //! step the contact begins), since the discretisation error depends on it.

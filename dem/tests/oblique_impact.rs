@@ -1,5 +1,5 @@
 //! Oblique impacts (Chung & Ooi 2011, tests 4-5): the realised tangential
-//! restitution `beta` against Walton's three-parameter model (physics.md
+//! restitution `beta` against Walton's three-parameter model (docs/model.md
 //! section 3), `beta = min(beta0, -1 + mu (1 + eps)(1 + 1/q) / tan psi)`.
 //!
 //! The spring-dashpot contact is not Walton's instantaneous collision: the
@@ -100,7 +100,7 @@ fn sliding_follows_walton_between_disks() {
 }
 
 /// The rescale that puts the spring alone at the Coulomb limit (the
-/// shorthand of physics.md section 6) lets the dashpot charge the spring
+/// shorthand of docs/model.md section 6) lets the dashpot charge the spring
 /// when it alone pushes the trial force over the cap, early in the impact:
 /// measured beta = 1.10 at tan psi = 0.3 and t_c/dt = 200 (0.51 at 50: it
 /// does not converge), above 1, where the default (spring plus dashpot at

@@ -1,5 +1,5 @@
 //! A disk resting on the bottom settles to the analytic overlap
-//! `delta = m g / k_n`, `k_n = m (pi^2 + ln^2 eps_w) / t_c^2` (physics.md
+//! `delta = m g / k_n`, `k_n = m (pi^2 + ln^2 eps_w) / t_c^2` (docs/model.md
 //! section 6 with `m_ij = m_i` for a wall); and a column of disks carries
 //! the weight above each contact.
 

@@ -1,5 +1,5 @@
 //! Rough walls: wall disks are immobile partners of infinite mass and
-//! inertia with their wall's material (physics.md section 3; DEM mapping of
+//! inertia with their wall's material (docs/model.md section 3; DEM mapping of
 //! section 6 with `m_ij = m_i`, as for flat walls), reported as their wall.
 //!
 //! Binary impacts against a wall disk (normal restitution, Walton's sliding
@@ -110,7 +110,7 @@ fn normal_impact_on_a_wall_disk_gives_eps() {
 }
 
 /// Oblique impact in sliding against Walton's `-1 + mu (1 + eps) 3 /
-/// tan psi` (physics.md section 3 with `m_ij = m_i`). As between two disks,
+/// tan psi` (docs/model.md section 3 with `m_ij = m_i`). As between two disks,
 /// the normal turns while the disk slides over the wall disk's rim, by about
 /// `v_t t_c / (a + a_w)`; at `v_n = 0.01 m/s` that is below 1e-3 rad and
 /// the disk-pair bound 5e-3 of tests/oblique_impact.rs applies. Measured:

@@ -8,8 +8,8 @@
 //!    counter; a changed counter means the partner's trajectory changed, the
 //!    event is stale, and the particle is re-predicted instead);
 //! 3. bring the particles involved up to date (each carries its own time:
-//!    delayed state update, physics.md section 2);
-//! 4. process: Walton's rule ([`crate::rules`], physics.md section 3) with
+//!    delayed state update, docs/model.md section 2);
+//! 4. process: Walton's rule ([`crate::rules`], docs/model.md section 3) with
 //!    the TC model (section 4), a cell crossing, or an exit;
 //! 5. re-predict the particles involved ([`crate::predict`]) and reschedule.
 //!
@@ -24,7 +24,7 @@
 //! half-width `delta` around their last rebuild positions (the distance
 //! from `c_i - c_j` to `[-2 delta, 2 delta]^2` below `a_i + a_j`). With
 //! lists the crossing is replaced by the shell exit (the same
-//! interval-exit problem, physics.md section 2), at which the list is
+//! interval-exit problem, docs/model.md section 2), at which the list is
 //! rebuilt from a grid of shell centres and only the new entries are
 //! evaluated. Disks are numbered inside in Morton order of their cells
 //! ([`crate::EdParams::renumber`]); the API speaks scene indices.
@@ -1205,7 +1205,7 @@ impl Engine {
         self.extrapolate::<true>(&self.kin[i])
     }
 
-    /// Free flight from the particle's own time to now (physics.md section
+    /// Free flight from the particle's own time to now (docs/model.md section
     /// 2); `G = false` skips the gravity terms (only used when `g = 0`).
     #[inline(always)]
     fn extrapolate<const G: bool>(&self, k: &Kin) -> (Vec2, Vec2) {
@@ -2053,7 +2053,7 @@ impl Engine {
     }
 }
 
-/// Free flight of `k` from its own time to `now` (physics.md section 2):
+/// Free flight of `k` from its own time to `now` (docs/model.md section 2):
 /// position and velocity; `G = false` skips the gravity terms (only used
 /// when `g = 0`).
 #[inline(always)]
@@ -2077,7 +2077,7 @@ fn body_of(k: &Kin, p: &Props) -> Body {
     }
 }
 
-/// The TC model (physics.md section 4): elastic and smooth if any of the
+/// The TC model (docs/model.md section 4): elastic and smooth if any of the
 /// colliding disks collided less than `t_c` ago, else `m`.
 #[inline(always)]
 fn tc_material<const K: usize>(m: Material, t_c: f64, now: f64, disks: [&Props; K]) -> Material {

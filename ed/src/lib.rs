@@ -1,5 +1,5 @@
 //! The event-driven (ED) engine for hard, inelastic, rough disks under
-//! gravity (`../shared/physics.md` sections 1-4; design in `docs/ed.md`).
+//! gravity (`docs/model.md` sections 1-4; design in `docs/ed.md`).
 //!
 //! Build an [`Engine`] from a [`scene::Scene`] and [`EdParams`], then
 //! [`Engine::step`] (one event) or [`Engine::run_until`] a time; read the

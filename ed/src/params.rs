@@ -70,7 +70,7 @@ impl Neighbours {
 }
 
 /// The collapse guard: stops a run whose event rate runs away (inelastic
-/// collapse, physics.md section 4) instead of letting it hang.
+/// collapse, docs/model.md section 4) instead of letting it hang.
 ///
 /// The run is cut into windows of `window_events_per_particle * N_active`
 /// events (at least 64); at the end of each window the mean rate
@@ -108,7 +108,7 @@ impl Default for CollapseGuard {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EdParams {
-    /// Contact duration of the TC model, s (physics.md section 4): a
+    /// Contact duration of the TC model, s (docs/model.md section 4): a
     /// collision is elastic and smooth when either partner collided less
     /// than `t_c` ago (for walls: when the disk did). `0` switches the TC
     /// model off. Default `0`.

@@ -1,12 +1,12 @@
 //! Event-time prediction: pure functions of the free-flight state.
 //!
 //! Between events a disk moves on a parabola, `r(t) = r0 + v0 t + g t^2/2`
-//! (physics.md section 2). Every function here returns the time *from now*
+//! (docs/model.md section 2). Every function here returns the time *from now*
 //! (`>= 0`) until the event, or `None` if it never happens.
 //!
 //! - **Pairs.** All disks feel the same `g`, so the relative motion is a
 //!   straight line and contact solves `|dr + dv t|^2 = s^2`. We use the
-//!   cancellation-free root of physics.md section 2,
+//!   cancellation-free root of docs/model.md section 2,
 //!   `t = (|dr|^2 - s^2) / (-b + sqrt(b^2 - |dv|^2 (|dr|^2 - s^2)))`,
 //!   `b = dr.dv`, and its round-off rule (Bannerman, Strobl, Formella and
 //!   Pöschel, Comp. Part. Mech. 1, 191 (2014)): a pair found overlapping

@@ -1,4 +1,4 @@
-//! Walton's three-parameter collision rule (physics.md section 3): pure
+//! Walton's three-parameter collision rule (docs/model.md section 3): pure
 //! functions from the pre-collision to the post-collision state.
 //!
 //! Pair `i, j` with unit normal `n` (from `j` towards `i`) and tangent
@@ -85,7 +85,7 @@ pub fn tangential_restitution(m: &Material, vn_abs: f64, vt_abs: f64) -> (f64, b
     }
 }
 
-/// Energy dissipated by a collision (physics.md section 3), J.
+/// Energy dissipated by a collision (docs/model.md section 3), J.
 #[inline]
 pub fn energy_loss(m_ij: f64, eps: f64, beta: f64, vn: f64, vt: f64) -> f64 {
     0.5 * m_ij

@@ -1,4 +1,4 @@
-//! One disk alone: free flight on the parabola of physics.md section 2 must
+//! One disk alone: free flight on the parabola of docs/model.md section 2 must
 //! be exact to round-off, and elastic smooth bounces (eps_w = 1,
 //! beta0_w = -1) must happen at the closed-form times.
 

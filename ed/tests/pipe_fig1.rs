@@ -1,4 +1,4 @@
-//! The seed paper's pipe (physics.md section 5, Fig. 1 parameters): 1600
+//! The seed paper's pipe (docs/model.md section 5, Fig. 1 parameters): 1600
 //! polydisperse disks from `scene::packing`, bottom removed at t = 0, the
 //! first 5 ms, with the TC model off and on.
 //! Long: `#[ignore]`d, run with

@@ -1,4 +1,4 @@
-//! Walton's rule (physics.md section 3), property-tested: the contact
+//! Walton's rule (docs/model.md section 3), property-tested: the contact
 //! velocities come out as `v_n' = -eps v_n`, `v_t' = -beta v_t` with beta
 //! from the sticking/sliding law, the spins and impulse as in the formulas,
 //! energy never increases and matches the closed form, linear momentum is
@@ -138,7 +138,7 @@ fn check_pair(c: Case, sticking: bool) -> Result<(), TestCaseError> {
         vt2,
         -beta * c.vt
     );
-    // Impulse and spins exactly as in physics.md 3.
+    // Impulse and spins exactly as in docs/model.md 3.
     let m_ij = c.i.mass * c.j.mass / (c.i.mass + c.j.mass);
     let t = tangent(c.n);
     let dp = -m_ij * (1.0 + c.m.eps) * c.vn * c.n
@@ -203,7 +203,7 @@ fn check_wall(c: Case, sticking: bool) -> Result<(), TestCaseError> {
     let (vn2, vt2) = (vc.dot(c.n), vc.dot(t));
     prop_assert!((vn2 + c.m.eps * c.vn).abs() < TOL * scale);
     prop_assert!((vt2 + beta * c.vt).abs() < TOL * scale);
-    // Impulse with m_ij = m_i, spin as in physics.md 3.
+    // Impulse with m_ij = m_i, spin as in docs/model.md 3.
     let m = c.i.mass;
     let dp =
         -m * (1.0 + c.m.eps) * c.vn * c.n - Q_DISK / (1.0 + Q_DISK) * m * (1.0 + beta) * c.vt * t;

@@ -1,4 +1,4 @@
-//! The TC model (physics.md section 4): with `t_c > 0` a collision is
+//! The TC model (docs/model.md section 4): with `t_c > 0` a collision is
 //! elastic and smooth when either partner collided less than `t_c` ago; a
 //! wall collision when the disk did (the wall has no memory).
 //!

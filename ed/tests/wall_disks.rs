@@ -1,5 +1,5 @@
 //! Rough walls in the ED engine: immobile disks of infinite mass and moment
-//! of inertia with their wall's material (physics.md section 3).
+//! of inertia with their wall's material (docs/model.md section 3).
 //!
 //! - one collision against the closed form of Walton's rule with
 //!   `m_ij = m_i` (sticking and sliding, unequal radii, with and without
@@ -20,7 +20,7 @@ use rand_pcg::Pcg64;
 use scene::{Disk, Material, Partner, Periodic, Rect, Scene, Vec2, Wall, WallDisk, Q_DISK};
 
 /// Walton's rule for a disk against an immobile partner, written out from
-/// physics.md section 3 with `m_ij = m_i` and `a_j w_j = 0` (independent of
+/// docs/model.md section 3 with `m_ij = m_i` and `a_j w_j = 0` (independent of
 /// `ed::rules`): returns `(v', w')`.
 fn walton_fixed(n: Vec2, v: Vec2, w: f64, a: f64, m: Material) -> (Vec2, f64) {
     let t = Vec2::new(-n.y, n.x);
@@ -68,7 +68,7 @@ fn one_collision_matches_the_closed_form_sticking_and_sliding() {
     // speed, offset by y0, so it hits at an angle.
     let (a, b) = (0.3, 0.7);
     let m = Material::new(0.8, 0.4, 0.35);
-    // tan psi <= mu (1 + eps) 3 / (1 + beta0) = 1.6 sticks (physics.md
+    // tan psi <= mu (1 + eps) 3 / (1 + beta0) = 1.6 sticks (docs/model.md
     // section 3); the spin adds a w to the tangential contact speed.
     for (y0, w0, sticking) in [(0.1, 0.0, true), (0.3, 1.0, true), (0.85, -20.0, false)] {
         let r0 = Vec2::new(-3.0, y0);

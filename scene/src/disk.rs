@@ -3,7 +3,7 @@
 use crate::{Ball, Vec2};
 
 /// Moment-of-inertia factor of a solid disk (cylinder): `I = q m a^2`, `q = 1/2`
-/// (physics.md section 1).
+/// (docs/model.md section 1).
 pub const Q_DISK: f64 = 0.5;
 
 /// One disk: shape (a parry2d [`Ball`]), position, velocity, spin and mass.

@@ -5,7 +5,7 @@
 //! [`Ball`] plus position, velocity, spin and mass), walls (parry2d
 //! [`HalfSpace`]s at a pose), optional periodic boundaries, gravity, an
 //! optional outflow level, and the materials of the collision model
-//! (`../shared/physics.md` sections 1 and 3).
+//! (`docs/model.md` sections 1 and 3).
 //!
 //! Vectors are parry2d-f64's own [`Vec2`] (glam's `DVec2`, which rapier2d-f64
 //! and parry2d-f64 both expose), so one vector type serves the whole
@@ -36,10 +36,10 @@ pub use wall_disk::WallDisk;
 pub use parry2d_f64::math::{Pose, Real, Vector as Vec2};
 pub use parry2d_f64::shape::{Ball, HalfSpace};
 
-/// Standard gravity, m/s^2 (physics.md section 1).
+/// Standard gravity, m/s^2 (docs/model.md section 1).
 pub const G_STANDARD: f64 = 9.81;
 
-/// Density of glass, kg/m^3 (physics.md section 1).
+/// Density of glass, kg/m^3 (docs/model.md section 1).
 pub const GLASS_DENSITY: f64 = 2500.0;
 
 /// An axis-aligned rectangle, in m.

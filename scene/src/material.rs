@@ -1,4 +1,4 @@
-//! Materials of Walton's three-parameter collision model (physics.md section 3).
+//! Materials of Walton's three-parameter collision model (docs/model.md section 3).
 
 use serde::{Deserialize, Serialize};
 

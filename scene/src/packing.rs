@@ -1,5 +1,5 @@
 //! Initial packings: the seed paper's pipe experiment, disks resting on a
-//! bottom between two flat side walls (physics.md section 5).
+//! bottom between two flat side walls (docs/model.md section 5).
 //!
 //! The paper starts from "a rather compact array" of `N = 1600` disks with
 //! diameters uniform in `[d0 - w0, d0 + w0]`, volume fraction about 0.84,
@@ -50,7 +50,7 @@
 //!   disks and the odd rows 19 (20 offset by `d0/2` would need `20.5 d0`).
 //!
 //! **Rough walls** ([`PipePacking::rough`], `crate::rough_wall`; the
-//! paper's open problem, physics.md section 3): both side walls are lined
+//! paper's open problem, docs/model.md section 3): both side walls are lined
 //! with rows of immobile wall disks from the outflow level to the top of
 //! the domain ([`wall_rows`]). They are fixed obstacles in every step: a
 //! support in the deposition (active once the pile is within reach of it),
@@ -74,7 +74,7 @@
 //! them overlap; a disk touching a wall has its centre at exactly `a` from
 //! the line.
 //!
-//! Velocities (physics.md section 5): a random direction per disk with unit
+//! Velocities (docs/model.md section 5): a random direction per disk with unit
 //! speed, minus the mass-weighted mean (zero total momentum), times the one
 //! factor that makes the number-averaged `sqrt(<v^2>)` equal `v_rms`. Spins
 //! are zero. Everything comes from one `Pcg64` seeded with the `u64` seed:
@@ -135,7 +135,7 @@ pub const PHI0_TOL: f64 = 5e-4;
 const TOL: f64 = 1e-12;
 
 /// The parameters of the pipe packing. Default: the seed paper's Fig. 1 set
-/// (physics.md section 5).
+/// (docs/model.md section 5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PipePacking {

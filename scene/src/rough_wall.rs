@@ -1,6 +1,6 @@
 //! Rough side walls: a row of immobile wall disks ([`WallDisk`]) along each
 //! vertical side wall of a pipe, the seed paper's open problem of "rough
-//! walls" (physics.md section 3: walls made of fixed disks).
+//! walls" (docs/model.md section 3: walls made of fixed disks).
 //!
 //! Geometry of a row along a vertical wall at `x = x_w` with inward normal
 //! `n = +-x_hat`:

@@ -4,7 +4,7 @@
 //! problems ask for rough walls. A rough wall here is a row of fixed disks
 //! ([`WallDisk`]) in front of a flat [`crate::Wall`]: each wall disk belongs
 //! to one wall and takes that wall's material `(eps_w, mu_w, beta0_w)`
-//! (physics.md section 3, with the wall disk as a partner of infinite mass
+//! (docs/model.md section 3, with the wall disk as a partner of infinite mass
 //! and inertia that never moves). The flat wall stays behind the row, so a
 //! disk small enough to slip between two wall disks meets the flat wall.
 //!

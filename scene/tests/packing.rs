@@ -1,5 +1,5 @@
 //! The pipe packing of the seed paper's experiment (issue "Initial state",
-//! physics.md section 5): validity, the diameter and velocity statistics,
+//! docs/model.md section 5): validity, the diameter and velocity statistics,
 //! determinism, the monodisperse lattice, the bulk packing fraction, and the
 //! errors of bad parameters.
 
@@ -369,7 +369,7 @@ fn polydisperse_bulk_packing_fraction_is_about_0_84() {
     assert_eq!(y0, 2.0 * p.d0_m);
     assert!((y1 - (k.top_m - 3.0 * p.d0_m)).abs() < 1e-15);
     let bulk = k.bulk_fraction.unwrap();
-    // The paper's "about 0.84" (physics.md section 5). Band 0.84 +- 0.015:
+    // The paper's "about 0.84" (docs/model.md section 5). Band 0.84 +- 0.015:
     // seeds 1-10 give 0.831-0.835 (the flat walls' first layer costs ~0.007
     // against the core's 0.840), and the unrelaxed sequential deposit gives
     // 0.81, outside: a relaxation that did nothing fails here.

@@ -3,7 +3,7 @@
 //!
 //! A [`Frame`] is one sample of a run: the engine-independent
 //! [`Snapshot`] plus two per-disk counters, the activity (collisions in the
-//! activity window, physics.md section 5) and the collision count since
+//! activity window, docs/model.md section 5) and the collision count since
 //! t = 0. Every exporter writes the same per-disk fields: position, radius,
 //! velocity, spin, activity, collision count and id, in SI units (m, m/s,
 //! rad/s, s). Each file is written atomically ([`write_atomic`], from

@@ -2,7 +2,7 @@
 //! shrinks.
 //!
 //! Hard-disk behaviour is the limit `t_c -> 0` of the soft-sphere model
-//! (physics.md section 6), so every DEM-vs-ED metric should shrink with
+//! (docs/model.md section 6), so every DEM-vs-ED metric should shrink with
 //! `t_c`. The scenario is run once per `t_c` (its parameter
 //! [`crate::scenario::Scenario::dem_t_c_key`], in s) and for every metric of
 //! DEM against ED the order `p` of `d ~ C t_c^p` is fitted by least squares

@@ -1,6 +1,6 @@
 //! Binary impacts in every engine: a disk against a flat wall or a second
 //! disk, without gravity, measured by the event-driven engine, the DEM
-//! (either mode) and Walton's closed form (physics.md section 3).
+//! (either mode) and Walton's closed form (docs/model.md section 3).
 //!
 //! Geometry: the unit normal at first touch is `n = (0, 1)` (from the
 //! partner towards disk 1), the tangent `t = (-n_y, n_x) = (-1, 0)`. The

@@ -3,9 +3,9 @@
 //!
 //! A scenario measures observables against an x variable (time, impact
 //! angle, ...) from several [`Source`]s: the event-driven engine ("ED"),
-//! the soft-sphere reference ("DEM", spring-dashpot mode, physics.md
-//! section 6), rapier's own solver ("rapier-native", physics.md section 7)
-//! and a closed form ("analytic", e.g. Walton's rule, physics.md section 3).
+//! the soft-sphere reference ("DEM", spring-dashpot mode, docs/model.md
+//! section 6), rapier's own solver ("rapier-native", docs/model.md section 7)
+//! and a closed form ("analytic", e.g. Walton's rule, docs/model.md section 3).
 //! It collects them in [`Series`] and puts them in a [`Comparison`], which
 //!
 //! - computes named discrepancy [`metrics`] between pairs of sources
@@ -21,7 +21,7 @@
 //! [`converge`] runs a scenario at shrinking DEM contact durations and fits
 //! the order of the ED/DEM discrepancy (`d ~ t_c^p`: the slope of
 //! `ln d` against `ln t_c`, least squares); hard-disk behaviour is the limit
-//! `t_c -> 0` of the soft model (physics.md section 6). [`file`](mod@file) reads
+//! `t_c -> 0` of the soft model (docs/model.md section 6). [`file`](mod@file) reads
 //! scenario TOML files (`scenario = "name"` plus parameters). [`impact`]
 //! runs one binary impact in every engine and in Walton's closed form;
 //! [`sample`] samples time series of a scene from either engine;

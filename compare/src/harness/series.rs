@@ -25,11 +25,11 @@ pub enum Source {
     #[serde(rename = "ED")]
     Ed,
     /// The soft-sphere reference in its spring-dashpot mode (`dem`,
-    /// physics.md section 6).
+    /// docs/model.md section 6).
     #[serde(rename = "DEM")]
     Dem,
     /// rapier2d's own impulse solver (`dem`'s rapier-native mode,
-    /// physics.md section 7).
+    /// docs/model.md section 7).
     #[serde(rename = "rapier-native")]
     RapierNative,
     /// A closed form (Walton's rule, free fall, static overlaps, ...).

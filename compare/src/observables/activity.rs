@@ -1,5 +1,5 @@
 //! Activity: the number of collisions a particle performed during the last
-//! `window` of time (the seed paper's definition, physics.md section 5, with
+//! `window` of time (the seed paper's definition, docs/model.md section 5, with
 //! a window of 1 ms).
 //!
 //! A collision between disks `i` and `j` counts once for each of them; a

@@ -1,10 +1,10 @@
 //! Energies: translational, rotational, potential and dissipated.
 //!
 //! `E_trans = sum m v^2 / 2`, `E_rot = sum q m a^2 w^2 / 2` (`q = 1/2`,
-//! physics.md section 1), `E_pot = - sum m g . r` (so with `g = (0, -g)` it is
+//! docs/model.md section 1), `E_pot = - sum m g . r` (so with `g = (0, -g)` it is
 //! `sum m g y`, zero at height 0; the pipe-fall scenario puts height 0 at the
 //! removed bottom), and the dissipated energy is the sum of the
-//! `energy_lost` of every collision record (physics.md section 3, `dE`).
+//! `energy_lost` of every collision record (docs/model.md section 3, `dE`).
 //! Energy conservation reads `E_trans + E_rot + E_pot + E_diss = const` for
 //! the disks present; a disk that leaves takes its energy with it.
 

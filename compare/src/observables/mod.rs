@@ -3,7 +3,7 @@
 //! Everything here takes [`scene::Snapshot`]s (the state of the disks at one
 //! time) and [`scene::CollisionRecord`]s (one per collision), which both the
 //! event-driven engine and the soft-sphere reference produce, so the same
-//! code measures either. The definitions follow physics.md section 5 (the
+//! code measures either. The definitions follow docs/model.md section 5 (the
 //! seed paper's pipe experiment) and are stated in full in
 //! `docs/pipe-fall.md`:
 //!

@@ -12,7 +12,7 @@
 //! and the fractions of all slices add up to the total disk area over
 //! `L dy`, whatever the slice width. Disks are inside the walls, so no
 //! clipping in x is needed. The paper's initial packing fraction is about
-//! 0.84 in the dense part (physics.md section 5).
+//! 0.84 in the dense part (docs/model.md section 5).
 
 use super::Pipe;
 use scene::Snapshot;

@@ -7,9 +7,9 @@
 //! which lies in `[-1, 1]` (since `|w_i w_j| <= (w_i^2 + w_j^2) / 2`): `+1`
 //! when neighbours spin alike, `-1` when every pair spins in opposite
 //! directions with equal magnitude, as gears do. Two disks rolling on each
-//! other without sliding have `a_i w_i = -a_j w_j` (physics.md section 3:
+//! other without sliding have `a_i w_i = -a_j w_j` (docs/model.md section 3:
 //! zero tangential contact velocity), so alternating spin order along lines
-//! of stress (physics.md section 5) gives negative `C`.
+//! of stress (docs/model.md section 5) gives negative `C`.
 //!
 //! Two pair sets are used:
 //! - *neighbours*: pairs whose surfaces are closer than `tol (a_i + a_j)`

@@ -10,7 +10,7 @@
 //!   holds the disks whose centre lies less than `layer` from the pipe axis.
 //!   The seed paper finds mass flow in the centre and less downward
 //!   acceleration near the walls, with the pipe breaking along the line one
-//!   diameter from the wall (physics.md section 5); this measures it.
+//!   diameter from the wall (docs/model.md section 5); this measures it.
 //! - Centre of mass: `y_cm = sum m y / sum m`, `v_cm` alike. Free fall of the
 //!   same mass from the same start is `y_cm(0) + v_cm(0) t + g_y t^2 / 2`; the
 //!   lag behind it is the integrated effect of the wall friction.

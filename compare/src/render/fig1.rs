@@ -1,7 +1,7 @@
 //! The seed paper's Fig. 1: snapshots of the pipe side by side, each disk
 //! drawn in a grey that encodes its activity (collisions during the last
 //! millisecond): white for activity at or below 1, black at or above 300,
-//! grey in between (physics.md section 5).
+//! grey in between (docs/model.md section 5).
 //!
 //! Grey between the two ends is interpolated either logarithmically,
 //! `t = ln(A / 1) / ln(300 / 1)` (the default: activity spans more than two

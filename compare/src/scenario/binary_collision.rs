@@ -1,5 +1,5 @@
 //! `binary-collision`: two disks colliding at impact angles `psi` from 0
-//! to near 90 degrees (physics.md sections 3 and 6-8).
+//! to near 90 degrees (docs/model.md sections 3 and 6-8).
 //!
 //! Protocol: for each `psi` in `psi_max * k / (n_psi - 1)`, `k = 0 ..
 //! n_psi - 1`, two disks (diameter `d1`, the second `size_ratio` times as
@@ -14,7 +14,7 @@
 //! touch: the effective `eps` and `beta`, the spins after, and the rebound
 //! angle of the contact-point velocity. Walton: `eps` exactly,
 //! `beta = min(beta0, -1 + mu (1 + eps) 3 / tan psi)`, sticking up to
-//! `tan psi = mu (1 + eps) 3 / (1 + beta0)` (physics.md section 3).
+//! `tan psi = mu (1 + eps) 3 / (1 + beta0)` (docs/model.md section 3).
 //! Expected differences (docs/validation.md): the DEM's Coulomb cap acts
 //! near the start and end of every contact, where the normal force is
 //! small, so its `beta` departs from `beta0` even in stick and most near
@@ -49,7 +49,7 @@ pub struct BinaryCollisionParams {
     /// Density, kg/m^3. Default 2500 (glass).
     pub density: f64,
     /// Normal contact speed `v_n`, m/s. Default 0.03 (the pipe's
-    /// `sqrt(<v^2>)`, physics.md section 5).
+    /// `sqrt(<v^2>)`, docs/model.md section 5).
     pub v_n: f64,
     /// Initial spin of disk 1, rad/s. Default 0.
     pub w1: f64,

@@ -1,5 +1,5 @@
 //! `chung-ooi`: the particle-impact benchmarks of Chung & Ooi (Granular
-//! Matter 13, 643 (2011)) carried over to disks (physics.md section 8),
+//! Matter 13, 643 (2011)) carried over to disks (docs/model.md section 8),
 //! with the glass values of Foerster et al. (Phys. Fluids 6, 1108 (1994)):
 //! `eps = 0.97`, `mu = 0.092`, `beta0 = 0.44`, for disk-disk and wall
 //! contacts alike. Every case is a sweep of binary impacts
@@ -11,7 +11,7 @@
 //!    overlap against the linear spring-dashpot's closed form (duration
 //!    `t_c`; overlap `delta(t) = (v_n / w) e^(-eta t) sin(w t)` with
 //!    `w = pi / t_c`, `eta = -ln(eps) / t_c`, largest at
-//!    `tan(w t*) = w / eta`, physics.md section 6);
+//!    `tan(w t*) = w / eta`, docs/model.md section 6);
 //! 2. `normal_wall`: the same against a wall;
 //! 3. `restitution`: normal impact on a wall against the restitution
 //!    coefficient `eps` itself;

@@ -11,10 +11,10 @@
 //!    final positions and velocities (rescaled to exactly `T_tr(0)`), with
 //!    Maxwellian spins of `T_rot(0) = rot_ratio T_tr(0)`, are the initial
 //!    state of both engines at `t = 0`.
-//! 3. Switch the material `(eps, mu, beta0)` on (physics.md section 3) and
-//!    run the event-driven engine (TC model with `t_c`, physics.md section
+//! 3. Switch the material `(eps, mu, beta0)` on (docs/model.md section 3) and
+//!    run the event-driven engine (TC model with `t_c`, docs/model.md section
 //!    4) and the DEM reference (spring-dashpot, contact duration `dem_t_c`,
-//!    physics.md section 6) to `t_end`, sampling every `sample`.
+//!    docs/model.md section 6) to `t_end`, sampling every `sample`.
 //! 4. Repeat for `runs` initial states of consecutive seeds (in parallel)
 //!    and average the samples; final ED/DEM differences are also given
 //!    paired over the realizations (mean and standard error of the per-seed

@@ -1,6 +1,6 @@
 //! `free-fall`: a disk thrown under gravity with no contacts, against the
 //! closed form `r(t) = r0 + v0 t + g t^2 / 2`, `v(t) = v0 + g t`,
-//! `w(t) = w0` (physics.md section 2).
+//! `w(t) = w0` (docs/model.md section 2).
 //!
 //! A sanity case for the time axis of every engine: the event-driven
 //! engine moves disks on the exact parabola; the DEM's velocity Verlet is

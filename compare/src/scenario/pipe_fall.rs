@@ -1,4 +1,4 @@
-//! The seed paper's experiment (physics.md section 5): a dense packing of
+//! The seed paper's experiment (docs/model.md section 5): a dense packing of
 //! disks falling in a vertical pipe once its bottom is removed.
 //!
 //! Protocol:
@@ -9,8 +9,8 @@
 //!    smooth).
 //! 2. At `t = 0`, remove the bottom and switch dissipation and friction on:
 //!    disk-disk `(eps, mu, beta0)`, side walls `(eps_w, mu_w, beta0_w)`
-//!    (physics.md section 3), with the TC model of contact duration `t_c`
-//!    (physics.md section 4).
+//!    (docs/model.md section 3), with the TC model of contact duration `t_c`
+//!    (docs/model.md section 4).
 //! 3. Run the event-driven engine to `t_end`, sampling every `sample` (and
 //!    at the five Fig. 1 panel times `(2k + 1) t_end / 9`): activity,
 //!    energies, packing-fraction profile, velocity profile and layers,

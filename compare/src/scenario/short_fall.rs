@@ -1,7 +1,7 @@
 //! The short-fall scenario: a small polydisperse pile released in a narrow
 //! pipe, in both engines side by side (issue "the comparison harness").
 //!
-//! Protocol (the pipe-fall protocol of physics.md section 5 at a small
+//! Protocol (the pipe-fall protocol of docs/model.md section 5 at a small
 //! size):
 //! 1. Build the pile with `scene::packing::pipe_packing` (seeded): `N`
 //!    disks of diameters uniform in `[d0 - w0, d0 + w0]` resting on a
@@ -10,8 +10,8 @@
 //! 2. At `t = 0` remove the bottom and switch the Fig. 1 materials on:
 //!    disk-disk `(eps, mu, beta0)`, side walls `(eps_w, mu_w, beta0_w)`.
 //! 3. Run the event-driven engine (TC model with contact duration `t_c`,
-//!    physics.md section 4) and the DEM reference (spring-dashpot with
-//!    contact duration `dem_t_c`, physics.md section 6) from the same
+//!    docs/model.md section 4) and the DEM reference (spring-dashpot with
+//!    contact duration `dem_t_c`, docs/model.md section 6) from the same
 //!    scene to `t_end`, sampling both at the same times.
 //! 4. Repeat for `runs` packings of consecutive seeds (in parallel) and
 //!    average the samples: one small pile's fall is chaotic, the ensemble

@@ -1,4 +1,4 @@
-//! `stack`: a column of equal disks at rest on a floor (physics.md
+//! `stack`: a column of equal disks at rest on a floor (docs/model.md
 //! sections 4 and 6).
 //!
 //! Protocol: `n` disks of diameter `d` stacked on a horizontal floor, each
@@ -16,7 +16,7 @@
 //! overlaps. Disk `k` (0 the lowest) carries the `n - k` disks at and
 //! above it, so with `k_w = m (pi^2 + ln^2 eps_w) / t_c^2` against the
 //! floor and `k_n = (m / 2) (pi^2 + ln^2 eps) / t_c^2` between two equal
-//! disks (physics.md section 6, `m_ij = m / 2`), the floor overlap is
+//! disks (docs/model.md section 6, `m_ij = m / 2`), the floor overlap is
 //! `n m g / k_w` and the overlap between disks `k` and `k + 1` is
 //! `(n - 1 - k) m g / k_n`. The closed-form offset of disk `k` is minus the
 //! sum of the overlaps below it; it vanishes as `t_c^2`, the hard-disk

@@ -1,5 +1,5 @@
 //! `wall-friction`: a disk against a flat wall with the wall's own
-//! material `(eps_w, mu_w, beta0_w)` (physics.md section 3): impacts over
+//! material `(eps_w, mu_w, beta0_w)` (docs/model.md section 3): impacts over
 //! the impact angle, and a disk rolling or sliding down an inclined wall
 //! under gravity.
 //!

@@ -6,7 +6,7 @@
 //! and its order is total (time, then slot; `queue/mod.rs`). So a
 //! [`Checkpoint`] stores each particle's own time, position, velocity, spin,
 //! collision counter, collision count, last-collision time (the TC model,
-//! physics.md section 4), its pending trajectory event and its next cell
+//! docs/model.md section 4), its pending trajectory event and its next cell
 //! crossing, the wall disks, every cell's members in their exact order
 //! (the order in which a neighbour scan meets candidates decides ties),
 //! the walls with their

@@ -10,7 +10,7 @@
 //! Kinetic energy scales by the factor squared, translational and
 //! rotational alike, so a driven steady state (a dissipative gas held at a
 //! constant granular temperature) is one call per interval. Every disk is
-//! first brought up to the current time (its free flight, physics.md
+//! first brought up to the current time (its free flight, docs/model.md
 //! section 2), then scaled, then every disk is predicted anew, so no event
 //! predicted with the old velocities survives.
 

@@ -1,12 +1,12 @@
 //! Wall disks: the immobile disks of rough walls (`scene::WallDisk`).
 //!
 //! A wall disk is a partner of infinite mass and moment of inertia that
-//! never moves and never spins (physics.md section 3, "walls made of fixed
+//! never moves and never spins (docs/model.md section 3, "walls made of fixed
 //! disks"): the collision is Walton's wall rule ([`crate::rules::wall`],
 //! `m_ij = m_i`, `a_j w_j = 0`) with the normal `n = (r_i - r_k) / |r_i -
 //! r_k|` from the wall disk's centre to the disk's, and the material of the
 //! wall the disk lines (after [`Engine::set_materials`]); the TC model
-//! treats it as it treats a flat wall (physics.md section 4: only the
+//! treats it as it treats a flat wall (docs/model.md section 4: only the
 //! moving disk's last collision counts). Observers see the collision as
 //! `Partner::Wall(wall)`, the wall the disk lines.
 //!

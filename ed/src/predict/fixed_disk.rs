@@ -22,7 +22,7 @@
 //! bisection as the fallback, to round-off (the returned time is the last
 //! one with `F > 0`: the disk touches without overlap).
 //!
-//! Round-off (physics.md section 2, after Bannerman et al. 2014): a disk
+//! Round-off (docs/model.md section 2, after Bannerman et al. 2014): a disk
 //! found touching or overlapping (`F <= 0`) at the start of a decreasing
 //! piece collides at once (time zero, or at that piece's start); one
 //! overlapping and separating (just after a collision, `D > 0`) gets no

@@ -6,7 +6,7 @@
 //! files) are the `--set` keys, so a written `params.toml` runs again as a
 //! scenario file. Defaults: 4 realizations of 400 glass disks of 1 mm at area
 //! fraction 0.1, `eps = 0.9` with the Fig. 1 friction `mu = 0.5, beta0 = 0.5`
-//! (physics.md section 5), `sqrt(<v^2>) = 1 m/s`, no initial spin, 60 ms: about
+//! (docs/model.md section 5), `sqrt(<v^2>) = 1 m/s`, no initial spin, 60 ms: about
 //! 11 collisions per particle, the translational temperature falls to a tenth,
 //! and the Enskog collision time (2.7 ms at the start) stays far longer than
 //! the DEM contact duration (10 us). At this density the mean-field theory

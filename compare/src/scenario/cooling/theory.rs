@@ -21,7 +21,7 @@
 //! **Energy changes per collision.** With the contact-point velocity split
 //! into `u_n` (normal) and `v_t` (tangential), `u_t` the tangential relative
 //! velocity of the centres and `eta = q (1 + beta) / (2 (1 + q))`, Walton's
-//! rule (physics.md section 3) changes the pair's translational and
+//! rule (docs/model.md section 3) changes the pair's translational and
 //! rotational energies by
 //!
 //! ```text
@@ -29,7 +29,7 @@
 //! dE_rot =  m eta v_t (u_t - v_t) + m eta^2 v_t^2 / q
 //! ```
 //!
-//! (their sum is physics.md's `dE`). Averaged over collisions (weight
+//! (their sum is docs/model.md's `dE`). Averaged over collisions (weight
 //! `|u_n|` for approaching pairs, so `<u_n^2> = 4 T_tr / m`; `u_t` and the
 //! spins Gaussian), `dT_tr / d tau = <dE_tr> / 2` and
 //! `dT_rot / d tau = <dE_rot>`.
@@ -393,7 +393,7 @@ mod tests {
     #[test]
     fn energy_never_grows() {
         // E / N = T_tr + T_rot / 2 falls (or stays, elastic and smooth or
-        // perfectly rough) for every material in physics.md's ranges.
+        // perfectly rough) for every material in docs/model.md's ranges.
         for eps in [0.5, 0.9, 1.0] {
             for mu in [0.0, 0.1, 0.5, 5.0] {
                 for beta0 in [-1.0, -0.5, 0.0, 0.5, 1.0] {

@@ -1,11 +1,11 @@
 //! The parameters of the pipe-fall scenario, their defaults (the seed
-//! paper's Fig. 1 run, physics.md section 5) and the `--set` table.
+//! paper's Fig. 1 run, docs/model.md section 5) and the `--set` table.
 //!
 //! Lengths are given in mm and times in ms (as in the paper), except the
 //! TC-model contact duration `t_c`, in s; the conversion to SI happens once,
 //! in [`PipeFallParams::packing`] and the scenario's engine set-up. Field
 //! names carry their unit (`t_end_ms`); `--set` keys are the short names of
-//! physics.md (`t_end`), and also accept an explicit unit suffix
+//! docs/model.md (`t_end`), and also accept an explicit unit suffix
 //! (`t_end=0.045s`, `t_c=10us`).
 
 use crate::error::CompareError;
@@ -791,7 +791,7 @@ impl PipeFallParams {
     }
 
     /// The packing these parameters describe: disks prepared without
-    /// dissipation or friction (physics.md section 5), so all three
+    /// dissipation or friction (docs/model.md section 5), so all three
     /// materials of the packing are elastic and smooth; the scenario
     /// switches the real ones on at t = 0.
     pub fn packing(&self) -> PipePacking {

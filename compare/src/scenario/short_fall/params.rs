@@ -6,7 +6,7 @@
 //! a written `params.toml` runs again as a scenario file. Defaults: the issue's
 //! small pile, `N = 100` disks of the paper's polydispersity (`d0 = 1 mm`,
 //! `w0 = 0.2 mm`) in a pipe 5.2 mm wide (about 5 disks across and 20 high),
-//! the Fig. 1 materials and initial `sqrt(<v^2>) = 0.03 m/s` (physics.md
+//! the Fig. 1 materials and initial `sqrt(<v^2>) = 0.03 m/s` (docs/model.md
 //! section 5), released for 10 ms.
 
 use crate::error::CompareError;
@@ -284,7 +284,7 @@ impl ScenarioParams for ShortFallParams {
 }
 
 impl ShortFallParams {
-    /// The packing: prepared without dissipation or friction (physics.md
+    /// The packing: prepared without dissipation or friction (docs/model.md
     /// section 5); the run switches the real materials on at `t = 0`.
     pub fn packing(&self) -> PipePacking {
         PipePacking {
