@@ -1401,8 +1401,10 @@ impl<'a> Run<'a> {
         // Stress since the last sample; at t = 0 the preparation's last
         // window (the pile as it was when the bottom went).
         rec.stress.sample(&snap, g.length());
+        // The error column is the preparation's only: the momentum-based
+        // estimate assumes a pile at rest.
         let rows: Vec<(SliceStress, f64, bool)> = match (&st.prep_report, t == 0.0) {
-            (Some(r), true) => r.profile.to_vec(),
+            (Some(r), true) => r.profile.iter().map(|&(s, c)| (s, s.yy_noise, c)).collect(),
             _ => rec
                 .stress
                 .stress(t)
@@ -1727,7 +1729,7 @@ impl<'a> Run<'a> {
         let finite_max =
             |v: &mut dyn Iterator<Item = f64>| v.filter(|x| x.is_finite()).fold(0.0, f64::max);
         let stress_max = match &st.prep_report {
-            Some(r) => finite_max(&mut r.profile.iter().map(|(s, _, _)| s.weight)),
+            Some(r) => finite_max(&mut r.profile.iter().map(|(s, _)| s.weight)),
             None => finite_max(&mut st.stress_values.iter().flatten().copied()),
         };
         let stress_st = SpaceTime {

@@ -15,7 +15,7 @@ use std::path::Path;
 pub fn write_hydrostatic(r: &PrepReport, width: f64, path: &Path) -> Result<(), CompareError> {
     let mut ed = Curve::empty(Source::Ed);
     let mut weight = Curve::empty(Source::Analytic);
-    for &(s, _, counted) in &r.profile {
+    for &(s, counted) in &r.profile {
         if counted {
             ed.push(s.y * 1e3, s.yy * width);
             weight.push(s.y * 1e3, s.weight * width);

@@ -101,17 +101,10 @@ pub struct PrepReport {
     pub hydrostatic_max_z: f64,
     /// Slices counted.
     pub slices_counted: usize,
-    /// The stress profile of the last window (the pile at `t = 0`) with
-    /// the statistical error of `sigma_yy`, Pa, and whether the slice
+    /// The stress profile at `t = 0` (the mean of the last two windows,
+    /// its `yy_noise` the error of that mean) and whether each slice
     /// counted ([`counted`]).
-    pub profile: Vec<(SliceStress, f64, bool)>,
-}
-
-/// One finished window: mean and error of `sigma_yy` per slice.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct WindowStats {
-    mean: Vec<f64>,
-    err: Vec<f64>,
+    pub profile: Vec<(SliceStress, bool)>,
 }
 
 /// The preparation in progress; serializable, so a checkpoint taken during
@@ -130,15 +123,14 @@ pub struct Prep {
     /// Rescalings done; the next one is at `(steps + 1) rescale_s`.
     steps: usize,
     window: StressProfile,
-    prev: Option<WindowStats>,
+    /// The stress of the previous window.
+    prev: Option<Vec<SliceStress>>,
     /// The window before `prev`.
-    prev2: Option<WindowStats>,
+    prev2: Option<Vec<SliceStress>>,
     windows: usize,
     collisions: u64,
     /// The last comparison of two windows agreed.
     agreed: bool,
-    /// The stress of the previous window.
-    prev_stress: Option<Vec<SliceStress>>,
 }
 
 /// What one call of [`Prep::advance`] reached.
@@ -206,7 +198,6 @@ impl Prep {
             windows: 0,
             collisions: 0,
             agreed: false,
-            prev_stress: None,
         }
     }
 
@@ -252,10 +243,6 @@ impl Prep {
     ) -> Result<PrepStep, CompareError> {
         self.windows += 1;
         let stress = self.window.stress(t);
-        let stats = WindowStats {
-            mean: stress.iter().map(|s| s.yy).collect(),
-            err: stress.iter().map(|s| s.yy_noise).collect(),
-        };
         let slices = self.window.slices();
         let use_k = counted(&slices, pile_top(snap), self.d0);
         let t_ms = t * 1e3;
@@ -263,11 +250,11 @@ impl Prep {
             if slices.y0 + (k as f64 + 1.0) * slices.dy <= 0.0 {
                 continue;
             }
-            csv.row(stress_row("prep", t_ms, s, stats.err[k], use_k[k]))?;
+            csv.row(stress_row("prep", t_ms, s, s.yy_noise, use_k[k]))?;
         }
-        let against = |w: &Option<WindowStats>| {
+        let against = |w: &Option<Vec<SliceStress>>| {
             w.as_ref()
-                .map_or(f64::INFINITY, |w| chi2(w, &stats, &use_k))
+                .map_or(f64::INFINITY, |w| chi2(w, &stress, &use_k))
         };
         let (near, far) = (against(&self.prev), against(&self.prev2));
         // Stationary: this window agrees with the last and with the one
@@ -285,29 +272,21 @@ impl Prep {
                 chi2_max: CHI2_MAX,
             });
         }
-        let prev_stress = self.prev_stress.replace(stress.clone());
         let report = done.then(|| {
             // The stress at t = 0: the mean of the last two windows, which
             // agree, with the error of that mean.
-            let prev_stress = prev_stress.unwrap_or_default();
-            let prev_err = self
-                .prev
-                .as_ref()
-                .map(|w| w.err.clone())
-                .unwrap_or_default();
-            let (stress, err): (Vec<SliceStress>, Vec<f64>) = stress
+            let prev = self.prev.as_deref().unwrap_or_default();
+            let stress: Vec<SliceStress> = stress
                 .iter()
-                .zip(&prev_stress)
-                .zip(stats.err.iter().zip(&prev_err))
-                .map(|((a, b), (ea, eb))| (mean_slice(a, b), 0.5 * ea.hypot(*eb)))
-                .unzip();
+                .zip(prev)
+                .map(|(a, b)| mean_slice(a, b))
+                .collect();
             let (max_err, n) = hydrostatic_error(&stress, &use_k);
             let max_z = stress
                 .iter()
-                .zip(&err)
                 .zip(&use_k)
                 .filter(|(_, &u)| u)
-                .map(|((s, e), _)| ((s.yy - s.weight) / e).abs())
+                .map(|(s, _)| ((s.yy - s.weight) / s.yy_noise).abs())
                 .fold(0.0, f64::max);
             PrepReport {
                 t_ms,
@@ -318,15 +297,10 @@ impl Prep {
                 hydrostatic_max_rel_err: max_err,
                 hydrostatic_max_z: max_z,
                 slices_counted: n,
-                profile: stress
-                    .iter()
-                    .zip(&err)
-                    .zip(&use_k)
-                    .map(|((s, &e), &c)| (*s, e, c))
-                    .collect(),
+                profile: stress.into_iter().zip(use_k).collect(),
             }
         });
-        self.prev2 = self.prev.replace(stats);
+        self.prev2 = self.prev.replace(stress);
         self.window.restart(t);
         Ok(match report {
             Some(r) => PrepStep::Done(Box::new(r)),
@@ -409,15 +383,15 @@ pub const STRESS_COLUMNS: [&str; 11] = [
     "counted",
 ];
 
-/// `chi2` per counted slice of two windows' profiles; infinite when no
-/// slice counts or an error is zero where the means differ.
-fn chi2(a: &WindowStats, b: &WindowStats, use_k: &[bool]) -> f64 {
+/// `chi2` per counted slice of an earlier window's `sigma_yy` profile `a`
+/// against the new one `b`, in `b`'s errors; infinite when no slice counts
+/// or an error is zero where the profiles differ.
+fn chi2(a: &[SliceStress], b: &[SliceStress], use_k: &[bool]) -> f64 {
     let mut sum = 0.0;
     let mut n = 0usize;
-    let n_k = use_k.len().min(a.mean.len()).min(b.mean.len());
-    for (k, _) in use_k.iter().enumerate().take(n_k).filter(|(_, &u)| u) {
-        let d = a.mean[k] - b.mean[k];
-        let e2 = 2.0 * b.err[k].powi(2);
+    for ((a, b), _) in a.iter().zip(b).zip(use_k).filter(|(_, &u)| u) {
+        let d = a.yy - b.yy;
+        let e2 = 2.0 * b.yy_noise.powi(2);
         sum += if d == 0.0 { 0.0 } else { d * d / e2 };
         n += 1;
     }
@@ -447,13 +421,20 @@ mod tests {
 
     #[test]
     fn chi2_of_equal_profiles_is_zero_and_of_distant_ones_large() {
-        let a = WindowStats {
-            mean: vec![1.0, 2.0, 3.0],
-            err: vec![0.1, 0.1, 0.1],
+        let slice = |yy| SliceStress {
+            y: 0.0,
+            xx: 0.0,
+            yy,
+            xy: 0.0,
+            yy_kinetic: 0.0,
+            weight: 0.0,
+            yy_noise: 0.1,
+            collisions: 0,
         };
+        let a: Vec<SliceStress> = [1.0, 2.0, 3.0].map(slice).to_vec();
         let mut b = a.clone();
         assert_eq!(chi2(&a, &b, &[true, true, false]), 0.0);
-        b.mean[0] = 1.1;
+        b[0].yy = 1.1;
         // (0.1)^2 / (2 * 0.01) = 0.5 in one of two counted slices.
         assert!((chi2(&a, &b, &[true, true, false]) - 0.25).abs() < 1e-12);
         assert_eq!(chi2(&a, &b, &[false, false, false]), f64::INFINITY);
