@@ -371,6 +371,15 @@ impl CrackTracker {
     pub fn tracks(&self) -> &[CrackTrack] {
         &self.tracks
     }
+
+    /// How many tracks were seen for at least `min_s` seconds (a
+    /// picosecond's round-off of the sample times allowed).
+    pub fn lasting(&self, min_s: f64) -> usize {
+        self.tracks
+            .iter()
+            .filter(|tr| tr.lifetime() >= min_s - 1e-12)
+            .count()
+    }
 }
 
 #[cfg(test)]

@@ -1671,11 +1671,7 @@ impl<'a> Run<'a> {
                     tr.lifetime() * 1e3,
                 )
             });
-        let cracks_1ms = tracker
-            .tracks()
-            .iter()
-            .filter(|tr| tr.lifetime() >= 1e-3 - 1e-12)
-            .count();
+        let cracks_1ms = tracker.lasting(1e-3);
 
         // Figures.
         let mut y_min = f64::INFINITY;

@@ -163,10 +163,7 @@ impl Contrast {
             .iter()
             .max_by(|a, b| a.max_width.total_cmp(&b.max_width).then(b.id.cmp(&a.id)));
         let longest = tracks.iter().map(|t| t.lifetime()).fold(0.0, f64::max);
-        let lived = tracks
-            .iter()
-            .filter(|t| t.lifetime() >= 1e-3 - 1e-12)
-            .count();
+        let lived = self.bands.lasting(1e-3);
         let front = self.front.front();
         let opt = |x: Option<f64>| x.map_or_else(|| num(f64::NAN), num);
         let per_arch = |s: f64, n: usize| {
@@ -220,10 +217,7 @@ impl Contrast {
     /// One line for people.
     pub fn text(&self) -> String {
         let tracks = self.bands.tracks();
-        let lived = tracks
-            .iter()
-            .filter(|t| t.lifetime() >= 1e-3 - 1e-12)
-            .count();
+        let lived = self.bands.lasting(1e-3);
         let arch = match self.arch_first {
             Some((t, a)) => format!(
                 "dynamic arch in {} samples, first at {:.1} ms at y = {:.1} mm",
