@@ -1,7 +1,7 @@
 //! Scene validation and its errors.
 
+use crate::grid::HashGrid;
 use crate::{Material, Scene, Vec2};
-use std::collections::HashMap;
 
 /// Relative tolerance for contacts: two disks (or a disk and a wall) count as
 /// overlapping when they interpenetrate by more than this fraction of the
@@ -300,13 +300,15 @@ fn check_wall_disks(scene: &Scene, a_max: f64) -> Result<(), SceneError> {
         .iter()
         .map(|w| w.radius())
         .fold(0.0, f64::max);
-    let mut grid = HashGrid::new(scene, a_max + aw_max);
+    let mut grid = HashGrid::over(scene, a_max + aw_max);
     for (k, w) in scene.wall_disks.iter().enumerate() {
-        grid.insert(w.pos, k);
+        grid.insert(k, w.pos);
     }
+    let mut near = Vec::new();
     for (i, d) in scene.disks.iter().enumerate() {
         let mut worst: Option<(usize, f64, f64, f64)> = None;
-        for &k in grid.around(grid.key(d.pos)) {
+        grid.near(d.pos, 1, &mut near);
+        for &k in &near {
             let w = &scene.wall_disks[k];
             let contact = d.radius() + w.radius();
             let distance = scene.separation(d.pos, w.pos).length();
@@ -336,13 +338,15 @@ fn check_overlaps(scene: &Scene, a_max: f64) -> Result<(), SceneError> {
     if scene.disks.len() < 2 {
         return Ok(());
     }
-    let mut grid = HashGrid::new(scene, 2.0 * a_max);
+    let mut grid = HashGrid::over(scene, 2.0 * a_max);
     for (k, d) in scene.disks.iter().enumerate() {
-        grid.insert(d.pos, k);
+        grid.insert(k, d.pos);
     }
     let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for (&key, members) in &grid.cells {
-        for &j in grid.around(key) {
+    let mut near = Vec::new();
+    for (key, members) in grid.occupied() {
+        grid.near_key(key, 1, &mut near);
+        for &j in &near {
             for &i in members {
                 if i < j {
                     let (a, b) = (&scene.disks[i], &scene.disks[j]);
@@ -372,55 +376,71 @@ fn check_overlaps(scene: &Scene, a_max: f64) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// A hash grid of indices over the scene's domain, cells of side `cell`,
-/// wrapped in periodic directions, so that the 3 x 3 cells around a point
-/// hold everything within one cell side of it.
-struct HashGrid<'a> {
-    scene: &'a Scene,
-    cell: f64,
-    /// Cells per periodic direction (wrapping neighbours are found).
-    n: (i64, i64),
-    cells: HashMap<(i64, i64), Vec<usize>>,
-}
-
-impl<'a> HashGrid<'a> {
-    fn new(scene: &'a Scene, cell: f64) -> Self {
-        let size = scene.domain.size();
-        let nper = |len: f64| ((len / cell).floor() as i64).max(1);
-        Self {
-            scene,
-            cell,
-            n: (nper(size.x), nper(size.y)),
-            cells: HashMap::new(),
-        }
-    }
-
-    fn wrap(&self, (cx, cy): (i64, i64)) -> (i64, i64) {
-        let p = self.scene.periodic;
-        (
-            if p.x { cx.rem_euclid(self.n.0) } else { cx },
-            if p.y { cy.rem_euclid(self.n.1) } else { cy },
-        )
-    }
-
-    fn key(&self, p: Vec2) -> (i64, i64) {
-        let rel = p - self.scene.domain.min;
-        self.wrap((
-            (rel.x / self.cell).floor() as i64,
-            (rel.y / self.cell).floor() as i64,
-        ))
-    }
-
-    fn insert(&mut self, p: Vec2, index: usize) {
-        let k = self.key(p);
-        self.cells.entry(k).or_default().push(index);
-    }
-
-    /// The indices in the 3 x 3 cells around cell `(cx, cy)`.
-    fn around(&self, (cx, cy): (i64, i64)) -> impl Iterator<Item = &usize> + '_ {
-        (-1..=1)
-            .flat_map(move |dx| (-1..=1).map(move |dy| self.wrap((cx + dx, cy + dy))))
-            .filter_map(|k| self.cells.get(&k))
-            .flatten()
-    }
+/// What is wrong with a [`PipePacking`](crate::packing::PipePacking), or (never expected) with what it
+/// produced.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PackingError {
+    /// A parameter out of its range.
+    #[error("packing parameter {key} = {value} is out of range, expected {expected}")]
+    Param {
+        /// The parameter's field name, e.g. "w0_m".
+        key: &'static str,
+        /// The value found.
+        value: String,
+        /// The allowed range.
+        expected: String,
+    },
+    /// A material parameter out of its range.
+    #[error("{source}")]
+    Material {
+        /// The field holding the material, e.g. "wall_material".
+        key: &'static str,
+        /// The range violation, naming the field and the parameter.
+        source: SceneError,
+    },
+    /// The random directions left nothing once the net momentum was removed.
+    #[error("the {n} random velocities are all equal, so removing the net momentum leaves no motion to scale to v_rms_m_s = {v_rms}; expected a seed that draws different directions")]
+    NoMotion {
+        /// Number of disks.
+        n: usize,
+        /// The requested `sqrt(<v^2>)`, m/s.
+        v_rms: f64,
+    },
+    /// No stable site was found for a disk: a bug in this module.
+    #[error("the packing generator found no stable site for disk {disk}; expected one always (a disk dropped from above lands on one), this is a bug")]
+    NoSite {
+        /// Index of the disk being placed.
+        disk: usize,
+    },
+    /// The target packing fraction is above what the relaxed pile has.
+    #[error("phi0 = {phi0} is above the bulk packing fraction {relaxed:.4} of the relaxed pile; expected phi0 <= {relaxed:.4} (the initial packing fraction is set by dilating the relaxed pile, which can only lower it)")]
+    Phi0TooDense {
+        /// The requested bulk packing fraction.
+        phi0: f64,
+        /// The relaxed pile's bulk packing fraction.
+        relaxed: f64,
+    },
+    /// The dilation did not reach the target packing fraction.
+    #[error("phi0 = {phi0} was not reached: the dilated pile's bulk packing fraction is {reached:.5} after {iterations} adjustments, expected it within {tol} of phi0 (the pile may be too low for a bulk band)")]
+    Phi0Unreached {
+        /// The requested bulk packing fraction.
+        phi0: f64,
+        /// The closest fraction reached (NaN without a bulk band).
+        reached: f64,
+        /// Adjustments of the dilation factor made.
+        iterations: usize,
+        /// The tolerance, [`PHI0_TOL`](crate::packing::PHI0_TOL).
+        tol: f64,
+    },
+    /// The final clearing of overlaps did not settle: a bug in this module.
+    #[error("the packing generator could not clear the overlaps of disk {disk} in {passes} passes; expected a few, this is a bug")]
+    Stuck {
+        /// Index of the disk.
+        disk: usize,
+        /// Passes made.
+        passes: usize,
+    },
+    /// The generator produced something invalid: a bug in this module.
+    #[error("the packing generator produced an invalid scene ({0}); expected a valid one, this is a bug")]
+    Scene(#[from] SceneError),
 }

@@ -18,6 +18,7 @@
 
 mod disk;
 mod error;
+mod grid;
 mod material;
 pub mod packing;
 pub mod rough_wall;

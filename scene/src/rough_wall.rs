@@ -31,7 +31,7 @@
 //! flat wall) bounds from below the distance of every disk centre that
 //! overlaps no wall disk and lies in front of the row.
 
-use crate::packing::PackingError;
+use crate::error::PackingError;
 use crate::{Scene, Vec2, Wall, WallDisk, WallRole};
 use rand::Rng;
 use rand_pcg::Pcg64;
