@@ -44,6 +44,9 @@ mod figures;
 pub mod params;
 pub mod prep;
 
+#[cfg(test)]
+mod golden;
+
 pub use params::PipeFallParams;
 
 use super::{ParamInfo, Progress, Scenario, Summary};
