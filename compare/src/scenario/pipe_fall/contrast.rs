@@ -1,17 +1,19 @@
 //! The measures of the monodisperse contrast at every sample of a
 //! pipe-fall run ([`crate::observables::arch`]): dilution bands and their
 //! tracks, the dynamic arch, the activity front; their tables (`bands.csv`,
-//! `arch.csv`) and summary fields.
+//! `arch.csv`) and summary fields. The recorder of these measures
+//! ([`super::recorders`]).
 
+use super::outputs::Tables;
+use super::recorders::{End, Measured, Recorder, Sample};
+use super::summary::PipeFallResult;
 use crate::error::CompareError;
 use crate::observables::arch::{
     dilution_bands, find_arch, ActivityFront, Arch, ArchParams, BandParams,
 };
 use crate::observables::cracks::CrackTracker;
 use crate::observables::profile::Slices;
-use crate::observables::Pipe;
 use crate::output::{num, CsvOut};
-use scene::Snapshot;
 use serde::{Deserialize, Serialize};
 
 /// The columns of `bands.csv`.
@@ -72,64 +74,27 @@ impl Contrast {
         }
     }
 
-    /// Measures one sample at `t` s (from `t > 0` on: at `t = 0` the
-    /// activity window is empty): the disks `snap`, their activity by scene
-    /// index, the packing fraction and `sigma_yy` (Pa) per slice; writes
-    /// the sample's rows and returns the number of dilution bands and
-    /// whether there is an arch.
-    #[allow(clippy::too_many_arguments)]
-    pub fn sample(
+    /// Counts the arch found at `t` s, if any, into the run's arch
+    /// statistics and writes its row (NaN without one) into `csv`.
+    fn record_arch(
         &mut self,
         t: f64,
-        snap: &Snapshot,
-        activity: &[u32],
-        (pipe, slices, d0, spin_tol): (&Pipe, &Slices, f64, f64),
-        phi: &[f64],
-        sigma_yy: &[f64],
-        bands_csv: &mut CsvOut,
-        arch_csv: &mut CsvOut,
-    ) -> Result<(usize, bool), CompareError> {
-        if t <= 0.0 {
-            return Ok((0, false));
-        }
+        arch: Option<Arch>,
+        csv: &mut CsvOut,
+    ) -> Result<(), CompareError> {
         let tm = t * 1e3;
-        let bands = dilution_bands(snap, phi, slices, &BandParams::default());
-        let ids = self.bands.update(t, &bands);
-        for (b, id) in bands.iter().zip(ids) {
-            bands_csv.row([
-                num(tm),
-                id.to_string(),
-                num(b.y * 1e3),
-                num(b.width * 1e3),
-                b.disks_above.to_string(),
-                b.disks_below.to_string(),
-            ])?;
-        }
-        self.front.update(t, snap, activity);
-        let arch = find_arch(
-            snap,
-            activity,
-            pipe,
-            slices,
-            phi,
-            sigma_yy,
-            d0,
-            spin_tol,
-            &ArchParams::default(),
-        );
         let nan = || num(f64::NAN);
-        let found = (bands.len(), arch.is_some());
         match arch {
             Some(a) => {
                 self.arch_samples += 1;
                 self.arch_first.get_or_insert((t, a));
                 self.arch_height_max = self.arch_height_max.max(a.y_hi - a.y_lo);
                 self.arch_lag_sum += a.v_y - a.v_y_below;
-                if let Some(s) = a.spin {
-                    self.arch_spin_sum += s;
+                if let Some(spin) = a.spin {
+                    self.arch_spin_sum += spin;
                     self.arch_spin_n += 1;
                 }
-                arch_csv.row([
+                csv.row([
                     num(tm),
                     "1".into(),
                     num(a.y_lo * 1e3),
@@ -141,7 +106,7 @@ impl Contrast {
                     a.spin.map_or_else(nan, num),
                 ])?;
             }
-            None => arch_csv.row([
+            None => csv.row([
                 num(tm),
                 "0".into(),
                 nan(),
@@ -153,7 +118,7 @@ impl Contrast {
                 nan(),
             ])?,
         }
-        Ok(found)
+        Ok(())
     }
 
     /// The summary fields.
@@ -241,5 +206,59 @@ impl Contrast {
             tracks.len(),
             lived
         )
+    }
+}
+
+impl Recorder for Contrast {
+    /// Measures one sample from `t > 0` on (at `t = 0` the activity
+    /// window is empty), over the packing fraction and `sigma_yy` per
+    /// slice measured before it; writes the sample's rows and leaves the
+    /// number of dilution bands and whether there is an arch.
+    fn sample(
+        &mut self,
+        s: &Sample<'_>,
+        m: &mut Measured,
+        tables: &mut Tables,
+    ) -> Result<(), CompareError> {
+        let (t, snap, activity) = (s.t, s.snap, s.activity);
+        if t <= 0.0 {
+            return Ok(());
+        }
+        let (pipe, slices, d0) = (&s.setup.pipe, &s.setup.slices, s.setup.d0);
+        let (phi, sigma_yy) = (&m.phi, &m.sigma_yy);
+        // `t_ms` from the time in seconds, as these tables write it (it
+        // may differ from the schedule's in the last digit).
+        let tm = t * 1e3;
+        let bands = dilution_bands(snap, phi, slices, &BandParams::default());
+        let ids = self.bands.update(t, &bands);
+        for (b, id) in bands.iter().zip(ids) {
+            tables.bands.row([
+                num(tm),
+                id.to_string(),
+                num(b.y * 1e3),
+                num(b.width * 1e3),
+                b.disks_above.to_string(),
+                b.disks_below.to_string(),
+            ])?;
+        }
+        self.front.update(t, snap, activity);
+        let arch = find_arch(
+            snap,
+            activity,
+            pipe,
+            slices,
+            phi,
+            sigma_yy,
+            d0,
+            s.p.spin_tol,
+            &ArchParams::default(),
+        );
+        (m.bands, m.arch) = (bands.len(), arch.is_some());
+        self.record_arch(t, arch, &mut tables.arch)
+    }
+
+    fn finish(&self, _end: &End<'_>, result: &mut PipeFallResult) -> Result<(), CompareError> {
+        result.contrast = (self.fields(), self.text());
+        Ok(())
     }
 }
