@@ -37,7 +37,7 @@
 //! a disk has left, the balance is no longer computed (NaN), since the
 //! engine does not report the energy a leaving disk carries.
 //!
-//! The code: the run decides when to sample (`run`: the preparation, the
+//! The code: the run decides when to sample (`driver`: the preparation, the
 //! schedule, the frames, the checkpoints), one recorder per observable
 //! what is sampled (`recorders`, and `contrast` for the monodisperse
 //! contrast's measures), `outputs` and `figures` write the files,
@@ -46,13 +46,13 @@
 
 pub mod both;
 mod contrast;
+mod driver;
 pub mod engine;
 mod figures;
 mod outputs;
 pub mod params;
 pub mod prep;
 mod recorders;
-mod run;
 mod setup;
 mod state;
 mod summary;
@@ -60,8 +60,8 @@ mod summary;
 #[cfg(test)]
 mod golden;
 
+pub use driver::{RunEnd, RunOptions};
 pub use params::PipeFallParams;
-pub use run::{RunEnd, RunOptions};
 pub use state::RunState;
 pub use summary::{PanelStats, PipeFallResult};
 
@@ -70,7 +70,7 @@ use crate::checkpoint::CheckpointData;
 use crate::error::CompareError;
 use crate::export::Exporter;
 use crate::params::{apply_all, Access};
-use run::{FrameSeries, Run};
+use driver::{FrameSeries, Run};
 use std::path::Path;
 
 /// Relative overlap (depth over contact distance) above which a run stops
