@@ -28,6 +28,27 @@
 //! described in docs/dem.md.
 //! Everything is f64 and deterministic: the same scene and parameters give
 //! the same bits.
+//!
+//! ```
+//! use scene::{Disk, Material, Rect, Scene, Vec2, Wall};
+//!
+//! // A disk dropped on a floor at 0.5 m/s: the spring-dashpot contact of
+//! // duration t_c gives back eps of the normal speed.
+//! let mut s = Scene::new(Rect::new(Vec2::new(0.0, -0.01), Vec2::new(0.01, 0.01)));
+//! s.gravity = Vec2::ZERO;
+//! s.add_wall(Wall::floor("bottom", 0.0, Material::new(0.8, 0.0, -1.0)));
+//! s.add_disk(Disk::with_density(Vec2::new(0.005, 0.6e-3), 0.5e-3, 2500.0).with_vel(Vec2::new(0.0, -0.5)));
+//!
+//! let params = dem::DemParams { t_c: 1e-6, ..Default::default() };
+//! let mut engine = dem::Engine::new(&s, params)?;
+//! engine.run_until(1e-3, &mut ())?;
+//! let vy = engine.snapshot().vel[0].y;
+//! // The linear law's restitution is eps exactly for an isolated contact,
+//! // up to the time step's error: 50 steps per contact give -4.2e-4
+//! // relative here (docs/dem.md), so 1e-3 holds with room.
+//! assert!((vy / (0.8 * 0.5) - 1.0).abs() < 1e-3, "{vy}");
+//! # Ok::<(), dem::DemError>(())
+//! ```
 #![warn(missing_docs)]
 
 mod checkpoint;

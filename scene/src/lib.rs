@@ -14,6 +14,20 @@
 //! Units are SI (m, s, kg) throughout. Masses are per unit length of a
 //! cylinder (a disk of density `rho` and radius `a` has `m = rho pi a^2`, in
 //! kg/m), see [`Disk::with_density`].
+//!
+//! ```
+//! use scene::{Disk, Material, Rect, Scene, Vec2, Wall};
+//!
+//! // A 10 mm box with a floor, and a glass disk of 1 mm diameter above it.
+//! let mut s = Scene::new(Rect::new(Vec2::ZERO, Vec2::new(0.01, 0.01)));
+//! s.add_wall(Wall::floor("bottom", 0.0, Material::FIG1_WALL));
+//! let id = s.add_disk(Disk::with_density(Vec2::new(0.005, 0.002), 0.5e-3, scene::GLASS_DENSITY));
+//! assert_eq!(id, 0);
+//! s.validate().expect("no overlap, every value in range");
+//! // A disk through the floor is refused, with the reason.
+//! s.add_disk(Disk::with_density(Vec2::new(0.002, 0.0001), 0.5e-3, 2500.0));
+//! assert!(s.validate().is_err());
+//! ```
 #![warn(missing_docs)]
 
 mod disk;

@@ -86,6 +86,18 @@
 //! [`BULK_BOTTOM_MARGIN_D0`] `d0` above the bottom to [`BULK_TOP_MARGIN_D0`]
 //! `d0` below the top of the pile (the highest point of any disk); the
 //! *whole* pile is the band from the bottom to that top.
+//!
+//! ```
+//! use scene::packing::{pipe_packing, PipePacking};
+//!
+//! // 100 disks in a 5 mm pipe; the rest of the paper's parameters.
+//! let p = PipePacking { n: 100, width_m: 5e-3, ..PipePacking::default() };
+//! let k = pipe_packing(&p).expect("valid parameters");
+//! assert_eq!(k.scene.disks.len(), 100);
+//! assert!(k.whole_fraction > 0.7 && k.top_m > 0.0);
+//! // The same parameters (seed included) give the same bits.
+//! assert_eq!(pipe_packing(&p).unwrap().scene.disks[7].pos, k.scene.disks[7].pos);
+//! ```
 
 mod deposit;
 mod dilate;
