@@ -17,7 +17,9 @@ use crate::harness::{file, Comparison, Convergence, MetricKind, ScenarioFile};
 use crate::params::split_assignment;
 use crate::scenario::pipe_fall::{self, PipeFall};
 use crate::scenario::{self, Progress, Scenario as _};
-use crate::sweep::{parse_axis, run_sweep};
+use crate::sweep::{
+    check_keys, count, folder_name, list, merge, parse_axis, point, run_sweep, Selection, SweepSpec,
+};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
@@ -131,12 +133,28 @@ pub enum Command {
         json: bool,
     },
     /// Run a scenario over a grid of parameters, in parallel.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Sweep {
+        /// `merge DIR`: build DIR/summary.csv from the points that have run.
+        #[command(subcommand)]
+        merge: Option<SweepMerge>,
         /// Scenario name (see `compare list`).
-        scenario: String,
+        #[arg(required = true)]
+        scenario: Option<String>,
         /// A grid axis KEY=V1,V2,... (repeatable; the grid is their product).
         #[arg(long = "grid", value_name = "KEY=V1,V2,...", required = true)]
         grid: Vec<String>,
+        /// Print the grid's points (number, folder, settings), run nothing.
+        #[arg(long, conflicts_with_all = ["point", "shard"])]
+        list: bool,
+        /// Run point I alone (from 0; see --list), for one job of a job
+        /// array; `compare sweep merge OUT` then builds the summary.
+        #[arg(long, value_name = "I", conflicts_with = "shard")]
+        point: Option<usize>,
+        /// Run share K of N (from 0): the points K, K + N, K + 2N, ...; for
+        /// one job of an array of N.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
         /// Override a parameter for every point (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -156,6 +174,18 @@ pub enum Command {
     Params {
         /// Scenario name.
         scenario: String,
+    },
+}
+
+/// `compare sweep merge DIR`.
+#[derive(Debug, Subcommand)]
+pub enum SweepMerge {
+    /// Build DIR/summary.csv from the points of the sweep in DIR that have
+    /// finished (run by one process, or by the jobs of an array), and name
+    /// the missing ones (exit status 1 while any is missing).
+    Merge {
+        /// The sweep's folder (its --out).
+        dir: PathBuf,
     },
 }
 
@@ -516,19 +546,80 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
             }
         }
         Command::Sweep {
+            merge: Some(SweepMerge::Merge { dir }),
+            ..
+        } => {
+            let report = merge(&dir)?;
+            let summary = report.summary.as_deref().unwrap_or(&dir);
+            writeln!(
+                out,
+                "sweep in {}: {} points, {} finished ({} failed), {} missing; summary in {}",
+                dir.display(),
+                report.points,
+                report.points - report.missing.len(),
+                report.failed.len(),
+                report.missing.len(),
+                summary.display()
+            )
+            .map_err(io)?;
+            let spec = SweepSpec::read(&dir)?;
+            let axes = spec.axes();
+            for &k in &report.missing {
+                writeln!(
+                    out,
+                    "missing: point {k} ({})",
+                    folder_name(k, &point(&axes, k))
+                )
+                .map_err(io)?;
+            }
+            for (k, e) in &report.failed {
+                writeln!(out, "point {k}: {e}").map_err(io)?;
+            }
+            if let Some(&k) = report.missing.first() {
+                return Err(CompareError::SweepIncomplete {
+                    missing: report.missing.len(),
+                    points: report.points,
+                    first: folder_name(k, &point(&axes, k)),
+                });
+            }
+        }
+        Command::Sweep {
+            merge: None,
             scenario,
             grid,
+            list: list_only,
+            point: one,
+            shard,
             set,
             out: dir,
             threads,
             quiet,
         } => {
-            let s = scenario::find(&scenario)?;
+            let s = scenario::find(scenario.as_deref().unwrap_or_default())?;
             let set = settings(&set)?;
             let axes = grid
                 .iter()
                 .map(|g| parse_axis(g))
                 .collect::<Result<Vec<_>, _>>()?;
+            check_keys(&set, &axes)?;
+            if list_only {
+                // The points are checked as a run would, so a listing
+                // never shows a point that cannot run.
+                for k in 0..count(&axes)? {
+                    let mut p = set.clone();
+                    p.extend(point(&axes, k));
+                    s.check(&p)?;
+                }
+                for line in list(&axes)? {
+                    writeln!(out, "{line}").map_err(io)?;
+                }
+                return Ok(());
+            }
+            let select = match (one, shard) {
+                (Some(i), _) => Selection::Point(i),
+                (None, Some(sh)) => Selection::parse_shard(&sh)?,
+                (None, None) => Selection::All,
+            };
             if threads == Some(0) {
                 return Err(CompareError::BadValue {
                     key: "--threads".into(),
@@ -538,7 +629,7 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
             }
             let dir =
                 dir.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-sweep", s.name())));
-            let n: usize = axes.iter().map(|a| a.values.len()).product();
+            let n = select.indices(count(&axes)?)?.len();
             let bar = Bar::new(quiet);
             bar.bar.set_length(n as u64);
             bar.bar.set_style(
@@ -547,18 +638,28 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
                     .progress_chars("=> "),
             );
             let started = Instant::now();
-            let r = run_sweep(s.as_ref(), &set, &axes, &dir, threads, &|_| bar.bar.inc(1));
+            let r = run_sweep(s.as_ref(), &set, &axes, &dir, threads, select, &|_| {
+                bar.bar.inc(1)
+            });
             bar.bar.finish_and_clear();
             let report = r?;
+            let what = match report.summary.as_deref() {
+                Some(p) => format!("summary in {}", p.display()),
+                None => format!(
+                    "results in {}/NNN_*/sweep_point.toml; `compare sweep merge {}` builds the summary",
+                    dir.display(),
+                    dir.display()
+                ),
+            };
             writeln!(
                 out,
-                "sweep {}: {} points in {:.1} s wall time ({:.1} s of runs), {} failed; summary in {}",
+                "sweep {}: {} of {} points in {:.1} s wall time ({:.1} s of runs), {} failed; {what}",
                 s.name(),
+                report.ran,
                 report.points,
                 started.elapsed().as_secs_f64(),
                 report.run_wall_s,
                 report.failed.len(),
-                report.summary.display()
             )
             .map_err(io)?;
             for (k, e) in &report.failed {
@@ -567,7 +668,7 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
             if let Some((_, e)) = report.failed.first() {
                 return Err(CompareError::SweepFailed {
                     failed: report.failed.len(),
-                    points: report.points,
+                    points: report.ran,
                     first: e.clone(),
                 });
             }

@@ -100,6 +100,16 @@ pub enum CompareError {
         /// The first failure's message.
         first: String,
     },
+    /// `compare sweep merge` found points that have not run (yet).
+    #[error("{missing} of {points} sweep points have no result yet ({first}); summary.csv lists them as missing")]
+    SweepIncomplete {
+        /// Points without a result.
+        missing: usize,
+        /// All points.
+        points: usize,
+        /// The first missing point's folder.
+        first: String,
+    },
     /// A scenario file that cannot be used (not TOML, no `scenario` key,
     /// a value that is not a plain number or word).
     #[error("scenario file {path}: {message}")]

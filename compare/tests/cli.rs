@@ -209,7 +209,7 @@ fn sweep_summary_does_not_depend_on_threads() {
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(
-            stdout(&o).starts_with("sweep pipe-fall: 4 points"),
+            stdout(&o).starts_with("sweep pipe-fall: 4 of 4 points"),
             "{}",
             stdout(&o)
         );

@@ -7,7 +7,7 @@
 mod common;
 
 use compare::scenario::pipe_fall::{self, PipeFall, PipeFallParams, RunEnd, RunOptions};
-use compare::sweep::{parse_axis, run_sweep};
+use compare::sweep::{parse_axis, run_sweep, Selection};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -112,7 +112,16 @@ fn a_sweep_writes_the_same_bytes_with_one_and_two_threads() {
     let mut outputs = Vec::new();
     for threads in [1, 2] {
         let dir = tmp.path().join(format!("threads{threads}"));
-        let r = run_sweep(&PipeFall, &base, &axes, &dir, Some(threads), &|_| {}).unwrap();
+        let r = run_sweep(
+            &PipeFall,
+            &base,
+            &axes,
+            &dir,
+            Some(threads),
+            Selection::All,
+            &|_| {},
+        )
+        .unwrap();
         assert!(r.failed.is_empty(), "{:?}", r.failed);
         assert_eq!(r.points, 4);
         outputs.push(files(&dir));
