@@ -620,11 +620,14 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
                 (None, Some(sh)) => Selection::parse_shard(&sh)?,
                 (None, None) => Selection::All,
             };
-            if threads == Some(0) {
+            // More workers than cores only share them (each run is
+            // single-threaded), and each costs a stack: bounded by the machine.
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            if let Some(t) = threads.filter(|&t| t == 0 || t > cores) {
                 return Err(CompareError::BadValue {
                     key: "--threads".into(),
-                    value: "0".into(),
-                    expected: "a whole number >= 1".into(),
+                    value: t.to_string(),
+                    expected: format!("a whole number in [1, {cores}] (this machine's cores)"),
                 });
             }
             let dir =

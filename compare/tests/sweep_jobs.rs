@@ -19,7 +19,7 @@ fn text(b: &[u8]) -> String {
 }
 
 /// A grid of four cheap points (two impacts each).
-const GRID: [&str; 8] = [
+const GRID: [&str; 7] = [
     "--grid",
     "eps=0.8,0.9",
     "--grid",
@@ -27,7 +27,6 @@ const GRID: [&str; 8] = [
     "--set",
     "n_psi=2",
     "--quiet",
-    "--threads=1",
 ];
 
 fn sweep(out: &Path, extra: &[&str]) -> Output {
@@ -154,6 +153,13 @@ fn bad_selections_and_grids_are_refused_in_one_line() {
         ]),
         "a key either on a --grid axis or in --set, not both",
     );
+    // More threads than cores, or none.
+    for t in ["100000", "0"] {
+        refused(
+            sweep(&out, &["--threads", t]),
+            "for parameter '--threads': expected a whole number in [1, ",
+        );
+    }
     // Another grid into a folder that holds a sweep.
     assert!(sweep(&out, &["--point", "0"]).status.success());
     refused(
