@@ -63,7 +63,7 @@ pub enum Command {
         #[arg(long, value_name = "X")]
         at: Option<f64>,
         /// Also write every sample as VTK for ParaView: OUT/vtk/disks.pvd
-        /// and one .vtp per frame (pipe-fall only).
+        /// and one .vtu per frame, with walls.vtu (pipe-fall only).
         #[arg(long)]
         vtk: bool,
         /// Also write every sample as extended XYZ for OVITO:

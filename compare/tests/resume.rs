@@ -207,7 +207,7 @@ fn a_killed_run_resumes_from_its_last_checkpoint_to_the_same_bytes() {
     // SIGKILL: no handler, no final checkpoint. Once the fourth frame (1.5
     // ms) is there, the run has written frames past its first checkpoint
     // (0.5 ms); it may die in the middle of any write.
-    let o = signalled(&parts, LONG_MS, "vtk/disks_000003.vtp", "-KILL");
+    let o = signalled(&parts, LONG_MS, "vtk/disks_000003.vtu", "-KILL");
     assert_eq!(o.status.code(), None, "it was killed, not ended: {o:?}");
     assert!(parts.join("checkpoint.bin").exists());
     assert!(

@@ -1,5 +1,6 @@
-//! Frame exporters for the field's viewers: VTK XML PolyData with a `.pvd`
-//! series for ParaView ([`vtk`]) and extended XYZ for OVITO ([`xyz`]).
+//! Frame exporters for the field's viewers and libraries: VTK XML
+//! unstructured grids with a `.pvd` series for ParaView, pyvista and meshio
+//! ([`vtk`]), and extended XYZ for OVITO and ASE ([`xyz`]).
 //!
 //! A [`Frame`] is one sample of a run: the engine-independent
 //! [`Snapshot`] plus two per-disk counters, the activity (collisions in the
@@ -15,7 +16,8 @@ pub mod vtk;
 pub mod xyz;
 
 use crate::error::CompareError;
-use scene::Snapshot;
+use scene::{Rect, Scene, Snapshot, Vec2};
+use std::path::Path;
 
 /// One sample of a run, as the exporters see it.
 #[derive(Debug, Clone, Copy)]
@@ -45,6 +47,106 @@ impl Frame<'_> {
         }
         Ok(())
     }
+}
+
+/// The fixed geometry of a run, for the exporters: the domain (the box an
+/// XYZ `Lattice` gives), the walls as segments clipped to the domain, and
+/// the immobile wall disks of rough walls. All in m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Boundary {
+    /// The scene's domain.
+    pub domain: Rect,
+    /// Which directions are periodic (`x`, `y`).
+    pub periodic: [bool; 2],
+    /// Each wall's name and the two ends of its segment inside the domain.
+    pub walls: Vec<(String, Vec2, Vec2)>,
+    /// The wall disks: centre, radius and the index of their wall.
+    pub wall_disks: Vec<(Vec2, f64, usize)>,
+    /// The frames' thickness out of the plane: the largest disk diameter
+    /// (the third edge of an XYZ `Lattice`, which must not be zero).
+    pub thickness: f64,
+}
+
+impl Boundary {
+    /// The boundary of `scene`: every wall line clipped to the domain (a
+    /// wall that misses it is left out).
+    pub fn of(scene: &Scene) -> Self {
+        let walls = scene
+            .walls
+            .iter()
+            .filter_map(|w| {
+                clip(scene.domain, w.point(), w.normal().perp())
+                    .map(|(a, b)| (w.name.clone(), a, b))
+            })
+            .collect();
+        let wall_disks = scene
+            .wall_disks
+            .iter()
+            .map(|w| (w.pos, w.radius(), w.wall))
+            .collect();
+        let thickness = 2.0 * scene.disks.iter().map(|d| d.radius()).fold(0.0, f64::max);
+        Self {
+            domain: scene.domain,
+            periodic: [scene.periodic.x, scene.periodic.y],
+            walls,
+            wall_disks,
+            thickness: if thickness > 0.0 { thickness } else { 1.0 },
+        }
+    }
+}
+
+/// The part of the line `p + s t` inside `r` (slab clipping), if any.
+fn clip(r: Rect, p: Vec2, t: Vec2) -> Option<(Vec2, Vec2)> {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for (p, t, min, max) in [(p.x, t.x, r.min.x, r.max.x), (p.y, t.y, r.min.y, r.max.y)] {
+        if t == 0.0 {
+            if p < min || p > max {
+                return None;
+            }
+        } else {
+            let (a, b) = ((min - p) / t, (max - p) / t);
+            lo = lo.max(a.min(b));
+            hi = hi.min(a.max(b));
+        }
+    }
+    (lo <= hi && lo.is_finite() && hi.is_finite()).then(|| (p + lo * t, p + hi * t))
+}
+
+/// Removes the frame files `{stem}_NNNNNN.{ext}` (six digits, any of
+/// `exts`) numbered `from` or higher from `dir`, and nothing else: the
+/// frames an earlier run (or, on resume, the interrupted run after its
+/// checkpoint) left there, which would otherwise sit beside the new series.
+/// Returns how many were removed; a missing folder has none.
+pub fn remove_stale_frames(
+    dir: &Path,
+    stem: &str,
+    exts: &[&str],
+    from: usize,
+) -> Result<usize, CompareError> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(CompareError::io(dir, e)),
+    };
+    let mut removed = 0;
+    for entry in entries {
+        let entry = entry.map_err(|e| CompareError::io(dir, e))?;
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some((body, ext)) = name.rsplit_once('.') else {
+            continue;
+        };
+        let Some(num) = body.strip_prefix(stem).and_then(|b| b.strip_prefix('_')) else {
+            continue;
+        };
+        let numbered = num.len() == 6 && num.bytes().all(|b| b.is_ascii_digit());
+        if numbered && exts.contains(&ext) && num.parse::<usize>().is_ok_and(|k| k >= from) {
+            let path = entry.path();
+            std::fs::remove_file(&path).map_err(|e| CompareError::io(&path, e))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
 }
 
 /// Receives the frames of a run.

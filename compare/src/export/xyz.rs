@@ -1,20 +1,31 @@
-//! Extended-XYZ output for OVITO (and ASE): one file per frame,
+//! Extended-XYZ output for OVITO and ASE: one file per frame,
 //! `{stem}_{k:06}.xyz`, which OVITO opens as a sequence (it detects the
-//! numbered series, or take `{stem}_*.xyz`).
+//! numbered series, or take `{stem}_*.xyz`) and `ase.io.read(path, ":")`
+//! reads frame by frame.
 //!
 //! Format (extended XYZ, as read by OVITO's XYZ reader and ASE): line 1
 //! the number of disks; line 2 `key=value` pairs, with
 //! `Properties=name:type:columns:...` naming the columns (`S` string, `R`
-//! real, `I` integer) and `Time` the frame's time in s; then one line per
-//! disk. Columns: `species` (`D`, one kind of disk), `pos` (x, y, 0 in m),
+//! real, `I` integer), `Time` the frame's time in s, `pbc` the periodic
+//! directions and, when the series knows the run's domain
+//! ([`XyzSeries::in_box`]), `Lattice` (the box's three edge vectors: the
+//! domain's width and height, and the largest disk diameter out of the
+//! plane, since a lattice may not be flat) and `Origin` (the domain's lower
+//! corner, which OVITO reads and ASE keeps in `atoms.info`); then one line
+//! per disk. Columns: `species` (`X`, the dummy element of ASE and of the
+//! periodic table's tools, atomic number 0: one kind of disk that is no
+//! element), `pos` (x, y, 0 in m),
 //! `velo` (m/s), `radius` (m), `spin` (rad/s), `activity` (collisions in
 //! the activity window), `collisions` (since t = 0) and `id` (scene
 //! index). OVITO maps `pos`, `velo`, `radius` and `id` to its standard
 //! Position, Velocity, Radius and Particle Identifier; `spin`, `activity`
-//! and `collisions` become user properties for colour coding. Each file is
-//! written atomically.
+//! and `collisions` become user properties for colour coding. Lengths are
+//! in m, not the Å ASE assumes. A fresh series removes the frames
+//! `{stem}_NNNNNN.xyz` an earlier run left in its folder, and nothing else
+//! ([`super::remove_stale_frames`]); a resumed one removes those numbered
+//! after its checkpoint. Each file is written atomically.
 
-use super::{frame_name, write_atomic, Exporter, Frame};
+use super::{frame_name, remove_stale_frames, write_atomic, Boundary, Exporter, Frame};
 use crate::error::CompareError;
 use crate::output::create_dir;
 use std::fmt::Write as _;
@@ -24,33 +35,54 @@ use std::path::{Path, PathBuf};
 pub const PROPERTIES: &str =
     "species:S:1:pos:R:3:velo:R:3:radius:R:1:spin:R:1:activity:I:1:collisions:I:1:id:I:1";
 
+/// The species of every disk: ASE's dummy element.
+pub const SPECIES: &str = "X";
+
 /// Writes frames as numbered extended-XYZ files into a folder.
 #[derive(Debug)]
 pub struct XyzSeries {
     dir: PathBuf,
     stem: String,
     written: Vec<PathBuf>,
+    /// The `Lattice=... Origin=...` pairs, when the box is known.
+    cell: Option<String>,
+    pbc: [bool; 2],
 }
 
 impl XyzSeries {
-    /// A series in `dir` (created if needed) named `stem`.
+    /// A series in `dir` (created if needed) named `stem`; the frames of an
+    /// earlier series of that name in `dir` are removed.
     pub fn create(dir: &Path, stem: &str) -> Result<Self, CompareError> {
-        create_dir(dir)?;
-        Ok(Self {
-            dir: dir.to_path_buf(),
-            stem: stem.to_string(),
-            written: Vec::new(),
-        })
+        Self::resume(dir, stem, 0)
     }
 
     /// A series that goes on after `count` frames already written (a
-    /// resumed run): the next frame gets number `count`.
+    /// resumed run): the next frame gets number `count`; frames numbered
+    /// from there on (written after the checkpoint) are removed.
     pub fn resume(dir: &Path, stem: &str, count: usize) -> Result<Self, CompareError> {
-        let mut s = Self::create(dir, stem)?;
-        s.written = (0..count)
-            .map(|k| dir.join(frame_name(stem, k, "xyz")))
-            .collect();
-        Ok(s)
+        create_dir(dir)?;
+        remove_stale_frames(dir, stem, &["xyz"], count)?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            stem: stem.to_string(),
+            written: (0..count)
+                .map(|k| dir.join(frame_name(stem, k, "xyz")))
+                .collect(),
+            cell: None,
+            pbc: [false; 2],
+        })
+    }
+
+    /// The series with the run's box: every frame gets its `Lattice`,
+    /// `Origin` and `pbc`.
+    pub fn in_box(mut self, b: &Boundary) -> Self {
+        let (min, size) = (b.domain.min, b.domain.size());
+        self.cell = Some(format!(
+            "Lattice=\"{:e} 0 0 0 {:e} 0 0 0 {:e}\" Origin=\"{:e} {:e} 0\"",
+            size.x, size.y, b.thickness, min.x, min.y
+        ));
+        self.pbc = b.periodic;
+        self
     }
 
     /// The files written so far, in order.
@@ -59,21 +91,28 @@ impl XyzSeries {
     }
 }
 
-/// The extended-XYZ text of one frame.
-pub fn xyz(frame: &Frame<'_>) -> String {
+/// The extended-XYZ text of one frame; `cell` the series' `Lattice` and
+/// `Origin` pairs, `pbc` its periodic directions (x, y; never z).
+pub fn xyz(frame: &Frame<'_>, cell: Option<&str>, pbc: [bool; 2]) -> String {
     let s = frame.snap;
     let mut out = String::with_capacity(120 * s.len() + 256);
     let _ = writeln!(out, "{}", s.len());
+    if let Some(c) = cell {
+        let _ = write!(out, "{c} ");
+    }
+    let tf = |p: bool| if p { 'T' } else { 'F' };
     let _ = writeln!(
         out,
-        "Properties={PROPERTIES} Time={:e} pbc=\"F F F\"",
-        s.time
+        "Properties={PROPERTIES} Time={:e} pbc=\"{} {} F\"",
+        s.time,
+        tf(pbc[0]),
+        tf(pbc[1])
     );
     for k in 0..s.len() {
         let i = s.id[k];
         let _ = writeln!(
             out,
-            "D {:e} {:e} 0 {:e} {:e} 0 {:e} {:e} {} {} {}",
+            "{SPECIES} {:e} {:e} 0 {:e} {:e} 0 {:e} {:e} {} {} {}",
             s.pos[k].x,
             s.pos[k].y,
             s.vel[k].x,
@@ -94,7 +133,7 @@ impl Exporter for XyzSeries {
         let path = self
             .dir
             .join(frame_name(&self.stem, self.written.len(), "xyz"));
-        write_atomic(&path, xyz(frame).as_bytes())?;
+        write_atomic(&path, xyz(frame, self.cell.as_deref(), self.pbc).as_bytes())?;
         self.written.push(path);
         Ok(())
     }
@@ -239,7 +278,67 @@ mod tests {
         assert_eq!(r.numbers("activity").unwrap()[0], [3.0, 0.0, 17.0]);
         assert_eq!(r.numbers("collisions").unwrap()[0], [12.0, 1.0, 4e9]);
         assert_eq!(r.numbers("id").unwrap()[0], [0.0, 2.0, 3.0]);
-        assert_eq!(r.columns[0].1[0], ["D", "D", "D"]);
+        assert_eq!(r.columns[0].1[0], ["X", "X", "X"]);
+        // No box given: no lattice.
+        assert_eq!(r.get("Lattice"), None);
+    }
+
+    #[test]
+    fn a_series_in_a_box_gives_every_frame_its_lattice() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut scene = scene::Scene::new(scene::Rect::new(
+            scene::Vec2::new(0.0, -0.0125),
+            scene::Vec2::new(0.0202, 0.5),
+        ));
+        scene.periodic.x = true;
+        scene.disks = vec![scene::Disk::with_density(
+            scene::Vec2::new(0.01, 0.01),
+            6e-4,
+            2500.0,
+        )];
+        let mut series = XyzSeries::create(dir.path(), "disks")
+            .unwrap()
+            .in_box(&Boundary::of(&scene));
+        let snap = snapshot();
+        series
+            .frame(&Frame {
+                snap: &snap,
+                activity: &ACTIVITY,
+                collisions: &COLLISIONS,
+            })
+            .unwrap();
+        let r = parse_frame(&std::fs::read_to_string(&series.frame_paths()[0]).unwrap()).unwrap();
+        // Width, height (0.5 + 0.0125) and the largest diameter out of plane.
+        assert_eq!(
+            r.get("Lattice"),
+            Some("2.02e-2 0 0 0 5.125e-1 0 0 0 1.2e-3")
+        );
+        assert_eq!(r.get("Origin"), Some("0e0 -1.25e-2 0"));
+        assert_eq!(r.get("pbc"), Some("T F F"));
+        assert_eq!(r.get("Time"), Some("1.25e-3"));
+    }
+
+    #[test]
+    fn a_new_series_removes_the_frames_of_an_earlier_run_and_only_those() {
+        let dir = tempfile::tempdir().unwrap();
+        for n in [
+            "disks_000000.xyz",
+            "disks_000005.xyz",
+            "mine.xyz",
+            "disks_5.xyz",
+        ] {
+            std::fs::write(dir.path().join(n), "x").unwrap();
+        }
+        XyzSeries::resume(dir.path(), "disks", 1).unwrap();
+        assert!(dir.path().join("disks_000000.xyz").exists());
+        assert!(!dir.path().join("disks_000005.xyz").exists());
+        XyzSeries::create(dir.path(), "disks").unwrap();
+        let mut left: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["disks_5.xyz", "mine.xyz"]);
     }
 
     #[test]
@@ -250,11 +349,11 @@ mod tests {
             activity: &ACTIVITY,
             collisions: &COLLISIONS,
         };
-        let text = xyz(&f);
+        let text = xyz(&f, None, [false; 2]);
         let cut: String = text.lines().take(4).map(|l| format!("{l}\n")).collect();
         let e = parse_frame(&cut).unwrap_err();
         assert!(e.to_string().contains("3 disks announced, 2 found"), "{e}");
         assert!(parse_frame("x\n").is_err());
-        assert!(parse_frame("1\nTime=0\nD 0\n").is_err());
+        assert!(parse_frame("1\nTime=0\nX 0\n").is_err());
     }
 }

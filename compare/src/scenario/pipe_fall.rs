@@ -49,7 +49,7 @@ pub use params::PipeFallParams;
 use super::{ParamInfo, Progress, Scenario, Summary};
 use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
-use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Exporter, Frame};
+use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Boundary, Exporter, Frame};
 use crate::observables::activity::ActivityCounter;
 use crate::observables::cracks::{find_cracks, CrackParams, CrackTracker};
 use crate::observables::energy::Energies;
@@ -751,15 +751,33 @@ struct FrameSeries {
 }
 
 impl FrameSeries {
-    fn open(out: &Path, opts: &RunOptions<'_>, times: &[f64]) -> Result<Self, CompareError> {
+    /// Opens the series `opts` asks for. Their fixed geometry (the box of
+    /// the XYZ `Lattice`, the walls and wall disks of the VTK boundary
+    /// files) comes from the packing of `p`, built again here: it is
+    /// deterministic, and a resumed run has no scene of its own.
+    fn open(
+        out: &Path,
+        p: &PipeFallParams,
+        opts: &RunOptions<'_>,
+        times: &[f64],
+    ) -> Result<Self, CompareError> {
+        if !(opts.vtk || opts.dump) {
+            return Ok(Self {
+                vtk: None,
+                xyz: None,
+            });
+        }
+        let boundary = Boundary::of(&scene::packing::pipe_packing(&p.packing())?.scene);
         Ok(Self {
             vtk: if opts.vtk {
-                Some(VtkSeries::resume(&out.join("vtk"), "disks", times)?)
+                let v = VtkSeries::resume(&out.join("vtk"), "disks", times)?;
+                v.write_boundary(&boundary)?;
+                Some(v)
             } else {
                 None
             },
             xyz: if opts.dump {
-                Some(XyzSeries::resume(&out.join("xyz"), "disks", times.len())?)
+                Some(XyzSeries::resume(&out.join("xyz"), "disks", times.len())?.in_box(&boundary))
             } else {
                 None
             },
@@ -814,7 +832,7 @@ pub fn run_with(
     opts: &RunOptions<'_>,
 ) -> Result<RunEnd, CompareError> {
     let run = Run::start(p, out)?;
-    let frames = FrameSeries::open(out, opts, &[])?;
+    let frames = FrameSeries::open(out, p, opts, &[])?;
     go(run, frames, progress, opts)
 }
 
@@ -836,7 +854,7 @@ pub fn resume(
         checkpoint_every_ms: data.checkpoint_every_ms,
         ..*opts
     };
-    let frames = FrameSeries::open(out, &opts, &run.state.frame_times)?;
+    let frames = FrameSeries::open(out, &run.p, &opts, &run.state.frame_times)?;
     let p = run.p.clone();
     Ok((p, go(run, frames, progress, &opts)?))
 }
