@@ -4,7 +4,9 @@
 Runs a small pipe-fall with `--vtk --dump` (rough walls, so that the wall
 disks are written too) into a temporary folder, then reads
 
-- every extended-XYZ frame with ASE (`ase.io.read`, format `extxyz`),
+- every extended-XYZ frame with ASE (`ase.io.read`, format `extxyz`), and
+  the numbered series as one trajectory with OVITO when its Python module
+  is installed (`pip install ovito`; large, so not in requirements.txt),
 - every `.vtu` frame with meshio and with pyvista, and the `.pvd` series
   with pyvista's reader,
 - `walls.vtu` and `wall_disks.vtu` with meshio,
@@ -53,11 +55,16 @@ def fail(msg):
     sys.exit(1)
 
 
-def close(a, b, what):
+# OVITO keeps some particle properties (Radius among them) in single
+# precision: 2^-24 relative, so 1e-6.
+RTOL_FLOAT32 = 1e-6
+
+
+def close(a, b, what, rtol=RTOL):
     a, b = np.asarray(a, float), np.asarray(b, float)
     if a.shape != b.shape:
         fail(f"{what}: shape {a.shape} against {b.shape}")
-    if not np.allclose(a, b, rtol=RTOL, atol=1e-300):
+    if not np.allclose(a, b, rtol=rtol, atol=1e-300):
         k = int(np.argmax(np.abs(a - b)))
         fail(f"{what}: {a.flat[k]!r} against {b.flat[k]!r} (element {k})")
 
@@ -124,6 +131,33 @@ def main():
         if seen != len(panel):
             fail(f"ASE: {seen} XYZ frames at the {len(panel)} panel times")
         print(f"ASE {ase.__version__}: {len(xyz)} XYZ frames read, {seen} checked against snapshots.csv")
+
+        # The same XYZ series with OVITO, when its Python module is here (it
+        # is large and not in requirements.txt: `pip install ovito`).
+        try:
+            from ovito.io import import_file
+        except ImportError:
+            print("OVITO: not installed, its check skipped")
+        else:
+            pipeline = import_file(str(out / "xyz" / "disks_*.xyz"))
+            if pipeline.source.num_frames != len(xyz):
+                fail(f"OVITO: {pipeline.source.num_frames} frames of {len(xyz)}")
+            seen = 0
+            for k in range(len(xyz)):
+                d = pipeline.compute(k)
+                close(d.cell[0, 0], width, f"OVITO frame {k}: cell width")
+                tp = match_time(d.attributes["Time"], panel)
+                if tp is None:
+                    continue
+                ids = [int(i) for i in d.particles["Particle Identifier"]]
+                pos, rad, vel, spin = expected(panel[tp], ids)
+                close(d.particles.positions, pos, f"OVITO frame {k}: positions")
+                close(d.particles["Radius"], rad, f"OVITO frame {k}: radius", RTOL_FLOAT32)
+                close(d.particles["Velocity"], vel, f"OVITO frame {k}: velocity", RTOL_FLOAT32)
+                seen += 1
+            if seen != len(panel):
+                fail(f"OVITO: {seen} frames at the {len(panel)} panel times")
+            print(f"OVITO: {len(xyz)} XYZ frames read as one trajectory, {seen} checked")
 
         # VTK with meshio and pyvista, frame by frame.
         vtu = sorted((out / "vtk").glob("disks_*.vtu"))
