@@ -232,7 +232,7 @@ pub fn run_with(
     opts: &RunOptions<'_>,
 ) -> Result<RunEnd, CompareError> {
     let run = Run::start(p, out)?;
-    let frames = FrameSeries::open(out, opts, &[])?;
+    let frames = FrameSeries::open(out, p, opts, &[])?;
     go(run, frames, progress, opts)
 }
 
@@ -254,7 +254,7 @@ pub fn resume(
         checkpoint_every_ms: data.checkpoint_every_ms,
         ..*opts
     };
-    let frames = FrameSeries::open(out, &opts, &run.state.frame_times)?;
+    let frames = FrameSeries::open(out, &run.p, &opts, &run.state.frame_times)?;
     let p = run.p.clone();
     Ok((p, go(run, frames, progress, &opts)?))
 }

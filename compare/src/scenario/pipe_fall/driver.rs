@@ -13,7 +13,7 @@ use super::summary::PipeFallResult;
 use super::{engine, params, prep, PipeFall, PipeFallParams, OVERLAP_BUG_REL};
 use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
-use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Exporter, Frame};
+use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Boundary, Exporter, Frame};
 use crate::observables::Pipe;
 use crate::output::{create_dir, remove_temporaries};
 use crate::scenario::{Progress, Scenario};
@@ -79,15 +79,33 @@ pub struct FrameSeries {
 }
 
 impl FrameSeries {
-    pub fn open(out: &Path, opts: &RunOptions<'_>, times: &[f64]) -> Result<Self, CompareError> {
+    /// Opens the series `opts` asks for. Their fixed geometry (the box of
+    /// the XYZ `Lattice`, the walls and wall disks of the VTK boundary
+    /// files) comes from the packing of `p`, built again here: it is
+    /// deterministic, and a resumed run has no scene of its own.
+    pub fn open(
+        out: &Path,
+        p: &PipeFallParams,
+        opts: &RunOptions<'_>,
+        times: &[f64],
+    ) -> Result<Self, CompareError> {
+        if !(opts.vtk || opts.dump) {
+            return Ok(Self {
+                vtk: None,
+                xyz: None,
+            });
+        }
+        let boundary = Boundary::of(&scene::packing::pipe_packing(&p.packing())?.scene);
         Ok(Self {
             vtk: if opts.vtk {
-                Some(VtkSeries::resume(&out.join("vtk"), "disks", times)?)
+                let v = VtkSeries::resume(&out.join("vtk"), "disks", times)?;
+                v.write_boundary(&boundary)?;
+                Some(v)
             } else {
                 None
             },
             xyz: if opts.dump {
-                Some(XyzSeries::resume(&out.join("xyz"), "disks", times.len())?)
+                Some(XyzSeries::resume(&out.join("xyz"), "disks", times.len())?.in_box(&boundary))
             } else {
                 None
             },
