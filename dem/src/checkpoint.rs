@@ -189,13 +189,6 @@ impl Writer {
             self.f64(x);
         }
     }
-
-    pub(crate) fn vec2s(&mut self, v: &[Vec2]) {
-        self.usize(v.len());
-        for &x in v {
-            self.vec2(x);
-        }
-    }
 }
 
 /// Checked reader of the payload.

@@ -41,7 +41,7 @@ use crate::{DemError, DemParams, TangentialMapping, TangentialRescale};
 use scene::{Material, Partner, Scene, Snapshot, Vec2};
 
 /// One live contact's history.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Contact {
     t_start: f64,
     normal_start: Vec2,
@@ -67,14 +67,16 @@ struct Contact {
     steps: u64,
 }
 
-/// A candidate pair of the Verlet list, with its contact history if the
-/// two touch.
+/// A candidate pair of the Verlet list. Its contact history, if the two
+/// touch (`live`), is the entry of the same index in `Soft::hist`: the
+/// force loop reads the short pairs of every candidate and the long
+/// histories of the live ones only.
 #[derive(Debug, Clone, Copy)]
 struct Pair {
     i: u32,
+    live: bool,
     partner: Other,
     m_ij: f64,
-    contact: Option<Contact>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -94,6 +96,55 @@ struct WallDiskGeom {
     present: bool,
 }
 
+/// What the force loop reads of a disk: its centre, the predicted velocity
+/// and spin the dashpots see (`v*`, see the integrator above), its radius.
+#[derive(Debug, Clone, Copy, Default)]
+struct Kin {
+    pos: Vec2,
+    vel_p: Vec2,
+    spin_p: f64,
+    radius: f64,
+}
+
+/// The force and torque sums on a disk: the opening ones (at the current
+/// positions and `v*`) and the closing ones (with the edge corrections).
+#[derive(Debug, Clone, Copy, Default)]
+struct Acc {
+    force: Vec2,
+    torque: f64,
+    force_c: Vec2,
+    torque_c: f64,
+}
+
+/// The integrator's velocities of a disk: now, at the start of the step
+/// (`old`), after its opening kick (`half`) and after the last step's
+/// (`half_prev`), with the displacement since the last detection and the
+/// inverse mass and inertia.
+#[derive(Debug, Clone, Copy, Default)]
+struct Body {
+    vel: Vec2,
+    spin: f64,
+    vel_old: Vec2,
+    spin_old: f64,
+    vel_half: Vec2,
+    spin_half: f64,
+    vel_half_prev: Vec2,
+    spin_half_prev: f64,
+    disp: Vec2,
+    inv_mass: f64,
+    inv_inertia: f64,
+}
+
+/// The sums of a disk's velocities and spins across this step's two kicks
+/// so far, the terms of their work (see [`kick_work`]): the last step's
+/// closing kick, `v(n-1/2) + v(n)`, and this step's opening kick,
+/// `v(n) + v(n+1/2)`. Computed once per disk and step.
+#[derive(Debug, Clone, Copy, Default)]
+struct KickSums {
+    before: (Vec2, f64),
+    opening: (Vec2, f64),
+}
+
 /// The partner as records name it: a wall disk is its wall.
 fn report(wall_disks: &[WallDiskGeom], o: Other) -> Partner {
     match o {
@@ -104,31 +155,18 @@ fn report(wall_disks: &[WallDiskGeom], o: Other) -> Partner {
 }
 
 pub(crate) struct Soft {
-    pos: Vec<Vec2>,
-    vel: Vec<Vec2>,
-    spin: Vec<f64>,
-    radius: Vec<f64>,
+    kin: Vec<Kin>,
+    acc: Vec<Acc>,
+    body: Vec<Body>,
+    sums: Vec<KickSums>,
     mass: Vec<f64>,
-    inv_mass: Vec<f64>,
-    inv_inertia: Vec<f64>,
     alive: Vec<bool>,
     alive_ids: Vec<usize>,
-    force: Vec<Vec2>,
-    torque: Vec<f64>,
-    force_c: Vec<Vec2>,
-    torque_c: Vec<f64>,
-    vel_p: Vec<Vec2>,
-    spin_p: Vec<f64>,
-    vel_old: Vec<Vec2>,
-    spin_old: Vec<f64>,
-    vel_half: Vec<Vec2>,
-    spin_half: Vec<f64>,
-    vel_half_prev: Vec<Vec2>,
-    spin_half_prev: Vec<f64>,
     /// Contacts that ended this step, waiting for their last kick's work.
     finishing: Vec<(u32, Other, Contact, f64)>,
-    disp: Vec<Vec2>,
     pairs: Vec<Pair>,
+    /// Contact histories, one per pair (meaningful where the pair is live).
+    hist: Vec<Contact>,
     keys: Vec<(u32, Other)>,
     ended: Vec<ContactSummary>,
     pending: Vec<ContactSummary>,
@@ -177,6 +215,84 @@ fn laws(
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((d, w))
+}
+
+/// Minimum-image separation in a cell of size `size`, periodic along the
+/// directions of `periodic`.
+#[inline(always)]
+fn min_image(mut d: Vec2, periodic: [bool; 2], size: Vec2) -> Vec2 {
+    if periodic[0] {
+        d.x -= size.x * (d.x / size.x).round();
+    }
+    if periodic[1] {
+        d.y -= size.y * (d.y / size.y).round();
+    }
+    d
+}
+
+/// The kinetic energy a kick by force `f` (tangential part `ft`, torque
+/// `-a f_t` on either disk) for `dt/2` gave the pair: `P . (v_a + v_b) / 2`,
+/// exact for a kick. `si`: disk `i`'s velocity and spin summed over the
+/// kick, `ri` its radius; `other`: the same of the partner disk (none for a
+/// wall or a wall disk).
+#[inline(always)]
+fn kick_work(
+    half: f64,
+    (f, ft): (Vec2, f64),
+    (ri, si): (f64, (Vec2, f64)),
+    other: Option<(f64, (Vec2, f64))>,
+) -> f64 {
+    let mut p = f.dot(si.0) - ri * ft * si.1;
+    if let Some((rj, sj)) = other {
+        p += -f.dot(sj.0) - rj * ft * sj.1;
+    }
+    0.5 * p * half
+}
+
+/// The work of a contact's last closing kick, whose velocities after it are
+/// those of `body` now (from `v(n-1/2)` to `v(n)`: between steps, or once
+/// a step's closing kick is done).
+fn closing_work(
+    half: f64,
+    body: &[Body],
+    kin: &[Kin],
+    i: usize,
+    partner: Other,
+    close: (Vec2, f64),
+) -> f64 {
+    let sum = |k: usize| {
+        let b = &body[k];
+        (kin[k].radius, (b.vel_half + b.vel, b.spin_half + b.spin))
+    };
+    let other = match partner {
+        Other::Disk(j) => Some(sum(j)),
+        Other::Wall(_) | Other::WallDisk(_) => None,
+    };
+    kick_work(half, close, sum(i), other)
+}
+
+/// The work of the kicks of a live contact so far: the last step's closing
+/// kick (from `v(n-1/2)` to `v(n)`) and this step's opening one (`v(n)` to
+/// `v(n+1/2)`).
+#[inline(always)]
+fn pending_work(
+    half: f64,
+    c: &Contact,
+    ri: f64,
+    si: &KickSums,
+    other: Option<(f64, &KickSums)>,
+) -> f64 {
+    kick_work(
+        half,
+        c.close_prev,
+        (ri, si.before),
+        other.map(|(r, s)| (r, s.before)),
+    ) + kick_work(
+        half,
+        (c.f_prev, c.fnt_prev.1),
+        (ri, si.opening),
+        other.map(|(r, s)| (r, s.opening)),
+    )
 }
 
 impl Soft {
@@ -234,30 +350,34 @@ impl Soft {
             skin,
         );
         let mut s = Self {
-            pos,
-            vel: scene.disks.iter().map(|d| d.vel).collect(),
-            spin: scene.disks.iter().map(|d| d.spin).collect(),
-            radius,
+            kin: scene
+                .disks
+                .iter()
+                .map(|d| Kin {
+                    pos: d.pos,
+                    radius: d.radius(),
+                    ..Kin::default()
+                })
+                .collect(),
+            acc: vec![Acc::default(); n],
+            body: scene
+                .disks
+                .iter()
+                .map(|d| Body {
+                    vel: d.vel,
+                    spin: d.spin,
+                    inv_mass: 1.0 / d.mass,
+                    inv_inertia: 1.0 / d.inertia(),
+                    ..Body::default()
+                })
+                .collect(),
+            sums: vec![KickSums::default(); n],
             mass: scene.disks.iter().map(|d| d.mass).collect(),
-            inv_mass: scene.disks.iter().map(|d| 1.0 / d.mass).collect(),
-            inv_inertia: scene.disks.iter().map(|d| 1.0 / d.inertia()).collect(),
             alive: vec![true; n],
             alive_ids: (0..n).collect(),
-            force: vec![Vec2::ZERO; n],
-            torque: vec![0.0; n],
-            force_c: vec![Vec2::ZERO; n],
-            torque_c: vec![0.0; n],
-            vel_p: vec![Vec2::ZERO; n],
-            spin_p: vec![0.0; n],
-            vel_old: vec![Vec2::ZERO; n],
-            spin_old: vec![0.0; n],
-            vel_half: vec![Vec2::ZERO; n],
-            spin_half: vec![0.0; n],
-            vel_half_prev: vec![Vec2::ZERO; n],
-            spin_half_prev: vec![0.0; n],
             finishing: Vec::new(),
-            disp: vec![Vec2::ZERO; n],
             pairs: Vec::new(),
+            hist: Vec::new(),
             keys: Vec::new(),
             ended: Vec::new(),
             pending: Vec::new(),
@@ -285,7 +405,7 @@ impl Soft {
             stats: Stats::default(),
         };
         s.redetect();
-        s.forces(true);
+        s.forces::<true>();
         Ok(s)
     }
 
@@ -316,46 +436,38 @@ impl Soft {
         p
     }
 
-    /// Minimum-image separation.
-    #[inline]
-    fn separation(&self, mut d: Vec2) -> Vec2 {
-        if self.periodic[0] {
-            d.x -= self.size.x * (d.x / self.size.x).round();
-        }
-        if self.periodic[1] {
-            d.y -= self.size.y * (d.y / self.size.y).round();
-        }
-        d
-    }
-
     /// Runs rapier's detection at the current positions and rebuilds the
     /// Verlet list, carrying every live contact's history over.
     fn redetect(&mut self) {
         for &k in &self.alive_ids {
-            let p = self.wrap(self.pos[k]);
-            self.pos[k] = p;
-            self.disp[k] = Vec2::ZERO;
+            let p = self.wrap(self.kin[k].pos);
+            self.kin[k].pos = p;
+            self.body[k].disp = Vec2::ZERO;
         }
+        let pos: Vec<Vec2> = self.kin.iter().map(|k| k.pos).collect();
         let mut keys = std::mem::take(&mut self.keys);
-        self.detector.detect(&self.pos, &mut keys);
-        let old = std::mem::take(&mut self.pairs);
+        self.detector.detect(&pos, &mut keys);
+        let old_pairs = std::mem::take(&mut self.pairs);
+        let old_hist = std::mem::take(&mut self.hist);
         let mut pairs = Vec::with_capacity(keys.len() + 8);
-        let mut o = old.iter().peekable();
+        let mut hist = Vec::with_capacity(keys.len() + 8);
+        let mut o = old_pairs.iter().zip(&old_hist).peekable();
         for &(i, partner) in &keys {
             let k = key(i, partner);
             let mut contact = None;
-            while let Some(p) = o.peek() {
+            while let Some(&(p, c)) = o.peek() {
                 let pk = key(p.i, p.partner);
                 if pk < k {
                     // A live contact the detection no longer reports (only
                     // possible with a zero skin): keep it so its end is seen.
-                    if p.contact.is_some() {
-                        pairs.push(**p);
+                    if p.live {
+                        pairs.push(*p);
+                        hist.push(*c);
                     }
                     o.next();
                 } else {
                     if pk == k {
-                        contact = p.contact;
+                        contact = p.live.then_some(*c);
                         o.next();
                     }
                     break;
@@ -377,138 +489,142 @@ impl Soft {
             };
             pairs.push(Pair {
                 i,
+                live: contact.is_some(),
                 partner,
                 m_ij,
-                contact,
             });
+            hist.push(contact.unwrap_or_default());
         }
-        pairs.extend(o.filter(|p| p.contact.is_some()).copied());
-        pairs.sort_by_key(|p| key(p.i, p.partner));
+        for (p, c) in o {
+            if p.live {
+                pairs.push(*p);
+                hist.push(*c);
+            }
+        }
+        // The merge of two lists in key order is in key order.
+        debug_assert!(pairs
+            .windows(2)
+            .all(|w| key(w[0].i, w[0].partner) < key(w[1].i, w[1].partner)));
         self.pairs = pairs;
+        self.hist = hist;
         self.keys = keys;
     }
 
     /// Evaluates every contact at the current positions: opening forces into
     /// `force`/`torque`, closing forces (with the edge corrections) into
-    /// `force_c`/`torque_c`, and the contacts that ended into `ended`.
-    /// `init`: the state at t = 0, no step to close.
-    fn forces(&mut self, init: bool) {
+    /// `force_c`/`torque_c`, and the contacts that ended into `finishing`.
+    /// `INIT`: the state at t = 0, no step to close (the velocities are the
+    /// initial ones, not predicted).
+    fn forces<const INIT: bool>(&mut self) {
         for &k in &self.alive_ids {
-            self.force[k] = Vec2::ZERO;
-            self.torque[k] = 0.0;
-            self.force_c[k] = Vec2::ZERO;
-            self.torque_c[k] = 0.0;
+            self.acc[k] = Acc::default();
         }
         let dt = self.dt;
         let half = 0.5 * dt;
         let time = self.time;
-        let mut pairs = std::mem::take(&mut self.pairs);
-        // The work of the kicks so far: the last step's closing kick (from
-        // v(n-1/2) to v(n)) and this step's opening one (v(n) to v(n+1/2)).
-        let radius = &self.radius;
-        let before = Velocities {
-            a: (&self.vel_half_prev, &self.spin_half_prev),
-            b: (&self.vel_old, &self.spin_old),
-        };
-        let opening = Velocities {
-            a: (&self.vel_old, &self.spin_old),
-            b: (&self.vel_half, &self.spin_half),
-        };
-        for p in pairs.iter_mut() {
-            let pending_work = |c: &Contact| {
-                let (i, partner) = (p.i as usize, p.partner);
-                before.work(half, c.close_prev, i, partner, radius)
-                    + opening.work(half, (c.f_prev, c.fnt_prev.1), i, partner, radius)
-            };
-            let i = p.i as usize;
-            let (vi, wi) = if init {
-                (self.vel[i], self.spin[i])
+        let (periodic, size, edge) = (self.periodic, self.size, self.edge);
+        let Self {
+            kin,
+            acc,
+            body,
+            sums,
+            pairs,
+            hist,
+            walls,
+            wall_disks,
+            disk_law,
+            wall_laws,
+            finishing,
+            stats,
+            ..
+        } = self;
+        let (kin, body, sums) = (&kin[..], &body[..], &sums[..]);
+        let velocity = |k: usize| {
+            if INIT {
+                (body[k].vel, body[k].spin)
             } else {
-                (self.vel_p[i], self.spin_p[i])
-            };
-            let ri = self.radius[i];
+                (kin[k].vel_p, kin[k].spin_p)
+            }
+        };
+        for (p, c) in pairs.iter_mut().zip(hist.iter_mut()) {
+            let i = p.i as usize;
+            let ki = &kin[i];
+            let (vi, wi) = velocity(i);
+            let ri = ki.radius;
             // Geometry: normal, overlap, partner velocity and spin term.
-            let (n, delta, vj, rwj, law) = match p.partner {
+            let (n, delta, vj, rwj, law, j) = match p.partner {
                 Other::Disk(j) => {
-                    let d = self.separation(self.pos[i] - self.pos[j]);
-                    let s = ri + self.radius[j];
+                    let kj = &kin[j];
+                    let d = min_image(ki.pos - kj.pos, periodic, size);
+                    let s = ri + kj.radius;
                     let d2 = d.length_squared();
-                    if p.contact.is_none() && d2 >= s * s {
+                    if !p.live && d2 >= s * s {
                         continue;
                     }
                     let dist = d2.sqrt();
-                    let (vj, wj) = if init {
-                        (self.vel[j], self.spin[j])
-                    } else {
-                        (self.vel_p[j], self.spin_p[j])
-                    };
-                    (d / dist, s - dist, vj, self.radius[j] * wj, &self.disk_law)
+                    let (vj, wj) = velocity(j);
+                    (d / dist, s - dist, vj, kj.radius * wj, &*disk_law, Some(j))
                 }
                 Other::Wall(w) => {
-                    let g = &self.walls[w];
-                    let dist = g.normal.dot(self.pos[i] - g.point);
-                    if p.contact.is_none() && dist >= ri {
+                    let g = &walls[w];
+                    let dist = g.normal.dot(ki.pos - g.point);
+                    if !p.live && dist >= ri {
                         continue;
                     }
-                    (g.normal, ri - dist, Vec2::ZERO, 0.0, &self.wall_laws[w])
+                    (g.normal, ri - dist, Vec2::ZERO, 0.0, &wall_laws[w], None)
                 }
                 Other::WallDisk(k) => {
                     // A disk that never moves nor spins, with its wall's law.
-                    let g = &self.wall_disks[k];
-                    let d = self.separation(self.pos[i] - g.pos);
+                    let g = &wall_disks[k];
+                    let d = min_image(ki.pos - g.pos, periodic, size);
                     let s = ri + g.radius;
                     let d2 = d.length_squared();
-                    if p.contact.is_none() && d2 >= s * s {
+                    if !p.live && d2 >= s * s {
                         continue;
                     }
                     let dist = d2.sqrt();
-                    (d / dist, s - dist, Vec2::ZERO, 0.0, &self.wall_laws[g.wall])
+                    (
+                        d / dist,
+                        s - dist,
+                        Vec2::ZERO,
+                        0.0,
+                        &wall_laws[g.wall],
+                        None,
+                    )
                 }
             };
             let t = Vec2::new(-n.y, n.x);
             let vc = vi - vj - (ri * wi + rwj) * t;
             let vn = vc.dot(n);
             let vt = vc.dot(t);
-            let j = match p.partner {
-                Other::Disk(j) => Some(j),
-                Other::Wall(_) | Other::WallDisk(_) => None,
-            };
+            let other = j.map(|j| (kin[j].radius, &sums[j]));
 
             if delta > 0.0 {
-                let (onset, tau, xi, mut c) = match p.contact {
-                    Some(c) => (false, dt, c.xi + half * (c.vt_prev + vt), c),
-                    None => {
-                        let tau = if init {
-                            0.0
-                        } else if vn < 0.0 {
-                            (delta / -vn).min(dt)
-                        } else {
-                            dt
-                        };
-                        self.stats.contacts_begun += 1;
-                        let c = Contact {
-                            t_start: time - tau,
-                            normal_start: n,
-                            normal: n,
-                            overlap: delta,
-                            max_overlap: 0.0,
-                            xi: 0.0,
-                            vt_prev: vt,
-                            f_prev: Vec2::ZERO,
-                            edge_prev: (0.0, 0.0),
-                            close_prev: (Vec2::ZERO, 0.0),
-                            fnt_prev: (0.0, 0.0),
-                            margin_prev: 0.0,
-                            impulse: Vec2::ZERO,
-                            work: 0.0,
-                            steps: 0,
-                        };
-                        (true, tau, vt * tau, c)
-                    }
+                let (onset, tau, xi) = if p.live {
+                    (false, dt, c.xi + half * (c.vt_prev + vt))
+                } else {
+                    let tau = if INIT {
+                        0.0
+                    } else if vn < 0.0 {
+                        (delta / -vn).min(dt)
+                    } else {
+                        dt
+                    };
+                    stats.contacts_begun += 1;
+                    *c = Contact {
+                        t_start: time - tau,
+                        normal_start: n,
+                        normal: n,
+                        overlap: delta,
+                        vt_prev: vt,
+                        ..Contact::default()
+                    };
+                    p.live = true;
+                    (true, tau, vt * tau)
                 };
                 let f = law.force(p.m_ij, delta, vn, vt, xi);
                 let force = f.f_n * n + f.f_t * t;
-                let (fn_c, ft_c) = if !self.edge || init {
+                let (fn_c, ft_c) = if !edge || INIT {
                     (f.f_n, f.f_t)
                 } else if onset {
                     let wgt = 2.0 * tau / dt - 1.0;
@@ -529,20 +645,22 @@ impl Soft {
                     (f.f_n, f.f_t)
                 };
                 let force_c = fn_c * n + ft_c * t;
-                self.force[i] += force;
-                self.torque[i] -= ri * f.f_t;
-                self.force_c[i] += force_c;
-                self.torque_c[i] -= ri * ft_c;
+                let ai = &mut acc[i];
+                ai.force += force;
+                ai.torque -= ri * f.f_t;
+                ai.force_c += force_c;
+                ai.torque_c -= ri * ft_c;
                 if let Some(j) = j {
-                    let rj = self.radius[j];
-                    self.force[j] -= force;
-                    self.torque[j] -= rj * f.f_t;
-                    self.force_c[j] -= force_c;
-                    self.torque_c[j] -= rj * ft_c;
+                    let rj = kin[j].radius;
+                    let aj = &mut acc[j];
+                    aj.force -= force;
+                    aj.torque -= rj * f.f_t;
+                    aj.force_c -= force_c;
+                    aj.torque_c -= rj * ft_c;
                 }
-                if !init {
+                if !INIT {
                     c.impulse += (c.f_prev + force_c) * half;
-                    c.work += pending_work(&c);
+                    c.work += pending_work(half, c, ri, &sums[i], other);
                     c.close_prev = (force_c, ft_c);
                     c.steps += 1;
                 }
@@ -555,11 +673,12 @@ impl Soft {
                 c.normal = n;
                 c.overlap = delta;
                 c.max_overlap = c.max_overlap.max(delta);
-                p.contact = Some(c);
-            } else if let Some(mut c) = p.contact.take() {
+            } else if p.live {
+                p.live = false;
+                let mut c = *c;
                 // The overlap closed during this step, `tau_out` ago.
                 let tau_out = if vn > 0.0 { (-delta / vn).min(dt) } else { 0.0 };
-                let wgt = if self.edge {
+                let wgt = if edge {
                     2.0 * (dt - tau_out) / dt - 1.0
                 } else {
                     0.0
@@ -570,72 +689,67 @@ impl Soft {
                 // relaxed when the overlap closes).
                 let (en, et) = (c.edge_prev.0, c.fnt_prev.1);
                 let force_c = wgt * (en * c.normal + et * tp);
-                self.force_c[i] += force_c;
-                self.torque_c[i] -= ri * wgt * et;
+                let ai = &mut acc[i];
+                ai.force_c += force_c;
+                ai.torque_c -= ri * wgt * et;
                 if let Some(j) = j {
-                    self.force_c[j] -= force_c;
-                    self.torque_c[j] -= self.radius[j] * wgt * et;
+                    let aj = &mut acc[j];
+                    aj.force_c -= force_c;
+                    aj.torque_c -= kin[j].radius * wgt * et;
                 }
                 c.impulse += (c.f_prev + force_c) * half;
-                c.work += pending_work(&c);
+                c.work += pending_work(half, &c, ri, &sums[i], other);
                 c.close_prev = (force_c, wgt * et);
-                self.finishing.push((p.i, p.partner, c, time - tau_out));
+                finishing.push((p.i, p.partner, c, time - tau_out));
             }
         }
-        self.pairs = pairs;
     }
 
     /// Adds the work of their last closing kick to the contacts that ended
     /// this step, now that the velocities after it are known, and reports
     /// them.
     fn finish_ended(&mut self) {
-        let closing = Velocities {
-            a: (&self.vel_half, &self.spin_half),
-            b: (&self.vel, &self.spin),
-        };
-        for (i, partner, mut c, t_end) in std::mem::take(&mut self.finishing) {
-            c.work += closing.work(
-                0.5 * self.dt,
-                c.close_prev,
-                i as usize,
-                partner,
-                &self.radius,
-            );
+        let half = 0.5 * self.dt;
+        for (i, partner, mut c, t_end) in self.finishing.drain(..) {
+            let iu = i as usize;
+            c.work += closing_work(half, &self.body, &self.kin, iu, partner, c.close_prev);
             let partner = report(&self.wall_disks, partner);
-            self.ended.push(summary(i as usize, partner, &c, t_end));
+            self.ended.push(summary(iu, partner, &c, t_end));
         }
     }
 
     /// Removes disk `k` (fell through the outflow) and ends its contacts.
+    /// Called within a step, after the opening kick.
     fn exit(&mut self, k: usize) {
         self.alive[k] = false;
         self.detector.remove_disk(k);
         let time = self.time;
-        let ended = &mut self.ended;
         let half = 0.5 * self.dt;
-        let radius = &self.radius;
-        let wall_disks = &self.wall_disks;
-        let before = Velocities {
-            a: (&self.vel_half_prev, &self.spin_half_prev),
-            b: (&self.vel_old, &self.spin_old),
-        };
-        let opening = Velocities {
-            a: (&self.vel_old, &self.spin_old),
-            b: (&self.vel_half, &self.spin_half),
-        };
-        self.pairs.retain(|p| {
+        let (kin, sums, wall_disks) = (&self.kin, &self.sums, &self.wall_disks);
+        let ended = &mut self.ended;
+        let mut kept = 0;
+        for idx in 0..self.pairs.len() {
+            let p = self.pairs[idx];
             let involved = p.i as usize == k || p.partner == Other::Disk(k);
             if involved {
-                if let Some(c) = &p.contact {
-                    let (i, partner) = (p.i as usize, p.partner);
-                    let mut c = *c;
-                    c.work += before.work(half, c.close_prev, i, partner, radius)
-                        + opening.work(half, (c.f_prev, c.fnt_prev.1), i, partner, radius);
-                    ended.push(summary(i, report(wall_disks, partner), &c, time));
+                if p.live {
+                    let i = p.i as usize;
+                    let mut c = self.hist[idx];
+                    let other = match p.partner {
+                        Other::Disk(j) => Some((kin[j].radius, &sums[j])),
+                        Other::Wall(_) | Other::WallDisk(_) => None,
+                    };
+                    c.work += pending_work(half, &c, kin[i].radius, &sums[i], other);
+                    ended.push(summary(i, report(wall_disks, p.partner), &c, time));
                 }
+            } else {
+                self.pairs[kept] = p;
+                self.hist[kept] = self.hist[idx];
+                kept += 1;
             }
-            !involved
-        });
+        }
+        self.pairs.truncate(kept);
+        self.hist.truncate(kept);
         self.alive_ids.retain(|&d| d != k);
         self.stats.exits += 1;
     }
@@ -648,27 +762,45 @@ impl Soft {
         let dt = self.dt;
         let half = 0.5 * dt;
         let g = self.gravity;
-        std::mem::swap(&mut self.vel_half, &mut self.vel_half_prev);
-        std::mem::swap(&mut self.spin_half, &mut self.spin_half_prev);
         let mut max_disp2: f64 = 0.0;
-        for &k in &self.alive_ids {
-            let a = self.force[k] * self.inv_mass[k] + g;
-            let alpha = self.torque[k] * self.inv_inertia[k];
-            let v = self.vel[k];
-            self.vel_old[k] = v;
-            self.spin_old[k] = self.spin[k];
+        let disks = self
+            .kin
+            .iter_mut()
+            .zip(&mut self.body)
+            .zip(&self.acc)
+            .zip(&mut self.sums)
+            .zip(&self.alive);
+        for ((((kin, b), acc), sums), &alive) in disks {
+            if !alive {
+                // A gone disk's half-step copies trade places at every
+                // step, as when they were whole arrays swapped (the
+                // checkpoint holds both).
+                std::mem::swap(&mut b.vel_half, &mut b.vel_half_prev);
+                std::mem::swap(&mut b.spin_half, &mut b.spin_half_prev);
+                continue;
+            }
+            let a = acc.force * b.inv_mass + g;
+            let alpha = acc.torque * b.inv_inertia;
+            let v = b.vel;
+            let w = b.spin;
+            b.vel_half_prev = b.vel_half;
+            b.spin_half_prev = b.spin_half;
+            b.vel_old = v;
+            b.spin_old = w;
             let vh = v + a * half;
-            self.vel_half[k] = vh;
-            self.vel_p[k] = v + a * dt;
-            self.vel[k] = vh;
-            self.pos[k] += vh * dt;
-            let dk = self.disp[k] + vh * dt;
-            self.disp[k] = dk;
+            b.vel_half = vh;
+            kin.vel_p = v + a * dt;
+            b.vel = vh;
+            kin.pos += vh * dt;
+            let dk = b.disp + vh * dt;
+            b.disp = dk;
             max_disp2 = max_disp2.max(dk.length_squared());
-            let w = self.spin[k];
-            self.spin_p[k] = w + alpha * dt;
-            self.spin[k] = w + alpha * half;
-            self.spin_half[k] = self.spin[k];
+            kin.spin_p = w + alpha * dt;
+            let wh = w + alpha * half;
+            b.spin = wh;
+            b.spin_half = wh;
+            sums.before = (b.vel_half_prev + v, b.spin_half_prev + w);
+            sums.opening = (v + vh, w + wh);
         }
         self.stats.steps += 1;
         self.time = self.stats.steps as f64 * dt;
@@ -679,7 +811,7 @@ impl Soft {
                 self.alive_ids
                     .iter()
                     .copied()
-                    .filter(|&k| self.pos[k].y < y),
+                    .filter(|&k| self.kin[k].pos.y < y),
             );
             for &k in &exits {
                 self.exit(k);
@@ -689,15 +821,25 @@ impl Soft {
         if max_disp2 > 0.25 * self.skin * self.skin || self.skin == 0.0 {
             self.redetect();
         }
-        self.forces(false);
+        self.forces::<false>();
 
         let mut bad = None;
-        for &k in &self.alive_ids {
-            let v = self.vel[k] + (self.force_c[k] * self.inv_mass[k] + g) * half;
-            self.vel[k] = v;
-            let w = self.spin[k] + self.torque_c[k] * self.inv_inertia[k] * half;
-            self.spin[k] = w;
-            if bad.is_none() && !(v.is_finite() && w.is_finite() && self.pos[k].is_finite()) {
+        let disks = self
+            .kin
+            .iter()
+            .zip(&mut self.body)
+            .zip(&self.acc)
+            .zip(&self.alive)
+            .enumerate();
+        for (k, (((kin, b), acc), &alive)) in disks {
+            if !alive {
+                continue;
+            }
+            let v = b.vel + (acc.force_c * b.inv_mass + g) * half;
+            b.vel = v;
+            let w = b.spin + acc.torque_c * b.inv_inertia * half;
+            b.spin = w;
+            if bad.is_none() && !(v.is_finite() && w.is_finite() && kin.pos.is_finite()) {
                 bad = Some(k);
             }
         }
@@ -726,35 +868,39 @@ impl Soft {
         };
         for &k in &self.alive_ids {
             s.id.push(k);
-            s.pos.push(self.wrap(self.pos[k]));
-            s.vel.push(self.vel[k]);
-            s.spin.push(self.spin[k]);
-            s.radius.push(self.radius[k]);
+            s.pos.push(self.wrap(self.kin[k].pos));
+            s.vel.push(self.body[k].vel);
+            s.spin.push(self.body[k].spin);
+            s.radius.push(self.kin[k].radius);
             s.mass.push(self.mass[k]);
         }
         s
     }
 
     pub(crate) fn contacts(&self) -> impl Iterator<Item = ContactForce> + '_ {
-        self.pairs.iter().filter_map(move |p| {
-            let c = p.contact.as_ref()?;
-            let i = p.i as usize;
-            // Disks: from the partner's centre; walls and wall disks: from
-            // the contact point on the wall's line or the wall disk's rim.
-            let reach = match p.partner {
-                Other::Disk(j) => self.radius[i] + self.radius[j] - c.overlap,
-                Other::Wall(_) | Other::WallDisk(_) => self.radius[i] - c.overlap,
-            };
-            Some(ContactForce {
-                i,
-                partner: report(&self.wall_disks, p.partner),
-                normal: c.normal,
-                overlap: c.overlap,
-                force: c.f_prev,
-                branch: c.normal * reach,
-                pos: self.wrap(self.pos[i]),
+        self.pairs
+            .iter()
+            .zip(&self.hist)
+            .filter(|(p, _)| p.live)
+            .map(move |(p, c)| {
+                let i = p.i as usize;
+                let ri = self.kin[i].radius;
+                // Disks: from the partner's centre; walls and wall disks: from
+                // the contact point on the wall's line or the wall disk's rim.
+                let reach = match p.partner {
+                    Other::Disk(j) => ri + self.kin[j].radius - c.overlap,
+                    Other::Wall(_) | Other::WallDisk(_) => ri - c.overlap,
+                };
+                ContactForce {
+                    i,
+                    partner: report(&self.wall_disks, p.partner),
+                    normal: c.normal,
+                    overlap: c.overlap,
+                    force: c.f_prev,
+                    branch: c.normal * reach,
+                    pos: self.wrap(self.kin[i].pos),
+                }
             })
-        })
     }
 
     /// Velocities and spins of the live disks scaled about their
@@ -768,12 +914,13 @@ impl Soft {
         let (mut m, mut p) = (0.0, Vec2::ZERO);
         for &k in &self.alive_ids {
             m += self.mass[k];
-            p += self.mass[k] * self.vel[k];
+            p += self.mass[k] * self.body[k].vel;
         }
         let u = if m > 0.0 { p / m } else { Vec2::ZERO };
         for &k in &self.alive_ids {
-            self.vel[k] = u + f * (self.vel[k] - u);
-            self.spin[k] *= f;
+            let b = &mut self.body[k];
+            b.vel = u + f * (b.vel - u);
+            b.spin *= f;
         }
         u
     }
@@ -793,44 +940,41 @@ impl Soft {
                 self.detector.remove_wall_disk(k);
             }
         }
-        let wall_disks = &self.wall_disks;
         let time = self.time;
         let half = 0.5 * self.dt;
         let mut ended = 0u64;
-        let (pending, force, torque, radius) = (
-            &mut self.pending,
-            &mut self.force,
-            &mut self.torque,
-            &self.radius,
-        );
-        // Called between steps: the last closing kick took the velocities
-        // from v(n-1/2) to v(n).
-        let closing = Velocities {
-            a: (&self.vel_half, &self.spin_half),
-            b: (&self.vel, &self.spin),
-        };
-        self.pairs.retain(|p| {
+        let mut kept = 0;
+        for idx in 0..self.pairs.len() {
+            let p = self.pairs[idx];
             let of_wall = match p.partner {
                 Other::Disk(_) => false,
                 Other::Wall(v) => v == w,
-                Other::WallDisk(k) => wall_disks[k].wall == w,
+                Other::WallDisk(k) => self.wall_disks[k].wall == w,
             };
             if !of_wall {
-                return true;
+                self.pairs[kept] = p;
+                self.hist[kept] = self.hist[idx];
+                kept += 1;
+                continue;
             }
-            if let Some(c) = &p.contact {
+            if p.live {
                 let i = p.i as usize;
+                let mut c = self.hist[idx];
                 // Take the wall's force out of the pending opening kick.
-                force[i] -= c.f_prev;
+                let a = &mut self.acc[i];
+                a.force -= c.f_prev;
                 let t = Vec2::new(-c.normal.y, c.normal.x);
-                torque[i] += radius[i] * c.f_prev.dot(t);
-                let mut c = *c;
-                c.work += closing.work(half, c.close_prev, i, p.partner, radius);
-                pending.push(summary(i, report(wall_disks, p.partner), &c, time));
+                a.torque += self.kin[i].radius * c.f_prev.dot(t);
+                // Called between steps: the last closing kick took the
+                // velocities from v(n-1/2) to v(n).
+                c.work += closing_work(half, &self.body, &self.kin, i, p.partner, c.close_prev);
+                let partner = report(&self.wall_disks, p.partner);
+                self.pending.push(summary(i, partner, &c, time));
                 ended += 1;
             }
-            false
-        });
+        }
+        self.pairs.truncate(kept);
+        self.hist.truncate(kept);
         self.stats.contacts_ended += ended;
         Ok(())
     }
@@ -866,14 +1010,15 @@ impl Soft {
     pub(crate) fn spring_energy(&self) -> f64 {
         self.pairs
             .iter()
-            .filter_map(|p| {
-                let c = p.contact.as_ref()?;
+            .zip(&self.hist)
+            .filter(|(p, _)| p.live)
+            .map(|(p, c)| {
                 let law = match p.partner {
                     Other::Disk(_) => &self.disk_law,
                     Other::Wall(w) => &self.wall_laws[w],
                     Other::WallDisk(k) => &self.wall_laws[self.wall_disks[k].wall],
                 };
-                Some(0.5 * p.m_ij * (law.kn * c.overlap * c.overlap + law.kt * c.xi * c.xi))
+                0.5 * p.m_ij * (law.kn * c.overlap * c.overlap + law.kt * c.xi * c.xi)
             })
             .sum()
     }
@@ -885,34 +1030,6 @@ impl Soft {
     /// Normal stiffness `k_n` of disk `i` against wall `w`, N/m.
     pub(crate) fn wall_stiffness(&self, i: usize, w: usize) -> Option<f64> {
         Some(self.wall_laws.get(w)?.k_n(*self.mass.get(i)?))
-    }
-}
-
-/// Velocities before (`a`) and after (`b`) one kick.
-struct Velocities<'a> {
-    a: (&'a [Vec2], &'a [f64]),
-    b: (&'a [Vec2], &'a [f64]),
-}
-
-impl Velocities<'_> {
-    /// The kinetic energy a kick by force `f` (tangential part `ft`, torque
-    /// `-a f_t` on either disk) for `dt/2` gave the pair:
-    /// `P . (v_a + v_b) / 2`, exact for a kick.
-    #[inline]
-    fn work(
-        &self,
-        half: f64,
-        (f, ft): (Vec2, f64),
-        i: usize,
-        partner: Other,
-        radius: &[f64],
-    ) -> f64 {
-        let ((va, wa), (vb, wb)) = (self.a, self.b);
-        let mut p = f.dot(va[i] + vb[i]) - radius[i] * ft * (wa[i] + wb[i]);
-        if let Other::Disk(j) = partner {
-            p += -f.dot(va[j] + vb[j]) - radius[j] * ft * (wa[j] + wb[j]);
-        }
-        0.5 * p * half
     }
 }
 
@@ -1134,31 +1251,42 @@ impl Soft {
     /// steps, when no contact is waiting for its last kick.
     pub(crate) fn save(&self, w: &mut Writer) {
         debug_assert!(self.finishing.is_empty() && self.ended.is_empty());
-        let n = self.pos.len();
+        let n = self.kin.len();
+        let (kin, body, acc) = (&self.kin, &self.body, &self.acc);
+        // Per-disk quantities, one array after the other.
+        let f64s = |w: &mut Writer, f: &dyn Fn(usize) -> f64| {
+            w.usize(n);
+            (0..n).for_each(|k| w.f64(f(k)));
+        };
+        let vec2s = |w: &mut Writer, f: &dyn Fn(usize) -> Vec2| {
+            w.usize(n);
+            (0..n).for_each(|k| w.vec2(f(k)));
+        };
         w.usize(n);
-        for v in [&self.radius, &self.mass, &self.inv_mass, &self.inv_inertia] {
-            w.f64s(v);
-        }
+        f64s(w, &|k| kin[k].radius);
+        w.f64s(&self.mass);
+        f64s(w, &|k| body[k].inv_mass);
+        f64s(w, &|k| body[k].inv_inertia);
         w.usize(n);
         for &a in &self.alive {
             w.bool(a);
         }
-        w.vec2s(&self.pos);
-        w.vec2s(&self.vel);
-        w.f64s(&self.spin);
-        w.vec2s(&self.force);
-        w.f64s(&self.torque);
-        w.vec2s(&self.force_c);
-        w.f64s(&self.torque_c);
-        w.vec2s(&self.vel_p);
-        w.f64s(&self.spin_p);
-        w.vec2s(&self.vel_old);
-        w.f64s(&self.spin_old);
-        w.vec2s(&self.vel_half);
-        w.f64s(&self.spin_half);
-        w.vec2s(&self.vel_half_prev);
-        w.f64s(&self.spin_half_prev);
-        w.vec2s(&self.disp);
+        vec2s(w, &|k| kin[k].pos);
+        vec2s(w, &|k| body[k].vel);
+        f64s(w, &|k| body[k].spin);
+        vec2s(w, &|k| acc[k].force);
+        f64s(w, &|k| acc[k].torque);
+        vec2s(w, &|k| acc[k].force_c);
+        f64s(w, &|k| acc[k].torque_c);
+        vec2s(w, &|k| kin[k].vel_p);
+        f64s(w, &|k| kin[k].spin_p);
+        vec2s(w, &|k| body[k].vel_old);
+        f64s(w, &|k| body[k].spin_old);
+        vec2s(w, &|k| body[k].vel_half);
+        f64s(w, &|k| body[k].spin_half);
+        vec2s(w, &|k| body[k].vel_half_prev);
+        f64s(w, &|k| body[k].spin_half_prev);
+        vec2s(w, &|k| body[k].disp);
         w.usize(self.walls.len());
         for (k, g) in self.walls.iter().enumerate() {
             w.str(&self.wall_names[k]);
@@ -1197,12 +1325,12 @@ impl Soft {
             w.u64(c);
         }
         w.usize(self.pairs.len());
-        for p in &self.pairs {
+        for (p, c) in self.pairs.iter().zip(&self.hist) {
             w.u32(p.i);
             put_other(w, p.partner);
             w.f64(p.m_ij);
-            w.bool(p.contact.is_some());
-            if let Some(c) = &p.contact {
+            w.bool(p.live);
+            if p.live {
                 put_contact(w, c);
             }
         }
@@ -1346,6 +1474,7 @@ impl Soft {
         let [steps, contacts_begun, contacts_ended, exits, runs, broad_pairs] = counters;
         let np = r.len(4 + 9 + 8 + 1, "the pair count")?;
         let mut pairs: Vec<Pair> = Vec::with_capacity(np);
+        let mut hist: Vec<Contact> = Vec::with_capacity(np);
         for _ in 0..np {
             let i = r.u32("a pair's disk")?;
             if i as usize >= n || !alive[i as usize] {
@@ -1372,16 +1501,17 @@ impl Soft {
                 }
             }
             let m_ij = r.f64("a pair's reduced mass")?;
-            let contact = if r.bool("a pair's contact flag")? {
-                Some(get_contact(r)?)
+            let live = r.bool("a pair's contact flag")?;
+            hist.push(if live {
+                get_contact(r)?
             } else {
-                None
-            };
+                Contact::default()
+            });
             pairs.push(Pair {
                 i,
+                live,
                 partner,
                 m_ij,
-                contact,
             });
         }
         let npend = r.len(8 + 9, "the pending reports")?;
@@ -1405,29 +1535,44 @@ impl Soft {
         detector.broad_pairs = broad_pairs;
         Ok(Self {
             alive_ids: (0..n).filter(|&k| alive[k]).collect(),
-            pos,
-            vel,
-            spin,
-            radius,
+            kin: (0..n)
+                .map(|k| Kin {
+                    pos: pos[k],
+                    vel_p: vel_p[k],
+                    spin_p: spin_p[k],
+                    radius: radius[k],
+                })
+                .collect(),
+            acc: (0..n)
+                .map(|k| Acc {
+                    force: force[k],
+                    torque: torque[k],
+                    force_c: force_c[k],
+                    torque_c: torque_c[k],
+                })
+                .collect(),
+            body: (0..n)
+                .map(|k| Body {
+                    vel: vel[k],
+                    spin: spin[k],
+                    vel_old: vel_old[k],
+                    spin_old: spin_old[k],
+                    vel_half: vel_half[k],
+                    spin_half: spin_half[k],
+                    vel_half_prev: vel_half_prev[k],
+                    spin_half_prev: spin_half_prev[k],
+                    disp: disp[k],
+                    inv_mass: inv_mass[k],
+                    inv_inertia: inv_inertia[k],
+                })
+                .collect(),
+            // Recomputed by the next step's opening kick before any use.
+            sums: vec![KickSums::default(); n],
             mass,
-            inv_mass,
-            inv_inertia,
             alive,
-            force,
-            torque,
-            force_c,
-            torque_c,
-            vel_p,
-            spin_p,
-            vel_old,
-            spin_old,
-            vel_half,
-            spin_half,
-            vel_half_prev,
-            spin_half_prev,
             finishing: Vec::new(),
-            disp,
             pairs,
+            hist,
             keys: Vec::new(),
             ended: Vec::new(),
             pending,
