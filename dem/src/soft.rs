@@ -295,6 +295,222 @@ fn pending_work(
     )
 }
 
+/// What the evaluation of one contact reads: the disks, the partners, the
+/// laws and the step.
+struct Frame<'a> {
+    kin: &'a [Kin],
+    body: &'a [Body],
+    sums: &'a [KickSums],
+    walls: &'a [WallGeom],
+    wall_disks: &'a [WallDiskGeom],
+    disk_law: &'a ContactLaw,
+    wall_laws: &'a [ContactLaw],
+    periodic: [bool; 2],
+    size: Vec2,
+    dt: f64,
+    half: f64,
+    time: f64,
+    edge: bool,
+}
+
+impl Frame<'_> {
+    /// The minimum image of separation `d`; `PERIODIC`: whether the cell
+    /// is periodic in any direction (if not, `d` itself).
+    #[inline(always)]
+    fn separation<const PERIODIC: bool>(&self, d: Vec2) -> Vec2 {
+        if PERIODIC {
+            min_image(d, self.periodic, self.size)
+        } else {
+            d
+        }
+    }
+
+    /// Velocity and spin of disk `k` as the dashpots see them: the
+    /// predicted ones, or the initial ones at t = 0 (`INIT`).
+    #[inline(always)]
+    fn velocity<const INIT: bool>(&self, k: usize) -> (Vec2, f64) {
+        if INIT {
+            (self.body[k].vel, self.body[k].spin)
+        } else {
+            (self.kin[k].vel_p, self.kin[k].spin_p)
+        }
+    }
+
+    /// Evaluates pair `p` with history `c`, which touches or did at the
+    /// last step: its forces into `acc`; a contact that begins starts its
+    /// history, one that ended goes to `finishing`.
+    #[inline(never)]
+    fn contact<const INIT: bool, const PERIODIC: bool>(
+        &self,
+        p: &mut Pair,
+        c: &mut Contact,
+        acc: &mut [Acc],
+        finishing: &mut Vec<(u32, Other, Contact, f64)>,
+        stats: &mut Stats,
+    ) {
+        let (kin, sums) = (self.kin, self.sums);
+        let (dt, half, time, edge) = (self.dt, self.half, self.time, self.edge);
+        let i = p.i as usize;
+        let ki = &kin[i];
+        let (vi, wi) = self.velocity::<INIT>(i);
+        let ri = ki.radius;
+        // Geometry: normal, overlap, partner velocity and spin term.
+        let (n, delta, vj, rwj, law, j) = match p.partner {
+            Other::Disk(j) => {
+                let kj = &kin[j];
+                let d = self.separation::<PERIODIC>(ki.pos - kj.pos);
+                let s = ri + kj.radius;
+                let dist = d.length_squared().sqrt();
+                let (vj, wj) = self.velocity::<INIT>(j);
+                (
+                    d / dist,
+                    s - dist,
+                    vj,
+                    kj.radius * wj,
+                    self.disk_law,
+                    Some(j),
+                )
+            }
+            Other::Wall(w) => {
+                let g = &self.walls[w];
+                let dist = g.normal.dot(ki.pos - g.point);
+                (
+                    g.normal,
+                    ri - dist,
+                    Vec2::ZERO,
+                    0.0,
+                    &self.wall_laws[w],
+                    None,
+                )
+            }
+            Other::WallDisk(k) => {
+                // A disk that never moves nor spins, with its wall's law.
+                let g = &self.wall_disks[k];
+                let d = self.separation::<PERIODIC>(ki.pos - g.pos);
+                let s = ri + g.radius;
+                let dist = d.length_squared().sqrt();
+                (
+                    d / dist,
+                    s - dist,
+                    Vec2::ZERO,
+                    0.0,
+                    &self.wall_laws[g.wall],
+                    None,
+                )
+            }
+        };
+        let t = Vec2::new(-n.y, n.x);
+        let vc = vi - vj - (ri * wi + rwj) * t;
+        let vn = vc.dot(n);
+        let vt = vc.dot(t);
+        let other = j.map(|j| (kin[j].radius, &sums[j]));
+
+        if delta > 0.0 {
+            let (onset, tau, xi) = if p.live {
+                (false, dt, c.xi + half * (c.vt_prev + vt))
+            } else {
+                let tau = if INIT {
+                    0.0
+                } else if vn < 0.0 {
+                    (delta / -vn).min(dt)
+                } else {
+                    dt
+                };
+                stats.contacts_begun += 1;
+                *c = Contact {
+                    t_start: time - tau,
+                    normal_start: n,
+                    normal: n,
+                    overlap: delta,
+                    vt_prev: vt,
+                    ..Contact::default()
+                };
+                p.live = true;
+                (true, tau, vt * tau)
+            };
+            let f = law.force(p.m_ij, delta, vn, vt, xi);
+            let force = f.f_n * n + f.f_t * t;
+            let (fn_c, ft_c) = if !edge || INIT {
+                (f.f_n, f.f_t)
+            } else if onset {
+                let wgt = 2.0 * tau / dt - 1.0;
+                (f.f_n + wgt * f.edge_n, f.f_t + wgt * f.edge_t)
+            } else if c.margin_prev >= 0.0 && f.margin < 0.0 {
+                // Stick turned to slip a time `s` into the step. The
+                // tangential force jumps there when the cap collapses
+                // (F_n -> 0 at the end of a contact, large mu): close with
+                // the impulse of the force held at its old value for `s`
+                // and at its new one after.
+                let s = dt * c.margin_prev / (c.margin_prev - f.margin);
+                let (old, new) = (c.fnt_prev.1, f.f_t);
+                (
+                    f.f_n,
+                    old * (2.0 * s / dt - 1.0) + 2.0 * new * (1.0 - s / dt),
+                )
+            } else {
+                (f.f_n, f.f_t)
+            };
+            let force_c = fn_c * n + ft_c * t;
+            let ai = &mut acc[i];
+            ai.force += force;
+            ai.torque -= ri * f.f_t;
+            ai.force_c += force_c;
+            ai.torque_c -= ri * ft_c;
+            if let Some(j) = j {
+                let rj = kin[j].radius;
+                let aj = &mut acc[j];
+                aj.force -= force;
+                aj.torque -= rj * f.f_t;
+                aj.force_c -= force_c;
+                aj.torque_c -= rj * ft_c;
+            }
+            if !INIT {
+                c.impulse += (c.f_prev + force_c) * half;
+                c.work += pending_work(half, c, ri, &sums[i], other);
+                c.close_prev = (force_c, ft_c);
+                c.steps += 1;
+            }
+            c.f_prev = force;
+            c.edge_prev = (f.edge_n, f.edge_t);
+            c.fnt_prev = (f.f_n, f.f_t);
+            c.margin_prev = f.margin;
+            c.vt_prev = vt;
+            c.xi = f.xi;
+            c.normal = n;
+            c.overlap = delta;
+            c.max_overlap = c.max_overlap.max(delta);
+        } else if p.live {
+            p.live = false;
+            let mut c = *c;
+            // The overlap closed during this step, `tau_out` ago.
+            let tau_out = if vn > 0.0 { (-delta / vn).min(dt) } else { 0.0 };
+            let wgt = if edge {
+                2.0 * (dt - tau_out) / dt - 1.0
+            } else {
+                0.0
+            };
+            let tp = Vec2::new(-c.normal.y, c.normal.x);
+            // The normal force's jump is its edge (dashpot) value; the
+            // tangential force is released whole (its spring need not be
+            // relaxed when the overlap closes).
+            let (en, et) = (c.edge_prev.0, c.fnt_prev.1);
+            let force_c = wgt * (en * c.normal + et * tp);
+            let ai = &mut acc[i];
+            ai.force_c += force_c;
+            ai.torque_c -= ri * wgt * et;
+            if let Some(j) = j {
+                let aj = &mut acc[j];
+                aj.force_c -= force_c;
+                aj.torque_c -= kin[j].radius * wgt * et;
+            }
+            c.impulse += (c.f_prev + force_c) * half;
+            c.work += pending_work(half, &c, ri, &sums[i], other);
+            c.close_prev = (force_c, wgt * et);
+            finishing.push((p.i, p.partner, c, time - tau_out));
+        }
+    }
+}
+
 impl Soft {
     pub(crate) fn new(scene: &Scene, params: &DemParams) -> Result<Self, DemError> {
         let wall_names: Vec<String> = scene.walls.iter().map(|w| w.name.clone()).collect();
@@ -516,13 +732,19 @@ impl Soft {
     /// `INIT`: the state at t = 0, no step to close (the velocities are the
     /// initial ones, not predicted).
     fn forces<const INIT: bool>(&mut self) {
+        if self.periodic[0] || self.periodic[1] {
+            self.forces_in::<INIT, true>();
+        } else {
+            self.forces_in::<INIT, false>();
+        }
+    }
+
+    /// [`Soft::forces`] in a cell periodic in some direction or in none
+    /// (`PERIODIC`).
+    fn forces_in<const INIT: bool, const PERIODIC: bool>(&mut self) {
         for &k in &self.alive_ids {
             self.acc[k] = Acc::default();
         }
-        let dt = self.dt;
-        let half = 0.5 * dt;
-        let time = self.time;
-        let (periodic, size, edge) = (self.periodic, self.size, self.edge);
         let Self {
             kin,
             acc,
@@ -538,170 +760,51 @@ impl Soft {
             stats,
             ..
         } = self;
-        let (kin, body, sums) = (&kin[..], &body[..], &sums[..]);
-        let velocity = |k: usize| {
-            if INIT {
-                (body[k].vel, body[k].spin)
-            } else {
-                (kin[k].vel_p, kin[k].spin_p)
-            }
+        let frame = Frame {
+            kin,
+            body,
+            sums,
+            walls,
+            wall_disks,
+            disk_law,
+            wall_laws,
+            periodic: self.periodic,
+            size: self.size,
+            dt: self.dt,
+            half: 0.5 * self.dt,
+            time: self.time,
+            edge: self.edge,
         };
-        for (p, c) in pairs.iter_mut().zip(hist.iter_mut()) {
-            let i = p.i as usize;
-            let ki = &kin[i];
-            let (vi, wi) = velocity(i);
-            let ri = ki.radius;
-            // Geometry: normal, overlap, partner velocity and spin term.
-            let (n, delta, vj, rwj, law, j) = match p.partner {
-                Other::Disk(j) => {
-                    let kj = &kin[j];
-                    let d = min_image(ki.pos - kj.pos, periodic, size);
-                    let s = ri + kj.radius;
-                    let d2 = d.length_squared();
-                    if !p.live && d2 >= s * s {
-                        continue;
+        let hist = &mut hist[..pairs.len()];
+        for (idx, p) in pairs.iter_mut().enumerate() {
+            // Most candidates do not touch: tell them apart with the
+            // positions alone (the comparisons of the full evaluation, so
+            // that it takes every pair this one lets through).
+            if !p.live {
+                let ki = &kin[p.i as usize];
+                let apart = match p.partner {
+                    Other::Disk(j) => {
+                        let kj = &kin[j];
+                        let d = frame.separation::<PERIODIC>(ki.pos - kj.pos);
+                        let s = ki.radius + kj.radius;
+                        d.length_squared() >= s * s
                     }
-                    let dist = d2.sqrt();
-                    let (vj, wj) = velocity(j);
-                    (d / dist, s - dist, vj, kj.radius * wj, &*disk_law, Some(j))
-                }
-                Other::Wall(w) => {
-                    let g = &walls[w];
-                    let dist = g.normal.dot(ki.pos - g.point);
-                    if !p.live && dist >= ri {
-                        continue;
+                    Other::Wall(w) => {
+                        let g = &walls[w];
+                        g.normal.dot(ki.pos - g.point) >= ki.radius
                     }
-                    (g.normal, ri - dist, Vec2::ZERO, 0.0, &wall_laws[w], None)
-                }
-                Other::WallDisk(k) => {
-                    // A disk that never moves nor spins, with its wall's law.
-                    let g = &wall_disks[k];
-                    let d = min_image(ki.pos - g.pos, periodic, size);
-                    let s = ri + g.radius;
-                    let d2 = d.length_squared();
-                    if !p.live && d2 >= s * s {
-                        continue;
+                    Other::WallDisk(k) => {
+                        let g = &wall_disks[k];
+                        let d = frame.separation::<PERIODIC>(ki.pos - g.pos);
+                        let s = ki.radius + g.radius;
+                        d.length_squared() >= s * s
                     }
-                    let dist = d2.sqrt();
-                    (
-                        d / dist,
-                        s - dist,
-                        Vec2::ZERO,
-                        0.0,
-                        &wall_laws[g.wall],
-                        None,
-                    )
-                }
-            };
-            let t = Vec2::new(-n.y, n.x);
-            let vc = vi - vj - (ri * wi + rwj) * t;
-            let vn = vc.dot(n);
-            let vt = vc.dot(t);
-            let other = j.map(|j| (kin[j].radius, &sums[j]));
-
-            if delta > 0.0 {
-                let (onset, tau, xi) = if p.live {
-                    (false, dt, c.xi + half * (c.vt_prev + vt))
-                } else {
-                    let tau = if INIT {
-                        0.0
-                    } else if vn < 0.0 {
-                        (delta / -vn).min(dt)
-                    } else {
-                        dt
-                    };
-                    stats.contacts_begun += 1;
-                    *c = Contact {
-                        t_start: time - tau,
-                        normal_start: n,
-                        normal: n,
-                        overlap: delta,
-                        vt_prev: vt,
-                        ..Contact::default()
-                    };
-                    p.live = true;
-                    (true, tau, vt * tau)
                 };
-                let f = law.force(p.m_ij, delta, vn, vt, xi);
-                let force = f.f_n * n + f.f_t * t;
-                let (fn_c, ft_c) = if !edge || INIT {
-                    (f.f_n, f.f_t)
-                } else if onset {
-                    let wgt = 2.0 * tau / dt - 1.0;
-                    (f.f_n + wgt * f.edge_n, f.f_t + wgt * f.edge_t)
-                } else if c.margin_prev >= 0.0 && f.margin < 0.0 {
-                    // Stick turned to slip a time `s` into the step. The
-                    // tangential force jumps there when the cap collapses
-                    // (F_n -> 0 at the end of a contact, large mu): close with
-                    // the impulse of the force held at its old value for `s`
-                    // and at its new one after.
-                    let s = dt * c.margin_prev / (c.margin_prev - f.margin);
-                    let (old, new) = (c.fnt_prev.1, f.f_t);
-                    (
-                        f.f_n,
-                        old * (2.0 * s / dt - 1.0) + 2.0 * new * (1.0 - s / dt),
-                    )
-                } else {
-                    (f.f_n, f.f_t)
-                };
-                let force_c = fn_c * n + ft_c * t;
-                let ai = &mut acc[i];
-                ai.force += force;
-                ai.torque -= ri * f.f_t;
-                ai.force_c += force_c;
-                ai.torque_c -= ri * ft_c;
-                if let Some(j) = j {
-                    let rj = kin[j].radius;
-                    let aj = &mut acc[j];
-                    aj.force -= force;
-                    aj.torque -= rj * f.f_t;
-                    aj.force_c -= force_c;
-                    aj.torque_c -= rj * ft_c;
+                if apart {
+                    continue;
                 }
-                if !INIT {
-                    c.impulse += (c.f_prev + force_c) * half;
-                    c.work += pending_work(half, c, ri, &sums[i], other);
-                    c.close_prev = (force_c, ft_c);
-                    c.steps += 1;
-                }
-                c.f_prev = force;
-                c.edge_prev = (f.edge_n, f.edge_t);
-                c.fnt_prev = (f.f_n, f.f_t);
-                c.margin_prev = f.margin;
-                c.vt_prev = vt;
-                c.xi = f.xi;
-                c.normal = n;
-                c.overlap = delta;
-                c.max_overlap = c.max_overlap.max(delta);
-            } else if p.live {
-                p.live = false;
-                let mut c = *c;
-                // The overlap closed during this step, `tau_out` ago.
-                let tau_out = if vn > 0.0 { (-delta / vn).min(dt) } else { 0.0 };
-                let wgt = if edge {
-                    2.0 * (dt - tau_out) / dt - 1.0
-                } else {
-                    0.0
-                };
-                let tp = Vec2::new(-c.normal.y, c.normal.x);
-                // The normal force's jump is its edge (dashpot) value; the
-                // tangential force is released whole (its spring need not be
-                // relaxed when the overlap closes).
-                let (en, et) = (c.edge_prev.0, c.fnt_prev.1);
-                let force_c = wgt * (en * c.normal + et * tp);
-                let ai = &mut acc[i];
-                ai.force_c += force_c;
-                ai.torque_c -= ri * wgt * et;
-                if let Some(j) = j {
-                    let aj = &mut acc[j];
-                    aj.force_c -= force_c;
-                    aj.torque_c -= kin[j].radius * wgt * et;
-                }
-                c.impulse += (c.f_prev + force_c) * half;
-                c.work += pending_work(half, &c, ri, &sums[i], other);
-                c.close_prev = (force_c, wgt * et);
-                finishing.push((p.i, p.partner, c, time - tau_out));
             }
+            frame.contact::<INIT, PERIODIC>(p, &mut hist[idx], acc, finishing, stats);
         }
     }
 
@@ -754,24 +857,18 @@ impl Soft {
         self.stats.exits += 1;
     }
 
-    pub(crate) fn step(&mut self, obs: &mut impl Observer) -> Result<(), DemError> {
-        for s in self.pending.drain(..) {
-            obs.on_collision(&s.record());
-            obs.on_contact(&s);
-        }
-        let dt = self.dt;
-        let half = 0.5 * dt;
-        let g = self.gravity;
+    /// The step's opening kick and drift of every live disk (the first
+    /// three lines of the integrator above), with the sums of velocities of
+    /// its kicks so far; returns the largest squared displacement since the
+    /// last detection.
+    fn open(&mut self, g: Vec2, half: f64, dt: f64) -> f64 {
+        let n = self.kin.len();
+        let (kin, body, acc) = (&mut self.kin[..n], &mut self.body[..n], &self.acc[..n]);
+        let (sums, alive) = (&mut self.sums[..n], &self.alive[..n]);
         let mut max_disp2: f64 = 0.0;
-        let disks = self
-            .kin
-            .iter_mut()
-            .zip(&mut self.body)
-            .zip(&self.acc)
-            .zip(&mut self.sums)
-            .zip(&self.alive);
-        for ((((kin, b), acc), sums), &alive) in disks {
-            if !alive {
+        for k in 0..n {
+            let b = &mut body[k];
+            if !alive[k] {
                 // A gone disk's half-step copies trade places at every
                 // step, as when they were whole arrays swapped (the
                 // checkpoint holds both).
@@ -779,6 +876,7 @@ impl Soft {
                 std::mem::swap(&mut b.spin_half, &mut b.spin_half_prev);
                 continue;
             }
+            let (kin, acc) = (&mut kin[k], &acc[k]);
             let a = acc.force * b.inv_mass + g;
             let alpha = acc.torque * b.inv_inertia;
             let v = b.vel;
@@ -799,9 +897,46 @@ impl Soft {
             let wh = w + alpha * half;
             b.spin = wh;
             b.spin_half = wh;
-            sums.before = (b.vel_half_prev + v, b.spin_half_prev + w);
-            sums.opening = (v + vh, w + wh);
+            sums[k] = KickSums {
+                before: (b.vel_half_prev + v, b.spin_half_prev + w),
+                opening: (v + vh, w + wh),
+            };
         }
+        max_disp2
+    }
+
+    /// The step's closing kick of every live disk (the integrator's last
+    /// line); returns the first disk whose state is no longer finite.
+    fn close(&mut self, g: Vec2, half: f64) -> Option<usize> {
+        let n = self.kin.len();
+        let (kin, body, acc) = (&self.kin[..n], &mut self.body[..n], &self.acc[..n]);
+        let alive = &self.alive[..n];
+        let mut bad = None;
+        for k in 0..n {
+            if !alive[k] {
+                continue;
+            }
+            let (b, acc) = (&mut body[k], &acc[k]);
+            let v = b.vel + (acc.force_c * b.inv_mass + g) * half;
+            b.vel = v;
+            let w = b.spin + acc.torque_c * b.inv_inertia * half;
+            b.spin = w;
+            if bad.is_none() && !(v.is_finite() && w.is_finite() && kin[k].pos.is_finite()) {
+                bad = Some(k);
+            }
+        }
+        bad
+    }
+
+    pub(crate) fn step(&mut self, obs: &mut impl Observer) -> Result<(), DemError> {
+        for s in self.pending.drain(..) {
+            obs.on_collision(&s.record());
+            obs.on_contact(&s);
+        }
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let g = self.gravity;
+        let max_disp2 = self.open(g, half, dt);
         self.stats.steps += 1;
         self.time = self.stats.steps as f64 * dt;
 
@@ -823,26 +958,7 @@ impl Soft {
         }
         self.forces::<false>();
 
-        let mut bad = None;
-        let disks = self
-            .kin
-            .iter()
-            .zip(&mut self.body)
-            .zip(&self.acc)
-            .zip(&self.alive)
-            .enumerate();
-        for (k, (((kin, b), acc), &alive)) in disks {
-            if !alive {
-                continue;
-            }
-            let v = b.vel + (acc.force_c * b.inv_mass + g) * half;
-            b.vel = v;
-            let w = b.spin + acc.torque_c * b.inv_inertia * half;
-            b.spin = w;
-            if bad.is_none() && !(v.is_finite() && w.is_finite() && kin.pos.is_finite()) {
-                bad = Some(k);
-            }
-        }
+        let bad = self.close(g, half);
         self.finish_ended();
         self.stats.contacts_ended += self.ended.len() as u64;
         for s in self.ended.drain(..) {
