@@ -12,12 +12,20 @@
 //! removed (the first milliseconds of the fall, as long as the measurement
 //! lasts).
 //!
+//! Instruction counts: with `DEM_STEPS_COUNT=n` the binary runs no
+//! benchmark but `n` steps of the settled `dense_n1600` pile, resumed from
+//! the checkpoint file `DEM_STEPS_CHECKPOINT` (written by the first such run
+//! after settling), so that `valgrind --tool=callgrind` counts the steps and
+//! little else; two counts `n` and `m` give the instructions per step as
+//! their difference over `m - n` (docs/performance.md, "Soft-sphere
+//! reference").
+//!
 //! The packing is a seeded triangular array (rows of 20 and 19 disks, lattice
 //! spacing d0, radii uniform in [0.499, 0.5] mm so that it is not a perfect
 //! crystal), settled for 25000 steps (5 ms, long enough for the disks to close the
 //! lattice gaps and rest on each other) before measuring.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
 use dem::{DemParams, Engine};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -121,5 +129,41 @@ fn steps(c: &mut Criterion) {
     );
 }
 
+/// `DEM_STEPS_COUNT` steps of the settled dense pile (see the header).
+fn count(n: u64) {
+    let path = std::env::var("DEM_STEPS_CHECKPOINT").expect("DEM_STEPS_CHECKPOINT names a file");
+    let mut engine = match std::fs::read(&path) {
+        Ok(bytes) => {
+            let cp = dem::Checkpoint::from_bytes(&bytes).expect("a checkpoint written here");
+            Engine::from_checkpoint(&cp).expect("a valid checkpoint")
+        }
+        Err(_) => {
+            let mut e = Engine::new(&dense_pipe(1600, 7), DemParams::default()).expect("valid");
+            for _ in 0..25_000 {
+                e.step(&mut ()).expect("finite state");
+            }
+            let cp = e.checkpoint().expect("spring-dashpot");
+            std::fs::write(&path, cp.to_bytes()).expect("the checkpoint file is writable");
+            e
+        }
+    };
+    for _ in 0..n {
+        engine.step(&mut ()).expect("finite state");
+    }
+    eprintln!(
+        "{n} steps from the settled pile; {} live contacts",
+        engine.contacts().count()
+    );
+}
+
 criterion_group!(benches, steps);
-criterion_main!(benches);
+
+fn main() {
+    match std::env::var("DEM_STEPS_COUNT") {
+        Ok(n) => count(n.parse().expect("DEM_STEPS_COUNT is a number of steps")),
+        Err(_) => {
+            benches();
+            Criterion::default().configure_from_args().final_summary();
+        }
+    }
+}
