@@ -180,7 +180,7 @@ impl PairScan {
     /// and `dr.dv`, where a zero term either vanishes into a non-zero sum
     /// or leaves `b = +-0`, and then `b < 0` is false both ways and the
     /// lane's time is `inf` both ways (a NaN term is the same NaN).
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn times_two<const G: bool, const S: bool>(
@@ -248,7 +248,7 @@ impl PairScan {
 /// Each lane of `yes` where `mask` is all ones and of `no` where it is
 /// zero, as a compare leaves it: and, and-not, or (SSE2 has no blend
 /// instruction; `blendvpd` is SSE4.1).
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
 #[inline(always)]
 fn blend(
     mask: std::arch::x86_64::__m128d,
@@ -266,14 +266,14 @@ fn blend(
 /// compare mask and a blend.
 #[inline(always)]
 fn if_positive(v: f64, pos: f64, neg: f64) -> f64 {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
     // SAFETY: SSE2 only (part of every x86-64 processor); no memory.
     unsafe {
         use std::arch::x86_64::*;
         let m = _mm_cmpgt_sd(_mm_set_sd(v), _mm_setzero_pd());
         _mm_cvtsd_f64(blend(m, _mm_set_sd(pos), _mm_set_sd(neg)))
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(not(all(target_arch = "x86_64", not(feature = "portable"))))]
     if v > 0.0 {
         pos
     } else {
@@ -390,7 +390,7 @@ pub fn linear_exit_or_inf(x: f64, v: f64, lo: f64, hi: f64) -> (f64, bool) {
 /// same order, one division for both).
 #[inline(always)]
 pub fn linear_exits(x: Vec2, v: Vec2, lo: Vec2, hi: Vec2) -> ((f64, bool), (f64, bool)) {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
     // SAFETY: SSE2 only (part of every x86-64 processor); no memory.
     unsafe {
         use std::arch::x86_64::*;
@@ -409,7 +409,7 @@ pub fn linear_exits(x: Vec2, v: Vec2, lo: Vec2, hi: Vec2) -> ((f64, bool), (f64,
             (_mm_cvtsd_f64(_mm_unpackhi_pd(dt, dt)), f & 2 != 0),
         )
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(not(all(target_arch = "x86_64", not(feature = "portable"))))]
     (
         linear_exit_or_inf(x.x, v.x, lo.x, hi.x),
         linear_exit_or_inf(x.y, v.y, lo.y, hi.y),
@@ -569,7 +569,7 @@ mod tests {
     /// The two-lane form against the scalar kernel: each lane is
     /// `now + pair_time_or_inf` of its candidate, bit for bit, after the
     /// same free flight.
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
     #[test]
     fn two_lanes_match_the_scalar_kernel() {
         use rand::{Rng, SeedableRng};
@@ -643,7 +643,7 @@ mod tests {
     /// The unshifted lanes against the shifted ones with a zero shift
     /// where signed zeros meet: positions, velocities and the scanning
     /// disk at `+-0` in every combination, now and later.
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
     #[test]
     fn unshifted_lanes_keep_signed_zeros() {
         let zs = [0.0, -0.0, 1.5, -2.0];

@@ -14,7 +14,10 @@
 //! section 2), then scaled, then every disk is predicted anew, so no event
 //! predicted with the old velocities survives.
 
-use super::*;
+use scene::Vec2;
+
+use super::state::Engine;
+use crate::EdError;
 
 impl Engine {
     /// Multiplies every active disk's velocity and spin by `factor` (finite,

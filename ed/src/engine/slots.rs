@@ -35,6 +35,7 @@
 //! candidates' times (the earlier in scan order wins); checkpoints keep
 //! it.
 
+use super::prefetch::prefetch;
 use crate::mem::huge_vec;
 
 /// The most members a cell can hold.
@@ -217,8 +218,8 @@ impl CellSlots {
     #[inline(always)]
     pub fn prefetch(&self, c: usize) {
         if let (Some(n), Some(s)) = (self.count.get(c), self.slot.get(c * self.chunks)) {
-            super::prefetch(n);
-            super::prefetch(s);
+            prefetch(n);
+            prefetch(s);
         }
     }
 

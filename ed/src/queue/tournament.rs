@@ -117,7 +117,7 @@ impl Node {
     /// moves are written out.
     #[inline(always)]
     fn min(self, other: Node) -> Node {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
         {
             let (mut lo, mut hi) = (self.0 as u64, self.key());
             let (b_lo, b_hi) = (other.0 as u64, other.key());
@@ -142,7 +142,7 @@ impl Node {
             }
             Node((u128::from(hi) << 64) | u128::from(lo))
         }
-        #[cfg(not(target_arch = "x86_64"))]
+        #[cfg(not(all(target_arch = "x86_64", not(feature = "portable"))))]
         {
             std::hint::select_unpredictable(self.beats(other), self, other)
         }
@@ -209,7 +209,7 @@ impl TournamentQueue {
     /// [`PREFETCH_TOP`] on.
     #[inline(always)]
     fn prefetch_path(&self, slot: usize) {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
             if slot >= self.leaf.len() {
@@ -228,7 +228,7 @@ impl TournamentQueue {
                 }
             }
         }
-        #[cfg(not(target_arch = "x86_64"))]
+        #[cfg(not(all(target_arch = "x86_64", not(feature = "portable"))))]
         let _ = slot;
     }
 
