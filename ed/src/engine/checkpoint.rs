@@ -131,6 +131,34 @@ struct ParticleRecord {
     id: u32,
 }
 
+impl ParticleRecord {
+    /// The record of a disk's three records and its activity.
+    fn of(k: &Kin, s: &Sched, p: &Props, active: bool) -> ParticleRecord {
+        ParticleRecord {
+            pos: k.pos.to_array(),
+            vel: k.vel.to_array(),
+            t: k.t,
+            radius: k.radius,
+            version: k.version,
+            cell: k.cell,
+            pend_time: s.pend.time,
+            pend_kind: s.pend.kind as u8,
+            pend_a: s.pend.a,
+            pend_b: s.pend.b,
+            cross_time: s.cross.time,
+            cross_axis: s.cross.axis,
+            cross_forward: s.cross.forward,
+            coords: s.coords,
+            mass: p.mass,
+            spin: p.spin,
+            last: p.last,
+            collisions: p.collisions,
+            active,
+            id: k.id,
+        }
+    }
+}
+
 impl Checkpoint {
     /// Simulated time of the checkpoint, s.
     pub fn time(&self) -> f64 {
@@ -162,29 +190,7 @@ impl Engine {
         let n = self.props.len();
         let particles = (0..n)
             .map(|i| {
-                let (k, s, p) = (&self.kin[i], &self.sched[i], &self.props[i]);
-                ParticleRecord {
-                    pos: k.pos.to_array(),
-                    vel: k.vel.to_array(),
-                    t: k.t,
-                    radius: k.radius,
-                    version: k.version,
-                    cell: k.cell,
-                    pend_time: s.pend.time,
-                    pend_kind: s.pend.kind as u8,
-                    pend_a: s.pend.a,
-                    pend_b: s.pend.b,
-                    cross_time: s.cross.time,
-                    cross_axis: s.cross.axis,
-                    cross_forward: s.cross.forward,
-                    coords: s.coords,
-                    mass: p.mass,
-                    spin: p.spin,
-                    last: p.last,
-                    collisions: p.collisions,
-                    active: self.active[i],
-                    id: k.id,
-                }
+                ParticleRecord::of(&self.kin[i], &self.sched[i], &self.props[i], self.active[i])
             })
             .collect();
         let st = &self.stats;
@@ -275,35 +281,7 @@ impl Engine {
             return Err(bad(format!("{n} particles, expected fewer than {NONE}")));
         }
         validate_particles(cp, &grid)?;
-        let mut disks = Vec::with_capacity(cp.wall_disks.len());
-        for (k, d) in cp.wall_disks.iter().enumerate() {
-            if !(d.radius > 0.0 && d.radius.is_finite()) || d.wall >= cp.walls.len() as u64 {
-                return Err(bad(format!(
-                    "wall disk {k}: radius {} m on wall {}, expected a finite radius > 0 on one of the {} walls",
-                    d.radius,
-                    d.wall,
-                    cp.walls.len()
-                )));
-            }
-            disks.push(scene::WallDisk::new(
-                Vec2::from_array(d.pos),
-                d.radius,
-                d.wall as usize,
-            ));
-        }
-        let walls: Vec<WallState> = cp
-            .walls
-            .iter()
-            .map(|w| WallState {
-                normal: Vec2::from_array(w.normal),
-                offset: w.offset,
-                material: w.material,
-                active: w.active,
-            })
-            .collect();
-        // Stored wrapped: taken as they are, bit for bit.
-        let wall_disks =
-            WallDisks::from_wrapped(disks, &grid, |w| walls.get(w).is_some_and(|x| x.active));
+        let (walls, wall_disks) = walls_of(cp, &grid)?;
         let cells = CellSlots::from_lists(&cp.cells, 4, n as u32).ok_or_else(|| {
             bad(
                 "a cell holds more disks than an engine's cell can take, expected no more than a running engine holds"
@@ -315,8 +293,6 @@ impl Engine {
             Some(l) => Some(lists_from(l, n, &grid)?),
             None => None,
         };
-        let [events, pair_collisions, wall_collisions, wall_disk_collisions, cell_crossings, stale_events, exits, shell_exits] =
-            cp.stats;
         let frame = Frame {
             params: cp.params,
             gravity: Vec2::from_array(cp.gravity),
@@ -329,27 +305,8 @@ impl Engine {
             nb,
             a_max: cp.particles.iter().map(|q| q.radius).fold(0.0, f64::max),
         };
-        let clock = Clock {
-            now: cp.now,
-            stats: Stats {
-                events,
-                pair_collisions,
-                wall_collisions,
-                wall_disk_collisions,
-                cell_crossings,
-                stale_events,
-                exits,
-                shell_exits,
-            },
-            n_active: cp.n_active as usize,
-            guard: GuardState {
-                start: cp.guard_start,
-                events: cp.guard_events,
-                window: cp.guard_window,
-            },
-        };
         // The scene indices must be a permutation of 0..n.
-        let mut e = Engine::assemble(frame, records, clock).map_err(|i| {
+        let mut e = Engine::assemble(frame, records, clock_of(cp)).map_err(|i| {
             bad(format!(
                 "particle {i}: scene index {}, expected each index below {n} once",
                 cp.particles[i].id
@@ -365,6 +322,65 @@ impl Engine {
             e.queue.set(i, t);
         }
         Ok(e)
+    }
+}
+
+/// The walls and wall disks of a checkpoint, the wall disks checked and
+/// taken as stored (wrapped), bit for bit.
+fn walls_of(cp: &Checkpoint, grid: &Grid) -> Result<(Vec<WallState>, WallDisks), EdError> {
+    let mut disks = Vec::with_capacity(cp.wall_disks.len());
+    for (k, d) in cp.wall_disks.iter().enumerate() {
+        if !(d.radius > 0.0 && d.radius.is_finite()) || d.wall >= cp.walls.len() as u64 {
+            return Err(bad(format!(
+                "wall disk {k}: radius {} m on wall {}, expected a finite radius > 0 on one of the {} walls",
+                d.radius,
+                d.wall,
+                cp.walls.len()
+            )));
+        }
+        disks.push(scene::WallDisk::new(
+            Vec2::from_array(d.pos),
+            d.radius,
+            d.wall as usize,
+        ));
+    }
+    let walls: Vec<WallState> = cp
+        .walls
+        .iter()
+        .map(|w| WallState {
+            normal: Vec2::from_array(w.normal),
+            offset: w.offset,
+            material: w.material,
+            active: w.active,
+        })
+        .collect();
+    let wall_disks =
+        WallDisks::from_wrapped(disks, grid, |w| walls.get(w).is_some_and(|x| x.active));
+    Ok((walls, wall_disks))
+}
+
+/// Where the checkpointed run stood.
+fn clock_of(cp: &Checkpoint) -> Clock {
+    let [events, pair_collisions, wall_collisions, wall_disk_collisions, cell_crossings, stale_events, exits, shell_exits] =
+        cp.stats;
+    Clock {
+        now: cp.now,
+        stats: Stats {
+            events,
+            pair_collisions,
+            wall_collisions,
+            wall_disk_collisions,
+            cell_crossings,
+            stale_events,
+            exits,
+            shell_exits,
+        },
+        n_active: cp.n_active as usize,
+        guard: GuardState {
+            start: cp.guard_start,
+            events: cp.guard_events,
+            window: cp.guard_window,
+        },
     }
 }
 
@@ -483,6 +499,13 @@ fn validate_particles(cp: &Checkpoint, grid: &Grid) -> Result<(), EdError> {
             cp.n_active
         )));
     }
+    validate_cells(cp)
+}
+
+/// Checks the cells' members: each active particle is a member of exactly
+/// its own cell, no exited one of any.
+fn validate_cells(cp: &Checkpoint) -> Result<(), EdError> {
+    let n = cp.particles.len();
     let mut seen = vec![false; n];
     for (c, members) in cp.cells.iter().enumerate() {
         for &j in members {

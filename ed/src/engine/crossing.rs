@@ -31,90 +31,121 @@ impl Engine {
         self.sched[i].coords = coords.map(|x| x as u32);
 
         let (r, v) = self.state_at(i);
-        let mut best = Best {
-            pend: self.sched[i].pend,
-            nan: false,
-        };
+        let mut best = Best::keeping(self.sched[i].pend);
         let mut pairs = PairScan::new(self.now, best.pend.time);
         let [n_a, n_b] = [self.grid.n[a], self.grid.n[b]];
         let next = if c.forward { k + 1 } else { k.wrapping_sub(1) };
         if next < n_a && coords[b] >= 1 && coords[b] + 1 < n_b && !self.wall_disks.any() {
-            // Away from the edges (no wrap, no image shift, the usual
-            // case): the newly adjacent cells are three in a line, `next`
-            // along `a` and `coords[b] - 1 ..= coords[b] + 1` along `b`, in
-            // the order of the general path below.
-            let mut cc = [0; 2];
-            cc[a] = next;
-            cc[b] = coords[b] - 1;
-            let first = self.grid.index(cc);
-            self.fit_scratch(3);
-            let n = if a == 0 {
-                // A column: one grid row apart.
-                self.cells
-                    .gather_block::<3, 1>(first, self.grid.n[0], &mut self.scratch)
-            } else {
-                self.cells.gather_block::<1, 3>(first, 1, &mut self.scratch)
-            };
-            let members = &self.scratch[..n];
-            if self.has_gravity {
-                self.scan::<true, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
-            } else {
-                self.scan::<false, false>(i, r, v, members, Vec2::ZERO, &mut pairs, &mut best);
-            }
+            self.scan_new_line(i, (r, v), a, next, coords[b], &mut pairs, &mut best);
         } else if let Some((ka, sa)) = self.grid.step(a, k, c.forward) {
-            // The newly adjacent row (or column) of up to three cells.
-            let mut row = [(0, Vec2::ZERO); 3];
-            let mut m = 0;
-            for d in [-1, 0, 1] {
-                let Some((kb, sb)) = self.grid.offset(b, coords[b], d) else {
-                    continue;
-                };
-                let mut cc = [0; 2];
-                cc[a] = ka;
-                cc[b] = kb;
-                let mut s = Vec2::ZERO;
-                s[a] = sa;
-                s[b] = sb;
-                row[m] = (self.grid.index(cc), s);
-                m += 1;
+            self.scan_new_row(i, (r, v), a, (ka, sa), coords[b], &mut pairs, &mut best);
+        }
+        self.schedule(i, r, v, &best)
+    }
+
+    /// The crossing's scan away from the edges (no wrap, no image shift,
+    /// no wall disks: the usual case): the newly adjacent cells are three
+    /// in a line, `next` along axis `a` and `cb - 1 ..= cb + 1` along the
+    /// other, gathered as one block, in the order of [`Self::scan_new_row`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn scan_new_line(
+        &mut self,
+        i: usize,
+        (r, v): (Vec2, Vec2),
+        a: usize,
+        next: usize,
+        cb: usize,
+        pairs: &mut PairScan,
+        best: &mut Best,
+    ) {
+        let mut cc = [0; 2];
+        cc[a] = next;
+        cc[1 - a] = cb - 1;
+        let first = self.grid.index(cc);
+        self.fit_scratch(3);
+        let n = if a == 0 {
+            // A column: one grid row apart.
+            self.cells
+                .gather_block::<3, 1>(first, self.grid.n[0], &mut self.scratch)
+        } else {
+            self.cells.gather_block::<1, 3>(first, 1, &mut self.scratch)
+        };
+        let members = &self.scratch[..n];
+        if self.has_gravity {
+            self.scan::<true, false>(i, r, v, members, Vec2::ZERO, pairs, best);
+        } else {
+            self.scan::<false, false>(i, r, v, members, Vec2::ZERO, pairs, best);
+        }
+    }
+
+    /// The crossing's scan in general: the newly adjacent row (or column)
+    /// of up to three cells, at index `ka` along axis `a` with image shift
+    /// `sa`, around `cb` along the other axis; gathered when the cells
+    /// share one image shift (away from periodic corners), and their wall
+    /// disks.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn scan_new_row(
+        &mut self,
+        i: usize,
+        (r, v): (Vec2, Vec2),
+        a: usize,
+        (ka, sa): (usize, f64),
+        cb: usize,
+        pairs: &mut PairScan,
+        best: &mut Best,
+    ) {
+        let b = 1 - a;
+        let mut row = [(0, Vec2::ZERO); 3];
+        let mut m = 0;
+        for d in [-1, 0, 1] {
+            let Some((kb, sb)) = self.grid.offset(b, cb, d) else {
+                continue;
+            };
+            let mut cc = [0; 2];
+            cc[a] = ka;
+            cc[b] = kb;
+            let mut s = Vec2::ZERO;
+            s[a] = sa;
+            s[b] = sb;
+            row[m] = (self.grid.index(cc), s);
+            m += 1;
+        }
+        let row = &row[..m];
+        if row.iter().all(|&(_, s)| s == row[0].1) {
+            self.fit_scratch(row.len());
+            let mut cells = [0; 3];
+            for (k, &(cell, _)) in row.iter().enumerate() {
+                cells[k] = cell;
             }
-            let row = &row[..m];
-            if row.iter().all(|&(_, s)| s == row[0].1) {
-                // One image shift (away from periodic corners): gathered.
-                self.fit_scratch(row.len());
-                let mut cells = [0; 3];
-                for (k, &(cell, _)) in row.iter().enumerate() {
-                    cells[k] = cell;
-                }
-                let n = self.cells.gather(&cells[..m], &mut self.scratch);
-                let (members, s) = (&self.scratch[..n], row[0].1);
-                if self.has_gravity {
-                    self.scan::<true, true>(i, r, v, members, s, &mut pairs, &mut best);
-                } else {
-                    self.scan::<false, true>(i, r, v, members, s, &mut pairs, &mut best);
-                }
+            let n = self.cells.gather(&cells[..m], &mut self.scratch);
+            let (members, s) = (&self.scratch[..n], row[0].1);
+            if self.has_gravity {
+                self.scan::<true, true>(i, r, v, members, s, pairs, best);
             } else {
-                for &(cell, s) in row {
-                    let members = self.cells.members(cell);
-                    if self.has_gravity {
-                        self.scan::<true, true>(i, r, v, members, s, &mut pairs, &mut best);
-                    } else {
-                        self.scan::<false, true>(i, r, v, members, s, &mut pairs, &mut best);
-                    }
-                }
+                self.scan::<false, true>(i, r, v, members, s, pairs, best);
             }
+        } else {
             for &(cell, s) in row {
-                if self.wall_disks.any() {
-                    let a = self.kin[i].radius;
-                    if self.has_gravity {
-                        self.scan_wall_disks::<true>(r, v, a, cell, s, &mut best);
-                    } else {
-                        self.scan_wall_disks::<false>(r, v, a, cell, s, &mut best);
-                    }
+                let members = self.cells.members(cell);
+                if self.has_gravity {
+                    self.scan::<true, true>(i, r, v, members, s, pairs, best);
+                } else {
+                    self.scan::<false, true>(i, r, v, members, s, pairs, best);
                 }
             }
         }
-        self.schedule(i, r, v, &best)
+        for &(cell, s) in row {
+            if self.wall_disks.any() {
+                let a = self.kin[i].radius;
+                if self.has_gravity {
+                    self.scan_wall_disks::<true>(r, v, a, cell, s, best);
+                } else {
+                    self.scan_wall_disks::<false>(r, v, a, cell, s, best);
+                }
+            }
+        }
     }
 
     /// Puts `i` last in cell `c`.

@@ -84,10 +84,7 @@ impl Engine {
         if fresh.overflow {
             return self.predict(i);
         }
-        let mut best = Best {
-            pend: self.sched[i].pend,
-            nan: false,
-        };
+        let mut best = Best::keeping(self.sched[i].pend);
         let entries = &fresh.new[..fresh.n_new];
         let a = self.kin[i].radius;
         if self.has_gravity {

@@ -27,10 +27,7 @@ impl Engine {
     /// The earliest wall hit and outflow of `i` (at `r`, `v` now).
     #[inline(always)]
     pub(super) fn best_trajectory(&self, r: Vec2, v: Vec2, a: f64) -> Best {
-        let mut best = Best {
-            pend: Pending::NONE,
-            nan: false,
-        };
+        let mut best = Best::keeping(Pending::NONE);
         for (w, wall) in self.walls.iter().enumerate() {
             if wall.active {
                 let gap = wall.normal.dot(r) - wall.offset - a;

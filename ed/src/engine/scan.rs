@@ -93,6 +93,13 @@ pub(super) struct Best {
 }
 
 impl Best {
+    /// A search that starts from `pend` (a crossing or a rebuild keeps the
+    /// best trajectory event found before).
+    #[inline(always)]
+    pub(super) fn keeping(pend: Pending) -> Best {
+        Best { pend, nan: false }
+    }
+
     /// A pair candidate `j` (collision counter `version`) that passed the
     /// scan's pre-test, with its contact time `t`: taken if it is earlier.
     #[inline(always)]

@@ -82,24 +82,7 @@ impl Checkpoint {
     }
 
     fn write_body(&self, w: &mut Writer) {
-        let p = &self.params;
-        w.f64(p.t_c);
-        w.u8(match p.queue {
-            QueueKind::BinaryHeap => 0,
-            QueueKind::Tournament => 1,
-            QueueKind::Calendar => 2,
-        });
-        w.bool(p.collapse_guard.enabled);
-        w.f64(p.collapse_guard.window_events_per_particle);
-        w.f64(p.collapse_guard.max_event_rate_hz);
-        let (kind, shell) = match p.neighbours {
-            Neighbours::CellList => (0, 0.0),
-            Neighbours::List { shell } => (1, shell),
-            Neighbours::Auto => (2, 0.0),
-        };
-        w.u8(kind);
-        w.f64(shell);
-        w.bool(p.renumber);
+        write_params(w, &self.params);
         w.f64(self.now);
         w.f64s(&self.gravity);
         w.bool(self.outflow_y.is_some());
@@ -118,16 +101,7 @@ impl Checkpoint {
             w.f64(d.radius);
             w.u64(d.wall);
         }
-        let g = &self.grid;
-        w.f64s(&g.origin);
-        w.f64s(&g.width);
-        for a in 0..2 {
-            w.u64(g.n[a]);
-            w.bool(g.periodic[a]);
-            w.f64(g.period[a]);
-            w.len(g.edges[a].len());
-            w.f64s(&g.edges[a]);
-        }
+        write_grid(w, &self.grid);
         w.len(self.cells.len());
         for members in &self.cells {
             w.len(members.len());
@@ -137,27 +111,7 @@ impl Checkpoint {
         }
         w.len(self.particles.len());
         for q in &self.particles {
-            w.f64s(&q.pos);
-            w.f64s(&q.vel);
-            w.f64(q.t);
-            w.f64(q.radius);
-            w.u32(q.version);
-            w.u32(q.cell);
-            w.f64(q.pend_time);
-            w.u8(q.pend_kind);
-            w.u32(q.pend_a);
-            w.u32(q.pend_b);
-            w.f64(q.cross_time);
-            w.u8(q.cross_axis);
-            w.bool(q.cross_forward);
-            w.u32(q.coords[0]);
-            w.u32(q.coords[1]);
-            w.f64(q.mass);
-            w.f64(q.spin);
-            w.f64(q.last);
-            w.u64(q.collisions);
-            w.bool(q.active);
-            w.u32(q.id);
+            q.write(w);
         }
         for s in self.stats {
             w.u64(s);
@@ -168,56 +122,12 @@ impl Checkpoint {
         w.u64(self.guard_window);
         w.bool(self.lists.is_some());
         if let Some(l) = &self.lists {
-            w.f64(l.delta);
-            w.f64(l.reach);
-            w.u64(l.lines);
-            w.u64(l.cap);
-            w.len(l.words.len());
-            for &x in &l.words {
-                w.u32(x);
-            }
-            w.len(l.centres.len());
-            for c in &l.centres {
-                w.f64s(c);
-            }
+            l.write(w);
         }
     }
 
     fn read_body(r: &mut Reader) -> Result<Checkpoint, EdError> {
-        let t_c = r.f64("t_c")?;
-        let queue = match r.u8("queue kind")? {
-            0 => QueueKind::BinaryHeap,
-            1 => QueueKind::Tournament,
-            2 => QueueKind::Calendar,
-            k => {
-                return Err(bad(format!(
-                    "queue kind {k}, expected 0 (heap), 1 (tournament) or 2 (calendar)"
-                )))
-            }
-        };
-        let collapse_guard = CollapseGuard {
-            enabled: r.bool("collapse guard switch")?,
-            window_events_per_particle: r.f64("collapse guard window")?,
-            max_event_rate_hz: r.f64("collapse guard ceiling")?,
-        };
-        let neighbours = match (r.u8("neighbour search")?, r.f64("shell")?) {
-            (0, _) => Neighbours::CellList,
-            (1, shell) => Neighbours::List { shell },
-            (2, _) => Neighbours::Auto,
-            (k, _) => {
-                return Err(bad(format!(
-                    "neighbour search {k}, expected 0 (cell list), 1 (lists) or 2 (auto)"
-                )))
-            }
-        };
-        let renumber = r.bool("renumbering switch")?;
-        let params = EdParams {
-            t_c,
-            queue,
-            collapse_guard,
-            neighbours,
-            renumber,
-        };
+        let params = read_params(r)?;
         let now = r.f64("time")?;
         let gravity = r.f64x2("gravity")?;
         let has_outflow = r.bool("outflow switch")?;
@@ -243,29 +153,7 @@ impl Checkpoint {
                 wall: r.u64("wall disk's wall")?,
             });
         }
-        let origin = r.f64x2("grid origin")?;
-        let width = r.f64x2("grid cell width")?;
-        let mut n = [0; 2];
-        let mut periodic = [false; 2];
-        let mut period = [0.0; 2];
-        let mut edges = [Vec::new(), Vec::new()];
-        for a in 0..2 {
-            n[a] = r.u64("grid cell count")?;
-            periodic[a] = r.bool("grid periodicity")?;
-            period[a] = r.f64("grid period")?;
-            let k = r.len("grid edges", 8)?;
-            edges[a] = (0..k)
-                .map(|_| r.f64("grid edge"))
-                .collect::<Result<_, _>>()?;
-        }
-        let grid = GridParts {
-            origin,
-            width,
-            edges,
-            n,
-            periodic,
-            period,
-        };
+        let grid = read_grid(r)?;
         let n_cells = r.len("cells", 8)?;
         let mut cells = Vec::with_capacity(n_cells);
         for _ in 0..n_cells {
@@ -279,28 +167,7 @@ impl Checkpoint {
         let n_particles = r.len("particles", 128)?;
         let mut particles = Vec::with_capacity(n_particles);
         for _ in 0..n_particles {
-            particles.push(ParticleRecord {
-                pos: r.f64x2("position")?,
-                vel: r.f64x2("velocity")?,
-                t: r.f64("particle time")?,
-                radius: r.f64("radius")?,
-                version: r.u32("collision counter")?,
-                cell: r.u32("cell")?,
-                pend_time: r.f64("pending event time")?,
-                pend_kind: r.u8("pending event kind")?,
-                pend_a: r.u32("pending event partner")?,
-                pend_b: r.u32("pending event counter")?,
-                cross_time: r.f64("crossing time")?,
-                cross_axis: r.u8("crossing axis")?,
-                cross_forward: r.bool("crossing direction")?,
-                coords: [r.u32("cell column")?, r.u32("cell row")?],
-                mass: r.f64("mass")?,
-                spin: r.f64("spin")?,
-                last: r.f64("last collision time")?,
-                collisions: r.u64("collision count")?,
-                active: r.bool("activity")?,
-                id: r.u32("scene index")?,
-            });
+            particles.push(ParticleRecord::read(r)?);
         }
         let mut stats = [0; 8];
         for s in &mut stats {
@@ -311,26 +178,7 @@ impl Checkpoint {
         let guard_events = r.u64("guard window events")?;
         let guard_window = r.u64("guard window length")?;
         let lists = if r.bool("neighbour-list switch")? {
-            let delta = r.f64("shell half-width")?;
-            let reach = r.f64("list criterion")?;
-            let lines = r.u64("list lines")?;
-            let cap = r.u64("list capacity")?;
-            let k = r.len("list words", 4)?;
-            let words = (0..k)
-                .map(|_| r.u32("list word"))
-                .collect::<Result<_, _>>()?;
-            let k = r.len("shell centres", 16)?;
-            let centres = (0..k)
-                .map(|_| r.f64x2("shell centre"))
-                .collect::<Result<_, _>>()?;
-            Some(ListsRecord {
-                delta,
-                reach,
-                lines,
-                cap,
-                words,
-                centres,
-            })
+            Some(ListsRecord::read(r)?)
         } else {
             None
         };
@@ -351,6 +199,194 @@ impl Checkpoint {
             guard_start,
             guard_events,
             guard_window,
+        })
+    }
+}
+
+/// The parameters, in the body's order.
+fn write_params(w: &mut Writer, p: &EdParams) {
+    w.f64(p.t_c);
+    w.u8(match p.queue {
+        QueueKind::BinaryHeap => 0,
+        QueueKind::Tournament => 1,
+        QueueKind::Calendar => 2,
+    });
+    w.bool(p.collapse_guard.enabled);
+    w.f64(p.collapse_guard.window_events_per_particle);
+    w.f64(p.collapse_guard.max_event_rate_hz);
+    let (kind, shell) = match p.neighbours {
+        Neighbours::CellList => (0, 0.0),
+        Neighbours::List { shell } => (1, shell),
+        Neighbours::Auto => (2, 0.0),
+    };
+    w.u8(kind);
+    w.f64(shell);
+    w.bool(p.renumber);
+}
+
+fn read_params(r: &mut Reader) -> Result<EdParams, EdError> {
+    let t_c = r.f64("t_c")?;
+    let queue = match r.u8("queue kind")? {
+        0 => QueueKind::BinaryHeap,
+        1 => QueueKind::Tournament,
+        2 => QueueKind::Calendar,
+        k => {
+            return Err(bad(format!(
+                "queue kind {k}, expected 0 (heap), 1 (tournament) or 2 (calendar)"
+            )))
+        }
+    };
+    let collapse_guard = CollapseGuard {
+        enabled: r.bool("collapse guard switch")?,
+        window_events_per_particle: r.f64("collapse guard window")?,
+        max_event_rate_hz: r.f64("collapse guard ceiling")?,
+    };
+    let neighbours = match (r.u8("neighbour search")?, r.f64("shell")?) {
+        (0, _) => Neighbours::CellList,
+        (1, shell) => Neighbours::List { shell },
+        (2, _) => Neighbours::Auto,
+        (k, _) => {
+            return Err(bad(format!(
+                "neighbour search {k}, expected 0 (cell list), 1 (lists) or 2 (auto)"
+            )))
+        }
+    };
+    let renumber = r.bool("renumbering switch")?;
+    Ok(EdParams {
+        t_c,
+        queue,
+        collapse_guard,
+        neighbours,
+        renumber,
+    })
+}
+
+/// The cell grid's parts.
+fn write_grid(w: &mut Writer, g: &GridParts) {
+    w.f64s(&g.origin);
+    w.f64s(&g.width);
+    for a in 0..2 {
+        w.u64(g.n[a]);
+        w.bool(g.periodic[a]);
+        w.f64(g.period[a]);
+        w.len(g.edges[a].len());
+        w.f64s(&g.edges[a]);
+    }
+}
+
+fn read_grid(r: &mut Reader) -> Result<GridParts, EdError> {
+    let origin = r.f64x2("grid origin")?;
+    let width = r.f64x2("grid cell width")?;
+    let mut n = [0; 2];
+    let mut periodic = [false; 2];
+    let mut period = [0.0; 2];
+    let mut edges = [Vec::new(), Vec::new()];
+    for a in 0..2 {
+        n[a] = r.u64("grid cell count")?;
+        periodic[a] = r.bool("grid periodicity")?;
+        period[a] = r.f64("grid period")?;
+        let k = r.len("grid edges", 8)?;
+        edges[a] = (0..k)
+            .map(|_| r.f64("grid edge"))
+            .collect::<Result<_, _>>()?;
+    }
+    Ok(GridParts {
+        origin,
+        width,
+        edges,
+        n,
+        periodic,
+        period,
+    })
+}
+
+impl ParticleRecord {
+    fn write(&self, w: &mut Writer) {
+        w.f64s(&self.pos);
+        w.f64s(&self.vel);
+        w.f64(self.t);
+        w.f64(self.radius);
+        w.u32(self.version);
+        w.u32(self.cell);
+        w.f64(self.pend_time);
+        w.u8(self.pend_kind);
+        w.u32(self.pend_a);
+        w.u32(self.pend_b);
+        w.f64(self.cross_time);
+        w.u8(self.cross_axis);
+        w.bool(self.cross_forward);
+        w.u32(self.coords[0]);
+        w.u32(self.coords[1]);
+        w.f64(self.mass);
+        w.f64(self.spin);
+        w.f64(self.last);
+        w.u64(self.collisions);
+        w.bool(self.active);
+        w.u32(self.id);
+    }
+
+    fn read(r: &mut Reader) -> Result<ParticleRecord, EdError> {
+        Ok(ParticleRecord {
+            pos: r.f64x2("position")?,
+            vel: r.f64x2("velocity")?,
+            t: r.f64("particle time")?,
+            radius: r.f64("radius")?,
+            version: r.u32("collision counter")?,
+            cell: r.u32("cell")?,
+            pend_time: r.f64("pending event time")?,
+            pend_kind: r.u8("pending event kind")?,
+            pend_a: r.u32("pending event partner")?,
+            pend_b: r.u32("pending event counter")?,
+            cross_time: r.f64("crossing time")?,
+            cross_axis: r.u8("crossing axis")?,
+            cross_forward: r.bool("crossing direction")?,
+            coords: [r.u32("cell column")?, r.u32("cell row")?],
+            mass: r.f64("mass")?,
+            spin: r.f64("spin")?,
+            last: r.f64("last collision time")?,
+            collisions: r.u64("collision count")?,
+            active: r.bool("activity")?,
+            id: r.u32("scene index")?,
+        })
+    }
+}
+
+impl ListsRecord {
+    fn write(&self, w: &mut Writer) {
+        w.f64(self.delta);
+        w.f64(self.reach);
+        w.u64(self.lines);
+        w.u64(self.cap);
+        w.len(self.words.len());
+        for &x in &self.words {
+            w.u32(x);
+        }
+        w.len(self.centres.len());
+        for c in &self.centres {
+            w.f64s(c);
+        }
+    }
+
+    fn read(r: &mut Reader) -> Result<ListsRecord, EdError> {
+        let delta = r.f64("shell half-width")?;
+        let reach = r.f64("list criterion")?;
+        let lines = r.u64("list lines")?;
+        let cap = r.u64("list capacity")?;
+        let k = r.len("list words", 4)?;
+        let words = (0..k)
+            .map(|_| r.u32("list word"))
+            .collect::<Result<_, _>>()?;
+        let k = r.len("shell centres", 16)?;
+        let centres = (0..k)
+            .map(|_| r.f64x2("shell centre"))
+            .collect::<Result<_, _>>()?;
+        Ok(ListsRecord {
+            delta,
+            reach,
+            lines,
+            cap,
+            words,
+            centres,
         })
     }
 }
