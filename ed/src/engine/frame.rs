@@ -23,13 +23,18 @@ impl Engine {
         fly::<G>(k, self.now, self.g, self.half_g)
     }
 
-    /// The record of `j` without a bounds check, for the neighbour scans.
+    /// The record of `j` without a bounds check, for the neighbour scan
+    /// (its x86-64 lanes; the portable scan reads checked).
     ///
     /// # Safety
     ///
     /// `j < kin.len()`: true of every cell member (a disk index) and of
     /// every unused slot (the ghost, the last record); checked in debug
     /// builds.
+    #[cfg_attr(
+        not(all(target_arch = "x86_64", not(feature = "portable"))),
+        allow(dead_code)
+    )]
     #[inline(always)]
     pub(super) unsafe fn kin_at(&self, j: u32) -> &Kin {
         debug_assert!((j as usize) < self.kin.len(), "member {j} is no record");

@@ -59,6 +59,11 @@ const PREFETCH_MIN_SLOTS: usize = 1 << 16;
 /// Inner positions below this (64 KB: the top six levels and part of the
 /// seventh) are read by every walk and stay cached; only the path below
 /// them is prefetched.
+// Used by the x86-64 prefetch only.
+#[cfg_attr(
+    not(all(target_arch = "x86_64", not(feature = "portable"))),
+    allow(dead_code)
+)]
 const PREFETCH_TOP: usize = 1 << 12;
 
 /// The root's position.
