@@ -51,7 +51,7 @@ pub(super) fn image_shifts(grid: &Grid) -> [Vec2; 9] {
 #[repr(C, align(64))]
 pub(super) struct Line(pub(super) [u32; 16]);
 
-/// Neighbour lists with a shell (Smallenburg 2022), [`Neighbours::List`].
+/// Neighbour lists with a shell (Smallenburg 2022), [`crate::Neighbours::List`].
 ///
 /// Disk `i`'s list holds every disk `j` (with its periodic image) that can
 /// touch `i` while both stay in their square shells of half-width `delta`

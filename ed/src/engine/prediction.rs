@@ -46,7 +46,7 @@ impl Engine {
         best
     }
 
-    /// Full prediction over the neighbour list ([`Neighbours::List`]).
+    /// Full prediction over the neighbour list ([`crate::Neighbours::List`]).
     #[inline(always)]
     pub(super) fn predict_list<const G: bool>(&mut self, i: usize) -> Result<(), EdError> {
         let (r, v) = self.extrapolate::<G>(&self.kin[i]);
@@ -57,10 +57,10 @@ impl Engine {
         self.schedule(i, r, v, &best)
     }
 
-    /// Full prediction over the 3 x 3 cells ([`Neighbours::CellList`]).
+    /// Full prediction over the 3 x 3 cells ([`crate::Neighbours::CellList`]).
     ///
     /// Away from periodic edges the cells' slots are gathered into one
-    /// buffer first ([`CellSlots::gather`]), so the scan is one loop over
+    /// buffer first ([`super::slots::CellSlots::gather`]), so the scan is one loop over
     /// exactly the members, whatever the cells' occupancies.
     #[inline(always)]
     pub(super) fn predict_with<const G: bool>(&mut self, i: usize) -> Result<(), EdError> {

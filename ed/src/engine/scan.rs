@@ -227,7 +227,7 @@ impl Engine {
 
     /// Wall-disk candidates of `i` (at `r`, `v` now, radius `a`) in the
     /// 3 x 3 shell-grid cells around its shell's cell `c`
-    /// ([`Neighbours::List`]): the disk stays within `sqrt(2) delta` of its
+    /// ([`crate::Neighbours::List`]): the disk stays within `sqrt(2) delta` of its
     /// centre, and the cells are wide enough for that plus the contact
     /// distance, so every wall disk it can touch before its shell exit is
     /// there. Nothing for a scene without wall disks.

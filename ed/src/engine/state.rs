@@ -256,7 +256,7 @@ pub struct Engine {
     /// the value of the cells' unused slots (a valid record to read).
     pub(super) ghost: u32,
     pub(super) kin: Vec<Kin>,
-    /// Neighbour lists ([`Neighbours::List`]); then `grid`, `cells`,
+    /// Neighbour lists ([`crate::Neighbours::List`]); then `grid`, `cells`,
     /// `Kin::cell` and `Sched::coords` form the grid of shell centres
     /// instead of positions.
     pub(super) lists: bool,

@@ -36,7 +36,7 @@ impl Checkpoint {
     /// header), another format version, a truncated or corrupted file (the
     /// length or checksum disagree) or trailing bytes are an
     /// [`EdError::Checkpoint`]. The contents are checked for consistency
-    /// only by [`Engine::from_checkpoint`].
+    /// only by [`crate::Engine::from_checkpoint`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, EdError> {
         if bytes.len() < 8 || &bytes[..8] != MAGIC {
             return Err(bad(
