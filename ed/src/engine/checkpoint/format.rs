@@ -1,8 +1,8 @@
 //! The checkpoint byte format ([`Checkpoint::to_bytes`],
 //! [`Checkpoint::from_bytes`]): the crate's own, little endian, every
-//! `f64` as its raw bits; the layout is in the parent module's docs and in
-//! docs/checkpoints.md. Reading checks every length against the bytes left
-//! before anything is allocated.
+//! `f64` as its raw bits; the layout is in the parent module's docs and
+//! in docs/ed.md "Checkpoints". Reading checks every length against the
+//! bytes left before anything is allocated.
 
 use scene::Material;
 
