@@ -59,6 +59,11 @@ const PREFETCH_MIN_SLOTS: usize = 1 << 16;
 /// Inner positions below this (64 KB: the top six levels and part of the
 /// seventh) are read by every walk and stay cached; only the path below
 /// them is prefetched.
+// Used by the x86-64 prefetch only.
+#[cfg_attr(
+    not(all(target_arch = "x86_64", not(feature = "portable"))),
+    allow(dead_code)
+)]
 const PREFETCH_TOP: usize = 1 << 12;
 
 /// The root's position.
@@ -117,7 +122,7 @@ impl Node {
     /// moves are written out.
     #[inline(always)]
     fn min(self, other: Node) -> Node {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
         {
             let (mut lo, mut hi) = (self.0 as u64, self.key());
             let (b_lo, b_hi) = (other.0 as u64, other.key());
@@ -142,7 +147,7 @@ impl Node {
             }
             Node((u128::from(hi) << 64) | u128::from(lo))
         }
-        #[cfg(not(target_arch = "x86_64"))]
+        #[cfg(not(all(target_arch = "x86_64", not(feature = "portable"))))]
         {
             std::hint::select_unpredictable(self.beats(other), self, other)
         }
@@ -209,7 +214,7 @@ impl TournamentQueue {
     /// [`PREFETCH_TOP`] on.
     #[inline(always)]
     fn prefetch_path(&self, slot: usize) {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", not(feature = "portable")))]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
             if slot >= self.leaf.len() {
@@ -228,7 +233,7 @@ impl TournamentQueue {
                 }
             }
         }
-        #[cfg(not(target_arch = "x86_64"))]
+        #[cfg(not(all(target_arch = "x86_64", not(feature = "portable"))))]
         let _ = slot;
     }
 
