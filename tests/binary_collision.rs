@@ -6,6 +6,7 @@
 
 use compare::harness::{Comparison, Curve, MetricKind, Source};
 use compare::scenario::binary_collision::{compute, BinaryCollisionParams};
+use scene::Material;
 
 fn curve<'a>(c: &'a Comparison, obs: &str, src: Source) -> &'a Curve {
     c.series("sweep")
@@ -84,7 +85,7 @@ fn dem_beta_sticks_near_beta0_and_slides_near_walton() {
             curve(&c, "beta", Source::Dem),
             curve(&c, "beta", Source::Ed),
         );
-        let stick = (p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0))
+        let stick = (Material::new(p.eps, p.mu, p.beta0).stick_tan_psi())
             .atan()
             .to_degrees();
         for ((&psi, &b_dem), &b_ed) in dem.x.iter().zip(&dem.y).zip(&ed.y) {
@@ -184,7 +185,7 @@ fn stick_bound_holds_over_onset_phases() {
 fn converge_separates_the_normal_turn_from_the_documented_floor() {
     // compare converge binary-collision --tc 1e-5,1e-6,1e-7,1e-8
     // --set native=false (docs/dem.md, "Tangential mapping"; 0.2 s).
-    use compare::harness::Convergence;
+    use compare::converge::Convergence;
     let s = compare::scenario::find("binary-collision").unwrap();
     let out = std::env::temp_dir().join(format!("bc-converge-{}", std::process::id()));
     let set = vec![("native".to_string(), "false".to_string())];

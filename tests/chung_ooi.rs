@@ -8,6 +8,7 @@
 
 use compare::harness::{Comparison, Curve, MetricKind, Source};
 use compare::scenario::chung_ooi::{compute, ChungOoiParams};
+use scene::Material;
 use std::sync::OnceLock;
 
 const SERIES: [&str; 8] = [
@@ -127,7 +128,7 @@ fn dem_restitution_is_eps_over_its_range() {
 #[test]
 fn dem_tangential_restitution_sticks_and_slides_as_walton() {
     let p = ChungOoiParams::default();
-    let tan_stick = p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0);
+    let tan_stick = Material::new(p.eps, p.mu, p.beta0).stick_tan_psi();
     for series in [
         "oblique_speed",
         "oblique_tangential",

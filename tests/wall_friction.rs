@@ -12,6 +12,7 @@
 
 use compare::harness::{Comparison, Curve, MetricKind, Source};
 use compare::scenario::wall_friction::{compute, WallFrictionParams};
+use scene::Material;
 use std::sync::OnceLock;
 
 fn run() -> &'static Comparison {
@@ -63,7 +64,7 @@ fn dem_wall_impacts_stick_and_slide_as_walton() {
         // A wall's normal does not turn: only the DEM's normal error,
         // 2e-4 at t_c/dt = 50 (docs/dem.md; measured 2.6e-5).
         assert!(m < 2e-4, "{series}: eps {m:e}");
-        let stick = (mu * (1.0 + p.eps_w) * 3.0 / (1.0 + p.beta0_w))
+        let stick = (Material::new(p.eps_w, mu, p.beta0_w).stick_tan_psi())
             .atan()
             .to_degrees();
         let (dem, ed) = (

@@ -12,8 +12,9 @@
 //! process at once with status 130 (every file is written atomically, so
 //! none is left half-written).
 
+use crate::converge::Convergence;
 use crate::error::CompareError;
-use crate::harness::{file, Comparison, Convergence, MetricKind, ScenarioFile};
+use crate::harness::{file, Comparison, MetricKind, ScenarioFile};
 use crate::params::split_assignment;
 use crate::scenario::pipe_fall::{self, PipeFall};
 use crate::scenario::{self, Progress, Scenario as _};

@@ -12,12 +12,15 @@
 //! - [`scenario`]: the experiments (`pipe-fall`: docs/model.md section 5);
 //! - [`sweep`]: parameter grids run in parallel;
 //! - [`harness`]: ED/DEM/analytic series, discrepancy metrics, tables,
-//!   plots, JSON and the convergence study;
+//!   plots and JSON;
+//! - [`converge`]: the convergence study (scenarios at shrinking DEM
+//!   contact durations);
 //! - [`cli`]: the `compare` command line.
 #![warn(missing_docs)]
 
 pub mod checkpoint;
 pub mod cli;
+pub mod converge;
 pub mod error;
 pub mod export;
 pub mod harness;

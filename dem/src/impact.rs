@@ -10,7 +10,7 @@
 //! `eps = -v_c'.n / v_c.n` and `beta = -v_c'.t / v_c.t`.
 
 use crate::{ContactSummary, DemError, DemParams, Engine, Observer};
-use scene::{Disk, Material, Rect, Scene, Vec2, Wall, WallRole, Q_DISK};
+use scene::{Disk, Material, Rect, Scene, Vec2, Wall, WallRole};
 
 /// What the disk hits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,8 +133,7 @@ pub struct ImpactOutcome {
 /// Walton's prediction of the tangential restitution (docs/model.md section 3):
 /// `min(beta0, -1 + mu (1 + eps) (1 + 1/q) / tan psi)`.
 pub fn walton_beta(m: &Material, tan_psi: f64) -> f64 {
-    m.beta0
-        .min(-1.0 + m.mu * (1.0 + m.eps) * (1.0 + 1.0 / Q_DISK) / tan_psi)
+    m.tangential_restitution(1.0, tan_psi).0
 }
 
 #[derive(Default)]

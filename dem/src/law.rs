@@ -47,9 +47,24 @@ use std::f64::consts::PI;
 /// eta^2)` with `w t_*` in `(pi / 2, pi]`: `w t_* = pi - atan2(2 eta w, w^2 -
 /// eta^2)` (docs/dem.md, "The normal force sign"). `t_* = t_c` at `eps = 1`.
 pub fn release_time(eps: f64, t_c: f64) -> f64 {
-    let w = PI / t_c;
-    let eta = -eps.ln() / t_c;
+    let (w, eta) = normal_oscillator(eps, t_c);
     (PI - (2.0 * eta * w).atan2(w * w - eta * eta)) / w
+}
+
+/// The normal oscillator of a binary collision with restitution `eps` and
+/// duration `t_c` (docs/model.md section 6): its angular frequency
+/// `w = pi / t_c`, 1/s, and decay rate `eta = gamma_n / (2 m_ij) =
+/// -ln(eps) / t_c`, 1/s (the overlap goes as `e^(-eta t) sin(w t)`).
+pub fn normal_oscillator(eps: f64, t_c: f64) -> (f64, f64) {
+    (PI / t_c, -eps.ln() / t_c)
+}
+
+/// The normal stiffness `k_n = m_ij (pi^2 + ln^2 eps) / t_c^2` of a pair
+/// of reduced mass `m_ij` (walls: `m_ij = m_i`), N/m (docs/model.md
+/// section 6).
+pub fn normal_stiffness(m_ij: f64, eps: f64, t_c: f64) -> f64 {
+    let le = eps.ln();
+    m_ij * (PI * PI + le * le) / (t_c * t_c)
 }
 
 /// The coefficients of one material, per unit reduced mass `m_ij`.
@@ -119,15 +134,12 @@ impl ContactLaw {
                 "0 < eps <= 1 (eps = 0 needs an infinite dashpot)",
             ));
         }
-        if !(mu >= 0.0 && mu.is_finite()) {
-            return Err(bad("mu", mu, "a finite mu >= 0"));
-        }
-        if !(-1.0..=1.0).contains(&beta0) {
-            return Err(bad("beta0", beta0, "-1 <= beta0 <= 1"));
-        }
-        let le = eps.ln();
-        let kn = (PI * PI + le * le) / (t_c * t_c);
-        let gn = -2.0 * le / t_c;
+        material
+            .check()
+            .map_err(|f| bad(f.param, f.value, f.expected))?;
+        let kn = normal_stiffness(1.0, eps, t_c);
+        let (_, eta) = normal_oscillator(eps, t_c);
+        let gn = 2.0 * eta;
         // Contact-point effective mass per unit reduced mass: q / (1 + q).
         let mt = Q_DISK / (1.0 + Q_DISK);
         // The time the free tangential oscillation rebounds in.

@@ -74,15 +74,7 @@ pub fn tangent(n: Vec2) -> Vec2 {
 /// Returns `(beta, sliding)`.
 #[inline]
 pub fn tangential_restitution(m: &Material, vn_abs: f64, vt_abs: f64) -> (f64, bool) {
-    if vt_abs == 0.0 {
-        return (m.beta0, false);
-    }
-    let coulomb = -1.0 + m.mu * (1.0 + m.eps) * (1.0 + 1.0 / Q_DISK) * vn_abs / vt_abs;
-    if coulomb < m.beta0 {
-        (coulomb, true)
-    } else {
-        (m.beta0, false)
-    }
+    m.tangential_restitution(vn_abs, vt_abs)
 }
 
 /// Energy dissipated by a collision (docs/model.md section 3), J.

@@ -27,7 +27,7 @@ mod wall_disk;
 
 pub use disk::{Disk, Q_DISK};
 pub use error::SceneError;
-pub use material::Material;
+pub use material::{Material, MaterialFault};
 pub use rough_wall::RoughWall;
 pub use snapshot::{CollisionRecord, Partner, Snapshot};
 pub use wall::{Wall, WallRole};

@@ -24,9 +24,21 @@ use super::series::{Series, Source};
 use super::{plot, table};
 use crate::error::CompareError;
 use crate::output::{num, write_text, CsvOut};
-use crate::scenario::Summary;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+
+/// What a run reports at the end: named values (one row of a sweep's
+/// summary table, always the same names in the same order for a scenario)
+/// and a few lines for people.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Summary {
+    /// `(name, value)` pairs; deterministic for given parameters.
+    pub fields: Vec<(String, String)>,
+    /// Human-readable lines (may include wall time).
+    pub text: Vec<String>,
+    /// Wall time of the run, s.
+    pub wall_s: f64,
+}
 
 /// Versions of the suite and of the physics libraries it runs on.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -256,7 +268,7 @@ impl Comparison {
 
     /// The side-by-side table followed by the extra lines.
     pub fn table(&self, at: Option<f64>) -> Vec<String> {
-        let mut lines = table::render(self, at);
+        let mut lines = table::render(&self.series, &self.metrics, at);
         lines.extend(self.text.iter().cloned());
         lines
     }

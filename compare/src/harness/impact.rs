@@ -182,7 +182,7 @@ impl Impact {
     /// Walton's closed form.
     pub fn walton(&self) -> Rebound {
         let m = &self.material;
-        let (beta, _) = ed::rules::tangential_restitution(m, self.v_n, self.v_t.abs());
+        let (beta, _) = m.tangential_restitution(self.v_n, self.v_t.abs());
         let beta = if self.v_t == 0.0 { f64::NAN } else { beta };
         let b = if beta.is_nan() { m.beta0 } else { beta };
         let m_ij = self.reduced_mass();

@@ -1,11 +1,11 @@
-//! The side-by-side terminal table of a [`Comparison`]: per series, the
+//! The side-by-side terminal table of a comparison's series and metrics
+//! (`Comparison::table` shows it): per series, the
 //! value of each observable from each source at one x (the last point of
 //! each curve by default, or a chosen x by interpolation), then each
 //! computed discrepancy metric per compared pair of sources.
 
-use super::comparison::Comparison;
-use super::metrics::MetricKind;
-use super::series::Source;
+use super::metrics::{Metric, MetricKind};
+use super::series::{Series, Source};
 
 /// A number for a table cell: 6 significant digits, scientific outside
 /// `[1e-3, 1e5)`; `-` for a missing value.
@@ -48,11 +48,12 @@ fn layout(rows: &[Vec<String>]) -> Vec<String> {
     rows.iter().map(|r| pad(r, &widths)).collect()
 }
 
-/// The table's lines. `at`: the x at which values are shown (in each
-/// series' x unit); `None` shows each curve's last value.
-pub fn render(c: &Comparison, at: Option<f64>) -> Vec<String> {
+/// The table's lines for `series` and their `metrics`. `at`: the x at
+/// which values are shown (in each series' x unit); `None` shows each
+/// curve's last value.
+pub fn render(series: &[Series], metrics: &[Metric], at: Option<f64>) -> Vec<String> {
     let mut lines = Vec::new();
-    for s in &c.series {
+    for s in series {
         let sources: Vec<Source> = Source::ALL
             .into_iter()
             .filter(|&src| s.observables.iter().any(|o| o.curve(src).is_some()))
@@ -77,7 +78,7 @@ pub fn render(c: &Comparison, at: Option<f64>) -> Vec<String> {
             rows.push(row);
         }
         lines.extend(layout(&rows).into_iter().map(|l| format!("  {l}")));
-        let ms: Vec<_> = c.metrics.iter().filter(|m| m.series == s.name).collect();
+        let ms: Vec<_> = metrics.iter().filter(|m| m.series == s.name).collect();
         if !ms.is_empty() {
             let mut rows = vec![std::iter::once("discrepancy".to_string())
                 .chain(std::iter::once("vs".to_string()))

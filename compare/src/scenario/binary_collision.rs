@@ -25,8 +25,8 @@
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner, Rebound};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -408,7 +408,7 @@ pub fn compute(p: &BinaryCollisionParams) -> Result<Comparison, CompareError> {
     )?;
     c.add_series(s);
     standard_metrics(&mut c);
-    let tan_stick = p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0);
+    let tan_stick = Material::new(p.eps, p.mu, p.beta0).stick_tan_psi();
     c.text.push(format!(
         "Walton: sticking up to psi = {:.2} deg (tan psi = mu (1 + eps) 3 / (1 + beta0) = {:.4}); DEM t_c = {:e} s, {} steps per contact",
         tan_stick.atan().to_degrees(),

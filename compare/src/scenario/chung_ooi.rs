@@ -35,8 +35,8 @@ use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, 
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -236,8 +236,7 @@ impl ChungOoiParams {
 /// The linear spring-dashpot's largest overlap for approach speed `v_n`,
 /// contact duration `t_c` and restitution `eps` (module docs), m.
 pub fn max_overlap(v_n: f64, t_c: f64, eps: f64) -> f64 {
-    let w = std::f64::consts::PI / t_c;
-    let eta = -eps.ln() / t_c;
+    let (w, eta) = dem::law::normal_oscillator(eps, t_c);
     let t_star = if eta > 0.0 {
         (w / eta).atan() / w
     } else {
@@ -432,7 +431,7 @@ pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
             && m.reference == Source::Analytic
             && has_ed.contains(&(m.series.clone(), m.observable.clone())))
     });
-    let tan_stick = p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0);
+    let tan_stick = Material::new(p.eps, p.mu, p.beta0).stick_tan_psi();
     c.text.push(format!(
         "Walton: sticking up to psi = {:.2} deg (tan psi = {:.4}); DEM t_c = {:e} s",
         tan_stick.atan().to_degrees(),

@@ -56,8 +56,9 @@ pub use params::CoolingParams;
 
 use super::{ComparisonScenario, Progress, Steps};
 use crate::error::CompareError;
-use crate::harness::{Comparison, Curve, Observable, ScenarioParams, Series, Source};
+use crate::harness::{Comparison, Curve, Observable, Series, Source};
 use crate::observables::energy::Energies;
+use crate::params::ScenarioParams;
 use crate::scenario::short_fall::mean_sem;
 use init::Pcg32;
 use rayon::prelude::*;

@@ -21,7 +21,10 @@ pub mod stack;
 pub mod wall_friction;
 
 use crate::error::CompareError;
-use crate::harness::{Comparison, ScenarioParams};
+use crate::harness::Comparison;
+pub use crate::harness::Summary;
+pub use crate::params::ParamInfo;
+use crate::params::ScenarioParams;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -58,34 +61,6 @@ impl Steps<'_> {
             done,
         );
     }
-}
-
-/// One line of a scenario's parameter listing.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ParamInfo {
-    /// The `--set` key.
-    pub key: &'static str,
-    /// Unit of plain numbers ("" if none).
-    pub unit: &'static str,
-    /// The default value, as text.
-    pub default: String,
-    /// What is allowed.
-    pub expected: String,
-    /// Meaning.
-    pub help: &'static str,
-}
-
-/// What a run reports at the end: named values (one row of a sweep's
-/// summary table, always the same names in the same order for a scenario)
-/// and a few lines for people.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Summary {
-    /// `(name, value)` pairs; deterministic for given parameters.
-    pub fields: Vec<(String, String)>,
-    /// Human-readable lines (may include wall time).
-    pub text: Vec<String>,
-    /// Wall time of the run, s.
-    pub wall_s: f64,
 }
 
 /// A named experiment.

@@ -49,12 +49,13 @@ pub use params::ShortFallParams;
 
 use super::{ComparisonScenario, Progress, Steps};
 use crate::error::CompareError;
-use crate::harness::{Comparison, Curve, Observable, ScenarioParams, Series, Source};
+use crate::harness::{Comparison, Curve, Observable, Series, Source};
 use crate::observables::energy::Energies;
 use crate::observables::profile::{core_fraction, packing_profile, Slices};
 use crate::observables::velocity::{centre_of_mass, free_fall, layer_velocities};
 use crate::observables::Pipe;
 use crate::output::{num, CsvOut};
+use crate::params::ScenarioParams;
 use rayon::prelude::*;
 use scene::{CollisionRecord, Snapshot, WallRole};
 use std::path::Path;

@@ -30,8 +30,8 @@ use super::binary_collision::{set_bool, BETA0, EPS, MU};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::sample::{sample_dem, sample_ed, times};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -228,9 +228,9 @@ impl StackParams {
         let a = self.radius();
         let m = scene::GLASS_DENSITY * std::f64::consts::PI * a * a;
         let g = scene::G_STANDARD;
-        let tc2 = self.t_c * self.t_c;
-        let k_w = m * (std::f64::consts::PI.powi(2) + self.eps_w.ln().powi(2)) / tc2;
-        let k_n = 0.5 * m * (std::f64::consts::PI.powi(2) + self.eps.ln().powi(2)) / tc2;
+        // The wall's pair mass is the disk's, two equal disks' is m / 2.
+        let k_w = dem::law::normal_stiffness(m, self.eps_w, self.t_c);
+        let k_n = dem::law::normal_stiffness(0.5 * m, self.eps, self.t_c);
         let n = self.n as f64;
         let mut off = vec![-n * m * g / k_w];
         for k in 1..self.n {

@@ -45,8 +45,8 @@ use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner};
 use crate::harness::sample::{sample_dem, sample_ed, times};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall, WallRole, Q_DISK};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -454,7 +454,7 @@ pub fn compute(p: &WallFrictionParams) -> Result<Comparison, CompareError> {
             p.native,
         )?;
         c.add_series(s);
-        let tan_stick = mu * (1.0 + p.eps_w) * 3.0 / (1.0 + p.beta0_w);
+        let tan_stick = Material::new(p.eps_w, mu, p.beta0_w).stick_tan_psi();
         c.text.push(format!(
             "{name}: Walton sticks up to psi = {:.2} deg (tan psi = {:.4})",
             tan_stick.atan().to_degrees(),

@@ -29,31 +29,21 @@ pub const MAX_FRACTION: f64 = 0.5;
 /// anything the dynamics notices.
 const GAP: f64 = 1e-9;
 
-/// PCG32: a 64-bit LCG with the XSH-RR output function (module docs).
+/// PCG32 (`rand_pcg::Pcg32`: a 64-bit LCG with the XSH-RR output
+/// function, module docs) with the uniform and normal deviates the
+/// initial state draws.
 #[derive(Debug, Clone)]
-pub struct Pcg32 {
-    state: u64,
-    inc: u64,
-}
+pub struct Pcg32(rand_pcg::Pcg32);
 
 impl Pcg32 {
-    const MULT: u64 = 6364136223846793005;
-
-    /// The generator `pcg32_srandom_r(seed, 0)`.
+    /// The generator `pcg32_srandom_r(seed, 0)` (stream 0: increment 1).
     pub fn new(seed: u64) -> Self {
-        let mut r = Self { state: 0, inc: 1 };
-        r.next_u32();
-        r.state = r.state.wrapping_add(seed);
-        r.next_u32();
-        r
+        Self(rand_pcg::Pcg32::new(seed, 0))
     }
 
     /// The next 32 random bits.
     pub fn next_u32(&mut self) -> u32 {
-        let old = self.state;
-        self.state = old.wrapping_mul(Self::MULT).wrapping_add(self.inc);
-        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
-        xorshifted.rotate_right((old >> 59) as u32)
+        rand_pcg::rand_core::RngCore::next_u32(&mut self.0)
     }
 
     /// Uniform in `[0, 1)`, from 53 random bits.
@@ -176,6 +166,29 @@ pub fn maxwell_spins(n: usize, inertia: f64, t_rot: f64, rng: &mut Pcg32) -> Vec
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stream is `pcg32_srandom_r(seed, 0)` followed by
+    /// `pcg32_random_r` (docs of the module): the reference algorithm,
+    /// written out here, gives the same 32-bit words for several seeds.
+    #[test]
+    fn pcg32_is_the_reference_stream() {
+        const MULT: u64 = 6364136223846793005;
+        let step = |state: &mut u64| {
+            let old = *state;
+            *state = old.wrapping_mul(MULT).wrapping_add(1);
+            ((((old >> 18) ^ old) >> 27) as u32).rotate_right((old >> 59) as u32)
+        };
+        for seed in [0, 1, 42, 1996, u64::MAX] {
+            let mut state = 0u64;
+            step(&mut state);
+            state = state.wrapping_add(seed);
+            step(&mut state);
+            let mut r = Pcg32::new(seed);
+            for k in 0..1000 {
+                assert_eq!(r.next_u32(), step(&mut state), "seed {seed}, word {k}");
+            }
+        }
+    }
 
     #[test]
     fn pcg32_is_deterministic_and_uniform() {

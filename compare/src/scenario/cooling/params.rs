@@ -13,8 +13,7 @@
 //! holds to a few per cent (docs/validation-fall-cooling.md).
 
 use crate::error::CompareError;
-use crate::harness::{param, ScenarioParams};
-use crate::params::{Access, Param, Range, Unit};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
 

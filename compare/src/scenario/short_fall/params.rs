@@ -10,8 +10,7 @@
 //! section 5), released for 10 ms.
 
 use crate::error::CompareError;
-use crate::harness::{param, ScenarioParams};
-use crate::params::{Access, Param, Range, Unit};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::packing::PipePacking;
 use scene::Material;
 use serde::{Deserialize, Serialize};

@@ -24,11 +24,9 @@
 //! mapping"). The flag goes to `converge.csv`, the terminal table and the
 //! JSON.
 
-use super::comparison::Comparison;
-use super::metrics::MetricKind;
-use super::series::Source;
-use super::table::cell;
 use crate::error::CompareError;
+use crate::harness::table::cell;
+use crate::harness::{Comparison, MetricKind, Source};
 use crate::output::{create_dir, num, CsvOut};
 use crate::scenario::{Progress, Scenario};
 use serde::Serialize;
