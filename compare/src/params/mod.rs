@@ -9,6 +9,8 @@
 //! key's unit is ms). Out-of-range or unparsable values are refused with a
 //! message naming the key, the value and the allowed range.
 
+pub mod groups;
+
 use crate::error::CompareError;
 use std::fmt;
 

@@ -26,6 +26,7 @@ use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner, Rebound};
 use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
@@ -124,47 +125,16 @@ impl Default for BinaryCollisionParams {
     }
 }
 
-/// A `true`/`false` parameter.
-pub(crate) fn set_bool(slot: &mut bool, v: &str) -> Result<(), String> {
-    match v {
-        "true" => *slot = true,
-        "false" => *slot = false,
-        _ => return Err("expected true or false".into()),
-    }
-    Ok(())
-}
-
-const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
-
-/// Material ranges shared by the impact scenarios: `eps` in (0, 1] (the
-/// DEM's dashpot is infinite at 0), `mu >= 0`, `beta0` in [-1, 1].
-pub(crate) const EPS: Range = Range::left_open(0.0, 1.0);
-pub(crate) const MU: Range = Range::closed(0.0, f64::INFINITY);
-pub(crate) const BETA0: Range = Range::closed(-1.0, 1.0);
-
 impl ScenarioParams for BinaryCollisionParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "eps",
-                Unit::None,
-                "normal restitution eps",
-                F64(|p| &mut p.eps, EPS),
+        [
+            groups::with_helps(
+                groups::material(Side::Single, EPS, MU, material_fields!(eps, mu, beta0)),
+                &["normal restitution eps", "Coulomb friction mu", "maximum tangential restitution beta0"],
             ),
-            p(
-                "mu",
-                Unit::None,
-                "Coulomb friction mu",
-                F64(|p| &mut p.mu, MU),
-            ),
-            p(
-                "beta0",
-                Unit::None,
-                "maximum tangential restitution beta0",
-                F64(|p| &mut p.beta0, BETA0),
-            ),
+            vec![
             p(
                 "d1",
                 Unit::Mm,
@@ -213,30 +183,13 @@ impl ScenarioParams for BinaryCollisionParams {
                 "number of impact angles from 0 to psi_max",
                 Count(|p| &mut p.n_psi, 1, 1000),
             ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "gap_steps",
-                Unit::None,
-                "DEM steps of free flight before the touch",
-                F64(|p| &mut p.gap_steps, Range::closed(0.0, 1e3)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+        ],
+            groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+            vec![
+                groups::gap_steps("DEM steps of free flight before the touch", |p| &mut p.gap_steps),
+                groups::native(|p, v| set_bool(&mut p.native, v)),
+            ],
+            vec![
             p(
                 "tangential_mapping",
                 Unit::None,
@@ -249,7 +202,11 @@ impl ScenarioParams for BinaryCollisionParams {
                     vec!["release", "half-period"],
                 ),
             ),
+        ],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 

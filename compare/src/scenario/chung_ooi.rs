@@ -31,11 +31,12 @@
 //! Walton's sticking limit for glass is `tan psi = mu (1 + eps) 3 /
 //! (1 + beta0) = 0.3776` (20.7 deg).
 
-use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, EPS, MU};
+use super::binary_collision::{impact_series, standard_metrics};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner};
 use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
@@ -96,87 +97,61 @@ impl Default for ChungOoiParams {
     }
 }
 
-const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
-
 impl ScenarioParams for ChungOoiParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "eps",
-                Unit::None,
-                "normal restitution",
-                F64(|p| &mut p.eps, EPS),
-            ),
-            p("mu", Unit::None, "Coulomb friction", F64(|p| &mut p.mu, MU)),
-            p(
-                "beta0",
-                Unit::None,
-                "maximum tangential restitution",
-                F64(|p| &mut p.beta0, BETA0),
-            ),
-            p(
-                "d",
-                Unit::Mm,
-                "diameter of disk 1",
-                F64(|p| &mut p.d, POSITIVE),
-            ),
-            p(
-                "density",
-                Unit::KgPerM3,
-                "density",
-                F64(|p| &mut p.density, POSITIVE),
-            ),
-            p(
-                "v",
-                Unit::MPerS,
-                "impact speed (normal speed of the normal and tangential cases)",
-                F64(|p| &mut p.v, POSITIVE),
-            ),
-            p(
-                "w_max",
-                Unit::RadPerS,
-                "largest spin of the spin cases",
-                F64(|p| &mut p.w_max, Range::left_open(0.0, 1e6)),
-            ),
-            p(
-                "psi_pair",
-                Unit::Deg,
-                "impact angle of the size_pair case",
-                F64(|p| &mut p.psi_pair, Range::closed(0.0, 89.0)),
-            ),
-            p(
-                "points",
-                Unit::None,
-                "points per sweep",
-                Count(|p| &mut p.points, 2, 1000),
-            ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "gap_steps",
-                Unit::None,
-                "DEM steps of free flight before the touch",
-                F64(|p| &mut p.gap_steps, Range::closed(0.0, 1e3)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+        [
+            groups::material(Side::Single, EPS, MU, material_fields!(eps, mu, beta0)),
+            vec![
+                p(
+                    "d",
+                    Unit::Mm,
+                    "diameter of disk 1",
+                    F64(|p| &mut p.d, POSITIVE),
+                ),
+                p(
+                    "density",
+                    Unit::KgPerM3,
+                    "density",
+                    F64(|p| &mut p.density, POSITIVE),
+                ),
+                p(
+                    "v",
+                    Unit::MPerS,
+                    "impact speed (normal speed of the normal and tangential cases)",
+                    F64(|p| &mut p.v, POSITIVE),
+                ),
+                p(
+                    "w_max",
+                    Unit::RadPerS,
+                    "largest spin of the spin cases",
+                    F64(|p| &mut p.w_max, Range::left_open(0.0, 1e6)),
+                ),
+                p(
+                    "psi_pair",
+                    Unit::Deg,
+                    "impact angle of the size_pair case",
+                    F64(|p| &mut p.psi_pair, Range::closed(0.0, 89.0)),
+                ),
+                p(
+                    "points",
+                    Unit::None,
+                    "points per sweep",
+                    Count(|p| &mut p.points, 2, 1000),
+                ),
+            ],
+            groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+            vec![
+                groups::gap_steps("DEM steps of free flight before the touch", |p| {
+                    &mut p.gap_steps
+                }),
+                groups::native(|p, v| set_bool(&mut p.native, v)),
+            ],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 

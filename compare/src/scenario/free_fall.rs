@@ -16,11 +16,11 @@
 //! Observables against time (ms): the displacement `x - x0`, `y - y0`
 //! (mm), the vertical velocity and the spin.
 
-use super::binary_collision::set_bool;
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::sample::{sample_dem, sample_ed, times};
 use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, set_bool, DemRole};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Rect, Scene, Snapshot, Vec2};
 use serde::{Deserialize, Serialize};
@@ -72,62 +72,54 @@ impl ScenarioParams for FreeFallParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "d",
-                Unit::Mm,
-                "disk diameter",
-                F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+        [
+            vec![
+                p(
+                    "d",
+                    Unit::Mm,
+                    "disk diameter",
+                    F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+                ),
+                p(
+                    "vx0",
+                    Unit::MPerS,
+                    "initial horizontal velocity",
+                    F64(|p| &mut p.vx0, SPEED),
+                ),
+                p(
+                    "vy0",
+                    Unit::MPerS,
+                    "initial vertical velocity",
+                    F64(|p| &mut p.vy0, SPEED),
+                ),
+                p(
+                    "w0",
+                    Unit::RadPerS,
+                    "initial spin",
+                    F64(|p| &mut p.w0, Range::closed(-1e6, 1e6)),
+                ),
+                p(
+                    "t_end",
+                    Unit::Ms,
+                    "duration",
+                    F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
+                ),
+                p(
+                    "samples",
+                    Unit::None,
+                    "samples",
+                    Count(|p| &mut p.samples, 1, 100_000),
+                ),
+            ],
+            groups::with_helps(
+                groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+                &["DEM contact duration (sets the step)"],
             ),
-            p(
-                "vx0",
-                Unit::MPerS,
-                "initial horizontal velocity",
-                F64(|p| &mut p.vx0, SPEED),
-            ),
-            p(
-                "vy0",
-                Unit::MPerS,
-                "initial vertical velocity",
-                F64(|p| &mut p.vy0, SPEED),
-            ),
-            p(
-                "w0",
-                Unit::RadPerS,
-                "initial spin",
-                F64(|p| &mut p.w0, Range::closed(-1e6, 1e6)),
-            ),
-            p(
-                "t_end",
-                Unit::Ms,
-                "duration",
-                F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
-            ),
-            p(
-                "samples",
-                Unit::None,
-                "samples",
-                Count(|p| &mut p.samples, 1, 100_000),
-            ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration (sets the step)",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+            vec![groups::native(|p, v| set_bool(&mut p.native, v))],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 

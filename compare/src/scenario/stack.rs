@@ -26,11 +26,11 @@
 //! disk from the touching column (nm, analytic: the static overlaps) and
 //! the kinetic energy (J/m, analytic: 0 at rest).
 
-use super::binary_collision::{set_bool, BETA0, EPS, MU};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::sample::{sample_dem, sample_ed, times};
 use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall};
 use serde::{Deserialize, Serialize};
@@ -99,98 +99,72 @@ impl ScenarioParams for StackParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "n",
-                Unit::None,
-                "number of disks",
-                Count(|p| &mut p.n, 1, 1000),
+        [
+            vec![
+                p(
+                    "n",
+                    Unit::None,
+                    "number of disks",
+                    Count(|p| &mut p.n, 1, 1000),
+                ),
+                p(
+                    "d",
+                    Unit::Mm,
+                    "disk diameter",
+                    F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+                ),
+            ],
+            groups::with_helps(
+                groups::material(Side::Disk, EPS, MU, material_fields!(eps, mu, beta0)),
+                &["disk-disk normal restitution", "disk-disk friction"],
             ),
-            p(
-                "d",
-                Unit::Mm,
-                "disk diameter",
-                F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+            groups::with_helps(
+                groups::material(
+                    Side::DiskWall,
+                    EPS,
+                    MU,
+                    material_fields!(eps_w, mu_w, beta0_w),
+                ),
+                &[
+                    "floor normal restitution",
+                    "floor friction",
+                    "floor maximum tangential restitution",
+                ],
             ),
-            p(
-                "eps",
-                Unit::None,
-                "disk-disk normal restitution",
-                F64(|p| &mut p.eps, EPS),
-            ),
-            p(
-                "mu",
-                Unit::None,
-                "disk-disk friction",
-                F64(|p| &mut p.mu, MU),
-            ),
-            p(
-                "beta0",
-                Unit::None,
-                "disk-disk maximum tangential restitution",
-                F64(|p| &mut p.beta0, BETA0),
-            ),
-            p(
-                "eps_w",
-                Unit::None,
-                "floor normal restitution",
-                F64(|p| &mut p.eps_w, EPS),
-            ),
-            p(
-                "mu_w",
-                Unit::None,
-                "floor friction",
-                F64(|p| &mut p.mu_w, MU),
-            ),
-            p(
-                "beta0_w",
-                Unit::None,
-                "floor maximum tangential restitution",
-                F64(|p| &mut p.beta0_w, BETA0),
-            ),
-            p(
-                "gap0",
-                Unit::None,
-                "initial gaps, in diameters",
-                F64(|p| &mut p.gap0, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "t_end",
-                Unit::Ms,
-                "duration",
-                F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
-            ),
-            p(
-                "samples",
-                Unit::None,
-                "samples",
-                Count(|p| &mut p.samples, 1, 100_000),
-            ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "ed_t_c",
-                Unit::S,
-                "TC-model contact duration of the event-driven engine",
-                F64(|p| &mut p.ed_t_c, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+            vec![
+                p(
+                    "gap0",
+                    Unit::None,
+                    "initial gaps, in diameters",
+                    F64(|p| &mut p.gap0, Range::left_open(0.0, 1.0)),
+                ),
+                p(
+                    "t_end",
+                    Unit::Ms,
+                    "duration",
+                    F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
+                ),
+                p(
+                    "samples",
+                    Unit::None,
+                    "samples",
+                    Count(|p| &mut p.samples, 1, 100_000),
+                ),
+            ],
+            groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+            vec![
+                groups::ed_t_c(
+                    "ed_t_c",
+                    "TC-model contact duration of the event-driven engine",
+                    true,
+                    |p| &mut p.ed_t_c,
+                ),
+                groups::native(|p, v| set_bool(&mut p.native, v)),
+            ],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 

@@ -40,12 +40,13 @@
 //! docs/ed.md), with Walton's rule and friction at every bounce; it
 //! follows the closed form too (docs/validation.md, `tests/wall_friction.rs`).
 
-use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, EPS, MU};
+use super::binary_collision::{impact_series, standard_metrics};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{Impact, Partner};
 use crate::harness::sample::{sample_dem, sample_ed, times};
 use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall, WallRole, Q_DISK};
 use serde::{Deserialize, Serialize};
@@ -124,117 +125,86 @@ impl Default for WallFrictionParams {
     }
 }
 
-const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
-
 impl ScenarioParams for WallFrictionParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "eps_w",
-                Unit::None,
-                "wall normal restitution",
-                F64(|p| &mut p.eps_w, EPS),
-            ),
-            p(
-                "mu_w",
-                Unit::None,
-                "wall Coulomb friction",
-                F64(|p| &mut p.mu_w, MU),
-            ),
-            p(
-                "beta0_w",
-                Unit::None,
-                "wall maximum tangential restitution",
-                F64(|p| &mut p.beta0_w, BETA0),
-            ),
-            p(
-                "mu_low",
-                Unit::None,
-                "wall friction of the _low_mu and _slide series",
-                F64(|p| &mut p.mu_low, MU),
-            ),
-            p("d", Unit::Mm, "disk diameter", F64(|p| &mut p.d, POSITIVE)),
-            p(
-                "density",
-                Unit::KgPerM3,
-                "disk density",
-                F64(|p| &mut p.density, POSITIVE),
-            ),
-            p(
-                "v_n",
-                Unit::MPerS,
-                "normal contact speed of the impacts",
-                F64(|p| &mut p.v_n, POSITIVE),
-            ),
-            p(
-                "psi_max",
-                Unit::Deg,
-                "largest impact angle",
-                F64(|p| &mut p.psi_max, Range::closed(0.0, 89.9)),
-            ),
-            p(
-                "n_psi",
-                Unit::None,
-                "number of impact angles",
-                Count(|p| &mut p.n_psi, 1, 1000),
-            ),
-            p(
-                "theta",
-                Unit::Deg,
-                "inclination of the wall from the horizontal",
-                F64(|p| &mut p.theta, Range::closed(1.0, 89.0)),
-            ),
-            p(
-                "t_end",
-                Unit::Ms,
-                "duration of the incline runs",
-                F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
-            ),
-            p(
-                "samples",
-                Unit::None,
-                "samples of the incline runs",
-                Count(|p| &mut p.samples, 1, 100_000),
-            ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "gap_steps",
-                Unit::None,
-                "DEM steps of free flight before an impact",
-                F64(|p| &mut p.gap_steps, Range::closed(0.0, 1e3)),
-            ),
-            p(
-                "ed_t_c",
-                Unit::S,
-                "TC-model contact duration of the event-driven engine (0: off)",
-                F64(|p| &mut p.ed_t_c, Range::closed(0.0, 1.0)),
-            ),
-            p(
+        [
+            groups::material(Side::Wall, EPS, MU, material_fields!(eps_w, mu_w, beta0_w)),
+            vec![
+                p(
+                    "mu_low",
+                    Unit::None,
+                    "wall friction of the _low_mu and _slide series",
+                    F64(|p| &mut p.mu_low, MU),
+                ),
+                p("d", Unit::Mm, "disk diameter", F64(|p| &mut p.d, POSITIVE)),
+                p(
+                    "density",
+                    Unit::KgPerM3,
+                    "disk density",
+                    F64(|p| &mut p.density, POSITIVE),
+                ),
+                p(
+                    "v_n",
+                    Unit::MPerS,
+                    "normal contact speed of the impacts",
+                    F64(|p| &mut p.v_n, POSITIVE),
+                ),
+                p(
+                    "psi_max",
+                    Unit::Deg,
+                    "largest impact angle",
+                    F64(|p| &mut p.psi_max, Range::closed(0.0, 89.9)),
+                ),
+                p(
+                    "n_psi",
+                    Unit::None,
+                    "number of impact angles",
+                    Count(|p| &mut p.n_psi, 1, 1000),
+                ),
+                p(
+                    "theta",
+                    Unit::Deg,
+                    "inclination of the wall from the horizontal",
+                    F64(|p| &mut p.theta, Range::closed(1.0, 89.0)),
+                ),
+                p(
+                    "t_end",
+                    Unit::Ms,
+                    "duration of the incline runs",
+                    F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
+                ),
+                p(
+                    "samples",
+                    Unit::None,
+                    "samples of the incline runs",
+                    Count(|p| &mut p.samples, 1, 100_000),
+                ),
+            ],
+            groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+            vec![
+                groups::gap_steps("DEM steps of free flight before an impact", |p| {
+                    &mut p.gap_steps
+                }),
+                groups::ed_t_c(
+                    "ed_t_c",
+                    "TC-model contact duration of the event-driven engine (0: off)",
+                    false,
+                    |p| &mut p.ed_t_c,
+                ),
+            ],
+            vec![p(
                 "gap0",
                 Unit::None,
                 "initial gap to the incline, in diameters",
                 F64(|p| &mut p.gap0, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+            )],
+            vec![groups::native(|p, v| set_bool(&mut p.native, v))],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 

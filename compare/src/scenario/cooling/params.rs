@@ -13,6 +13,7 @@
 //! holds to a few per cent (docs/validation-fall-cooling.md).
 
 use crate::error::CompareError;
+use crate::params::groups::{self, material_fields, DemRole, Side, EPS, MU_BOUNDED, POSITIVE};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
@@ -99,117 +100,103 @@ impl Default for CoolingParams {
     }
 }
 
-const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
-
 impl ScenarioParams for CoolingParams {
     /// The `--set` table of the cooling scenario.
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "n",
-                Unit::None,
-                "number of disks N",
-                Count(|p| &mut p.n, 2, 100_000),
+        [
+            vec![
+                p(
+                    "n",
+                    Unit::None,
+                    "number of disks N",
+                    Count(|p| &mut p.n, 2, 100_000),
+                ),
+                p(
+                    "phi",
+                    Unit::None,
+                    "area fraction of the periodic box",
+                    F64(|p| &mut p.phi, Range::left_open(0.0, MAX_FRACTION)),
+                ),
+                p(
+                    "d",
+                    Unit::Mm,
+                    "disk diameter",
+                    F64(|p| &mut p.d_mm, Range::closed(1e-3, 1e3)),
+                ),
+                p(
+                    "density",
+                    Unit::None,
+                    "material density, kg/m^3",
+                    F64(|p| &mut p.density_kg_m3, POSITIVE),
+                ),
+            ],
+            groups::material(
+                Side::Single,
+                EPS,
+                MU_BOUNDED,
+                material_fields!(eps, mu, beta0),
             ),
-            p(
-                "phi",
-                Unit::None,
-                "area fraction of the periodic box",
-                F64(|p| &mut p.phi, Range::left_open(0.0, MAX_FRACTION)),
-            ),
-            p(
-                "d",
-                Unit::Mm,
-                "disk diameter",
-                F64(|p| &mut p.d_mm, Range::closed(1e-3, 1e3)),
-            ),
-            p(
-                "density",
-                Unit::None,
-                "material density, kg/m^3",
-                F64(|p| &mut p.density_kg_m3, POSITIVE),
-            ),
-            p(
-                "eps",
-                Unit::None,
-                "normal restitution",
-                F64(|p| &mut p.eps, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "mu",
-                Unit::None,
-                "Coulomb friction",
-                F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
-            ),
-            p(
-                "beta0",
-                Unit::None,
-                "maximum tangential restitution",
-                F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
-            ),
-            p(
-                "v_rms",
-                Unit::MPerS,
-                "initial sqrt(<v^2>)",
-                F64(|p| &mut p.v_rms_m_s, Range::left_open(0.0, 1e3)),
-            ),
-            p(
-                "rot_ratio",
-                Unit::None,
-                "initial T_rot / T_tr",
-                F64(|p| &mut p.rot_ratio, Range::closed(0.0, 1e3)),
-            ),
-            p(
-                "seed",
-                Unit::None,
-                "seed of the first initial state",
-                Int(|p| &mut p.seed, 0, u64::MAX),
-            ),
-            p(
-                "runs",
-                Unit::None,
-                "realizations (seeds seed, seed + 1, ...) averaged",
-                Count(|p| &mut p.runs, 1, 10_000),
-            ),
-            p(
-                "relax_collisions",
-                Unit::None,
-                "collisions per particle of the elastic relaxation before t = 0",
-                F64(|p| &mut p.relax_collisions, Range::closed(0.0, 1e4)),
-            ),
-            p(
-                "t_end",
-                Unit::Ms,
-                "end of the run",
-                F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e6)),
-            ),
-            p(
-                "sample",
-                Unit::Ms,
-                "interval between samples (pressure: average over it)",
-                F64(|p| &mut p.sample_ms, POSITIVE),
-            ),
-            p(
+            vec![
+                p(
+                    "v_rms",
+                    Unit::MPerS,
+                    "initial sqrt(<v^2>)",
+                    F64(|p| &mut p.v_rms_m_s, Range::left_open(0.0, 1e3)),
+                ),
+                p(
+                    "rot_ratio",
+                    Unit::None,
+                    "initial T_rot / T_tr",
+                    F64(|p| &mut p.rot_ratio, Range::closed(0.0, 1e3)),
+                ),
+                p(
+                    "seed",
+                    Unit::None,
+                    "seed of the first initial state",
+                    Int(|p| &mut p.seed, 0, u64::MAX),
+                ),
+                p(
+                    "runs",
+                    Unit::None,
+                    "realizations (seeds seed, seed + 1, ...) averaged",
+                    Count(|p| &mut p.runs, 1, 10_000),
+                ),
+                p(
+                    "relax_collisions",
+                    Unit::None,
+                    "collisions per particle of the elastic relaxation before t = 0",
+                    F64(|p| &mut p.relax_collisions, Range::closed(0.0, 1e4)),
+                ),
+                p(
+                    "t_end",
+                    Unit::Ms,
+                    "end of the run",
+                    F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e6)),
+                ),
+                p(
+                    "sample",
+                    Unit::Ms,
+                    "interval between samples (pressure: average over it)",
+                    F64(|p| &mut p.sample_ms, POSITIVE),
+                ),
+            ],
+            vec![groups::ed_t_c(
                 "t_c",
-                Unit::S,
                 "TC-model contact duration of the ED engine (0: off)",
-                F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
-            ),
-            p(
-                "dem_t_c",
-                Unit::S,
-                "contact duration of the DEM reference",
-                F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "dem_dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
+                false,
+                |p| &mut p.t_c_s,
+            )],
+            groups::dem_contact(
+                DemRole::Piles,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
             ),
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 
     /// Checks what the `--set` ranges cannot: combinations.

@@ -9,6 +9,7 @@
 //! (`t_end=0.045s`, `t_c=10us`).
 
 use crate::error::CompareError;
+use crate::params::groups::{self, material_fields, packing_fields, DemRole, EPS_ED, MU_BOUNDED};
 use crate::params::{Access, Param, Range, Unit};
 use crate::render::fig1::GreyScale;
 use scene::packing::{PipePacking, PHI0_MAX, PHI0_MIN};
@@ -357,91 +358,33 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
         help,
         access,
     };
-    vec![
-        p(
-            "n",
-            Unit::None,
-            "number of disks N",
-            Count(|p| &mut p.n, 1, 1_000_000),
-        ),
-        p(
-            "d0",
-            Unit::Mm,
-            "mean diameter d0",
-            F64(|p| &mut p.d0_mm, Range::closed(1e-3, 1e3)),
-        ),
-        p(
-            "w0",
-            Unit::Mm,
-            "diameters uniform in [d0 - w0, d0 + w0] (0: monodisperse)",
-            F64(|p| &mut p.w0_mm, Range::closed(0.0, 1e3)),
-        ),
-        p(
-            "width",
-            Unit::Mm,
-            "pipe width L",
-            F64(|p| &mut p.width_mm, Range::left_open(0.0, 1e6)),
-        ),
-        p(
-            "v_rms",
-            Unit::MPerS,
-            "initial sqrt(<v^2>)",
-            F64(|p| &mut p.v_rms_m_s, Range::closed(0.0, 100.0)),
-        ),
-        p(
-            "seed",
-            Unit::None,
+    [
+        groups::packing(
+            1_000_000,
             "seed of the packing's random numbers",
-            Int(|p| &mut p.seed, 0, u64::MAX),
+            packing_fields!(PipeFallParams),
         ),
-        p(
-            "eps",
-            Unit::None,
-            "disk-disk normal restitution",
-            F64(|p| &mut p.eps, Range::closed(0.0, 1.0)),
+        groups::materials(
+            EPS_ED,
+            MU_BOUNDED,
+            material_fields!(PipeFallParams: eps, mu, beta0),
+            material_fields!(PipeFallParams: eps_w, mu_w, beta0_w),
         ),
-        p(
-            "eps_w",
-            Unit::None,
-            "disk-wall normal restitution",
-            F64(|p| &mut p.eps_w, Range::closed(0.0, 1.0)),
-        ),
-        p(
-            "mu",
-            Unit::None,
-            "disk-disk Coulomb friction",
-            F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
-        ),
-        p(
-            "mu_w",
-            Unit::None,
-            "disk-wall Coulomb friction",
-            F64(|p| &mut p.mu_w, Range::closed(0.0, 1e6)),
-        ),
-        p(
-            "beta0",
-            Unit::None,
-            "disk-disk maximum tangential restitution",
-            F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
-        ),
-        p(
-            "beta0_w",
-            Unit::None,
-            "disk-wall maximum tangential restitution",
-            F64(|p| &mut p.beta0_w, Range::closed(-1.0, 1.0)),
-        ),
+        vec![
         p(
             "t_end",
             Unit::Ms,
             "end of the run",
             F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e6)),
         ),
-        p(
+    ],
+        vec![groups::ed_t_c(
             "t_c",
-            Unit::S,
             "TC-model contact duration (0: off)",
-            F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
-        ),
+            false,
+            |p| &mut p.t_c_s,
+        )],
+        vec![
         p(
             "sample",
             Unit::Ms,
@@ -620,19 +563,18 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
                 vec!["ed", "dem", "both"],
             ),
         ),
-        p(
-            "dem_t_c",
-            Unit::S,
-            "contact duration of the DEM's spring-dashpot law",
-            F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
-        ),
-        p(
-            "dem_dt_fraction",
-            Unit::None,
-            "DEM time steps per contact duration",
-            F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
+    ],
+        groups::with_helps(
+            groups::dem_contact(DemRole::Piles, |p| &mut p.dem_t_c_s, |p| &mut p.dem_dt_fraction),
+            &[
+                "contact duration of the DEM's spring-dashpot law",
+                "DEM time steps per contact duration",
+            ],
         ),
     ]
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 impl PipeFallParams {

@@ -10,6 +10,9 @@
 //! section 5), released for 10 ms.
 
 use crate::error::CompareError;
+use crate::params::groups::{
+    self, material_fields, packing_fields, DemRole, EPS, MU_BOUNDED, POSITIVE,
+};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::packing::PipePacking;
 use scene::Material;
@@ -109,135 +112,68 @@ impl Default for ShortFallParams {
     }
 }
 
-const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
-
 impl ScenarioParams for ShortFallParams {
     /// The `--set` table of the short-fall scenario.
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "n",
-                Unit::None,
-                "number of disks N",
-                Count(|p| &mut p.n, 1, 20_000),
-            ),
-            p(
-                "d0",
-                Unit::Mm,
-                "mean diameter d0",
-                F64(|p| &mut p.d0_mm, Range::closed(1e-3, 1e3)),
-            ),
-            p(
-                "w0",
-                Unit::Mm,
-                "diameters uniform in [d0 - w0, d0 + w0] (0: monodisperse)",
-                F64(|p| &mut p.w0_mm, Range::closed(0.0, 1e3)),
-            ),
-            p(
-                "width",
-                Unit::Mm,
-                "pipe width L",
-                F64(|p| &mut p.width_mm, Range::left_open(0.0, 1e6)),
-            ),
-            p(
-                "v_rms",
-                Unit::MPerS,
-                "initial sqrt(<v^2>)",
-                F64(|p| &mut p.v_rms_m_s, Range::closed(0.0, 100.0)),
-            ),
-            p(
-                "seed",
-                Unit::None,
-                "seed of the first packing",
-                Int(|p| &mut p.seed, 0, u64::MAX),
-            ),
-            p(
+        [
+            groups::packing(20_000, "seed of the first packing", packing_fields!()),
+            vec![p(
                 "runs",
                 Unit::None,
                 "realizations (seeds seed, seed + 1, ...) averaged",
                 Count(|p| &mut p.runs, 1, 10_000),
+            )],
+            groups::materials(
+                EPS,
+                MU_BOUNDED,
+                material_fields!(eps, mu, beta0),
+                material_fields!(eps_w, mu_w, beta0_w),
             ),
-            p(
-                "eps",
-                Unit::None,
-                "disk-disk normal restitution",
-                F64(|p| &mut p.eps, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "eps_w",
-                Unit::None,
-                "disk-wall normal restitution",
-                F64(|p| &mut p.eps_w, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "mu",
-                Unit::None,
-                "disk-disk Coulomb friction",
-                F64(|p| &mut p.mu, Range::closed(0.0, 1e6)),
-            ),
-            p(
-                "mu_w",
-                Unit::None,
-                "disk-wall Coulomb friction",
-                F64(|p| &mut p.mu_w, Range::closed(0.0, 1e6)),
-            ),
-            p(
-                "beta0",
-                Unit::None,
-                "disk-disk maximum tangential restitution",
-                F64(|p| &mut p.beta0, Range::closed(-1.0, 1.0)),
-            ),
-            p(
-                "beta0_w",
-                Unit::None,
-                "disk-wall maximum tangential restitution",
-                F64(|p| &mut p.beta0_w, Range::closed(-1.0, 1.0)),
-            ),
-            p(
-                "t_end",
-                Unit::Ms,
-                "end of the run",
-                F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
-            ),
-            p(
-                "sample",
-                Unit::Ms,
-                "interval between samples",
-                F64(|p| &mut p.sample_ms, POSITIVE),
-            ),
-            p(
+            vec![
+                p(
+                    "t_end",
+                    Unit::Ms,
+                    "end of the run",
+                    F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
+                ),
+                p(
+                    "sample",
+                    Unit::Ms,
+                    "interval between samples",
+                    F64(|p| &mut p.sample_ms, POSITIVE),
+                ),
+            ],
+            vec![groups::ed_t_c(
                 "t_c",
-                Unit::S,
                 "TC-model contact duration of the ED engine (0: off)",
-                F64(|p| &mut p.t_c_s, Range::closed(0.0, 1.0)),
+                false,
+                |p| &mut p.t_c_s,
+            )],
+            groups::dem_contact(
+                DemRole::Piles,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
             ),
-            p(
-                "dem_t_c",
-                Unit::S,
-                "contact duration of the DEM reference",
-                F64(|p| &mut p.dem_t_c_s, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "dem_dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dem_dt_fraction, Range::closed(10.0, 1e6)),
-            ),
-            p(
-                "slice",
-                Unit::Mm,
-                "slice height of the packing-fraction profile",
-                F64(|p| &mut p.slice_mm, POSITIVE),
-            ),
-            p(
-                "wall_gap",
-                Unit::Mm,
-                "largest gap to a side wall of a disk in the wall layer",
-                F64(|p| &mut p.wall_gap_mm, POSITIVE),
-            ),
+            vec![
+                p(
+                    "slice",
+                    Unit::Mm,
+                    "slice height of the packing-fraction profile",
+                    F64(|p| &mut p.slice_mm, POSITIVE),
+                ),
+                p(
+                    "wall_gap",
+                    Unit::Mm,
+                    "largest gap to a side wall of a disk in the wall layer",
+                    F64(|p| &mut p.wall_gap_mm, POSITIVE),
+                ),
+            ],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 
     /// Checks what the `--set` ranges cannot: combinations.
