@@ -17,7 +17,7 @@ use crate::error::CompareError;
 use crate::harness::{file, Comparison, MetricKind, ScenarioFile};
 use crate::params::split_assignment;
 use crate::scenario::pipe_fall::{self, PipeFall};
-use crate::scenario::{self, Progress, Scenario as _};
+use crate::scenario::{self, Capabilities, Progress, Scenario as _};
 use crate::sweep::{parse_axis, run_sweep};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -316,9 +316,33 @@ fn pipe_fall_end(
     }
 }
 
-/// Run options of the pipe-fall scenario from the `run` flags; only
-/// pipe-fall writes frames and checkpoints, so they are bad input for any
-/// other scenario.
+/// What scenario `s` can do besides writing its outputs.
+fn capabilities(s: &dyn scenario::Scenario) -> Capabilities {
+    // Until pipe-fall's Scenario implementation answers for itself
+    // (Scenario::capabilities returning Capabilities::ALL), it is the one
+    // scenario known to write frames and checkpoints.
+    if s.name() == PipeFall.name() {
+        return Capabilities::ALL;
+    }
+    s.capabilities()
+}
+
+/// The scenarios that can do what `has` asks, as said in messages: "the
+/// pipe-fall scenario (the only one that writes frames)".
+fn able(has: impl Fn(Capabilities) -> bool, what: &str) -> String {
+    let names: Vec<&str> = scenario::all()
+        .iter()
+        .filter(|s| has(capabilities(s.as_ref())))
+        .map(|s| s.name())
+        .collect();
+    match names.as_slice() {
+        [one] => format!("the {one} scenario (the only one that {what})"),
+        many => format!("one of the scenarios that {what}: {}", many.join(", ")),
+    }
+}
+
+/// Run options from the `run` flags; frames and checkpoints are bad input
+/// for a scenario that cannot write them.
 fn run_options(
     s: &dyn scenario::Scenario,
     vtk: bool,
@@ -326,20 +350,25 @@ fn run_options(
     checkpoint_every: Option<f64>,
     stop_after_checkpoint: Option<usize>,
 ) -> Result<pipe_fall::RunOptions<'static>, CompareError> {
-    if s.name() != PipeFall.name() {
-        let (key, what) = if vtk {
-            ("--vtk", "writes frames")
-        } else if dump {
-            ("--dump", "writes frames")
-        } else if checkpoint_every.is_some() {
-            ("--checkpoint-every", "writes checkpoints")
+    let caps = capabilities(s);
+    let refused = if (vtk || dump) && !caps.frames {
+        let key = if vtk { "--vtk" } else { "--dump" };
+        Some((key, able(|c| c.frames, "writes frames")))
+    } else if (checkpoint_every.is_some() || stop_after_checkpoint.is_some()) && !caps.checkpoints {
+        let key = if checkpoint_every.is_some() {
+            "--checkpoint-every"
         } else {
-            ("--stop-after-checkpoint", "writes checkpoints")
+            "--stop-after-checkpoint"
         };
+        Some((key, able(|c| c.checkpoints, "writes checkpoints")))
+    } else {
+        None
+    };
+    if let Some((key, expected)) = refused {
         return Err(CompareError::BadValue {
             key: key.into(),
             value: s.name().into(),
-            expected: format!("the pipe-fall scenario (the only one that {what})"),
+            expected,
         });
     }
     if let Some(t) = checkpoint_every {
@@ -427,7 +456,8 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
             let special =
                 vtk || dump || checkpoint_every.is_some() || stop_after_checkpoint.is_some();
             let bar = Bar::new(quiet || json);
-            let r = if s.name() == PipeFall.name() || special {
+            let caps = capabilities(s.as_ref());
+            let r = if caps.frames || caps.checkpoints || special {
                 run_options(
                     s.as_ref(),
                     vtk,

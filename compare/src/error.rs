@@ -170,6 +170,20 @@ impl CompareError {
         }
     }
 
+    /// Wraps an event-driven engine error: an inelastic collapse becomes
+    /// [`CompareError::Collapse`] suggesting ten times the run's TC contact
+    /// duration `t_c` (s), or `fallback` (s) if the TC model was off.
+    pub fn from_ed(e: ed::EdError, t_c: f64, fallback: f64) -> Self {
+        match e {
+            ed::EdError::InelasticCollapse { .. } => Self::Collapse {
+                t_c,
+                suggest: if t_c > 0.0 { 10.0 * t_c } else { fallback },
+                source: e,
+            },
+            e => Self::Engine(e),
+        }
+    }
+
     /// A CSV error on `path`.
     pub fn csv(path: &Path, source: csv::Error) -> Self {
         Self::Csv {

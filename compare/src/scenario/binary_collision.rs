@@ -24,8 +24,8 @@
 
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::impact::{Impact, Partner, Rebound};
-use crate::harness::{Comparison, Observable, Series, Source};
+use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
+use crate::harness::Comparison;
 use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
@@ -248,104 +248,6 @@ impl BinaryCollisionParams {
             ..dem::DemParams::default()
         }
     }
-}
-
-/// The observables of an impact sweep, with their relative-error scales:
-/// `beta` against 1 (its range is [-1, 1] and it crosses 0), spins against
-/// `v_n / a_1` (the spin a contact speed `v_n` gives), angles against 1 deg,
-/// and `vt1` against `v_n`.
-pub fn impact_observables(pair: bool, spin_scale: f64, v_scale: f64) -> Vec<Observable> {
-    let mut v = vec![
-        Observable::new("eps", "", "effective normal restitution -v_n'/v_n"),
-        Observable::new("beta", "", "effective tangential restitution -v_t'/v_t").with_scale(1.0),
-        Observable::new("spin1", "rad/s", "spin of disk 1 after the impact").with_scale(spin_scale),
-    ];
-    if pair {
-        v.push(
-            Observable::new("spin2", "rad/s", "spin of disk 2 after the impact")
-                .with_scale(spin_scale),
-        );
-    }
-    v.push(
-        Observable::new(
-            "vt1",
-            "m/s",
-            "tangential velocity of disk 1's centre after the impact, along t = (-1, 0)",
-        )
-        .with_scale(v_scale),
-    );
-    v.push(
-        Observable::new(
-            "rebound_angle",
-            "deg",
-            "angle of the contact-point velocity after the impact to the normal",
-        )
-        .with_scale(1.0),
-    );
-    v
-}
-
-/// Adds one rebound at `x` to the observables of [`impact_observables`].
-pub fn push_rebound(series: &mut Series, source: Source, x: f64, r: &Rebound) {
-    let values = [
-        ("eps", r.eps),
-        ("beta", r.beta),
-        ("spin1", r.spin1),
-        ("spin2", r.spin2),
-        ("rebound_angle", r.angle_deg),
-        ("vt1", -r.vel1.x),
-    ];
-    for (name, y) in values {
-        if let Some(o) = series.observable_mut(name) {
-            o.push(source, x, y);
-        }
-    }
-}
-
-/// Runs `impact(x)` for each x in ED, DEM, optionally rapier-native and
-/// Walton into a series of [`impact_observables`].
-#[allow(clippy::too_many_arguments)]
-pub fn impact_series(
-    name: &str,
-    about: &str,
-    x_name: &str,
-    x_unit: &str,
-    xs: &[f64],
-    impact: impl Fn(f64) -> Impact,
-    dem_params: dem::DemParams,
-    gap_steps: f64,
-    native: bool,
-) -> Result<Series, CompareError> {
-    let first = impact(xs.first().copied().unwrap_or(0.0));
-    let pair = matches!(first.partner, Partner::Disk { .. });
-    let mut s = Series::new(name, about, x_name, x_unit);
-    for o in impact_observables(pair, first.v_n / first.radius, first.v_n) {
-        s.add(o);
-    }
-    let t_touch = gap_steps * dem_params.dt();
-    for &x in xs {
-        let imp = impact(x);
-        push_rebound(&mut s, Source::Ed, x, &imp.run_ed(t_touch)?);
-        push_rebound(&mut s, Source::Dem, x, &imp.run_dem(dem_params, gap_steps)?);
-        if native {
-            let p = dem::DemParams {
-                mode: dem::DemMode::RapierNative,
-                ..dem_params
-            };
-            push_rebound(&mut s, Source::RapierNative, x, &imp.run_dem(p, gap_steps)?);
-        }
-        push_rebound(&mut s, Source::Analytic, x, &imp.walton());
-    }
-    Ok(s)
-}
-
-/// The metric pairs of an impact sweep: DEM and rapier-native against ED,
-/// ED against Walton's closed form (DEM against Walton would repeat DEM
-/// against ED, since ED applies Walton's rule).
-pub fn standard_metrics(c: &mut Comparison) {
-    c.compare(Source::Dem, Source::Ed)
-        .compare(Source::RapierNative, Source::Ed)
-        .compare(Source::Ed, Source::Analytic);
 }
 
 /// The binary-collision sweep, without writing anything.

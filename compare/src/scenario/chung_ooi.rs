@@ -31,10 +31,9 @@
 //! Walton's sticking limit for glass is `tan psi = mu (1 + eps) 3 /
 //! (1 + beta0) = 0.3776` (20.7 deg).
 
-use super::binary_collision::{impact_series, standard_metrics};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::impact::{Impact, Partner};
+use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
 use crate::harness::{Comparison, Observable, Series, Source};
 use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};

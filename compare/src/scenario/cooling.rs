@@ -54,18 +54,16 @@ pub mod theory;
 
 pub use params::CoolingParams;
 
+use super::ensemble::{self, mean_sem, Dissipated};
 use super::{ComparisonScenario, Progress, Steps};
 use crate::error::CompareError;
 use crate::harness::{Comparison, Curve, Observable, Series, Source};
 use crate::observables::energy::Energies;
 use crate::params::ScenarioParams;
-use crate::scenario::short_fall::mean_sem;
 use init::Pcg32;
-use rayon::prelude::*;
 use scene::{
     CollisionRecord, Disk, Material, Partner, Periodic, Rect, Scene, Snapshot, Vec2, Q_DISK,
 };
-use std::sync::atomic::AtomicU64;
 use std::time::Instant;
 use theory::Gas;
 
@@ -220,18 +218,6 @@ impl ed::Observer for EdTally<'_> {
     }
 }
 
-/// Collects what the DEM engine reports.
-#[derive(Default)]
-struct DemTally {
-    dissipated: f64,
-}
-
-impl dem::Observer for DemTally {
-    fn on_collision(&mut self, rec: &CollisionRecord) {
-        self.dissipated += rec.energy_lost;
-    }
-}
-
 /// Temperatures `(E_tr / N, 2 E_rot / N)` of a snapshot, J/m.
 pub fn temperatures(snap: &Snapshot) -> (f64, f64) {
     let e = Energies::of(snap, Vec2::ZERO);
@@ -345,13 +331,9 @@ pub fn run_ed(
     let mut w = Vec::new();
     let mut max_overlap: f64 = 0.0;
     for &t in times {
-        engine
-            .run_until(t, &mut tally)
-            .map_err(|e| collapse(e, p))?;
+        let overlap = ensemble::ed_to(&mut engine, t, &mut tally, p.t_c_s, p.dem_t_c_s)?;
+        max_overlap = max_overlap.max(overlap);
         let snap = engine.snapshot();
-        for o in engine.check() {
-            max_overlap = max_overlap.max(o.relative());
-        }
         let (t_tr, t_rot) = temperatures(&snap);
         r.t.push(t);
         r.t_tr.push(t_tr);
@@ -389,20 +371,14 @@ fn run_dem(
         },
     )?;
     let dt = engine.dt();
-    let mut tally = DemTally::default();
+    let mut tally = Dissipated::default();
     let mut r = EngineRun::default();
     let mut w = Vec::new();
     let mut virial = 0.0;
     for &t in times {
-        let before = engine.stats().steps;
-        while engine.time() + 0.5 * dt <= t {
-            engine.step(&mut tally)?;
-            virial += dt
-                * engine
-                    .contacts()
-                    .map(|c| c.branch.dot(c.force))
-                    .sum::<f64>();
-        }
+        ensemble::dem_to(&mut engine, t, &mut tally, steps, |e| {
+            virial += dt * e.contacts().map(|c| c.branch.dot(c.force)).sum::<f64>();
+        })?;
         let snap = engine.snapshot();
         let (t_tr, t_rot) = temperatures(&snap);
         // Sample at the engine's own time (within half a step of t): the
@@ -412,12 +388,11 @@ fn run_dem(
         r.t_tr.push(t_tr);
         r.t_rot.push(t_rot);
         r.tau.push(2.0 * engine.stats().contacts_begun as f64 / n);
-        r.e_diss.push(tally.dissipated);
+        r.e_diss.push(tally.0);
         if t > 0.0 {
             w.push(virial);
         }
         virial = 0.0;
-        steps.add(engine.stats().steps - before);
     }
     r.wall_s = started.elapsed().as_secs_f64();
     pressures(&mut r, &w, n / area, area);
@@ -444,30 +419,22 @@ pub fn run(p: &CoolingParams, progress: &dyn Progress) -> Result<CoolingRun, Com
     p.validate()?;
     let times = schedule(p);
     let gas = gas(p);
-    let seeds: Vec<u64> = (0..p.runs as u64).map(|k| p.seed.wrapping_add(k)).collect();
+    let seeds = ensemble::seeds(p.seed, p.runs);
     let t_end = *times.last().expect("at least t = 0");
-    let steps = Steps {
-        done: AtomicU64::new(0),
-        total: (t_end * p.dem_dt_fraction / p.dem_t_c_s).round() as u64 * p.runs as u64,
-        t_end,
-        progress,
-    };
-    let realizations = seeds
-        .par_iter()
-        .map(|&seed| -> Result<Realization, CompareError> {
-            let (scene, _) = initial_scene(&CoolingParams { seed, ..p.clone() })?;
-            let (ed, ed_events, ed_max_overlap_rel) = run_ed(p, &scene, &times)?;
-            let (dem, dem_steps) = run_dem(p, &scene, &times, &steps)?;
-            Ok(Realization {
-                seed,
-                ed,
-                dem,
-                ed_events,
-                dem_steps,
-                ed_max_overlap_rel,
-            })
+    let steps = ensemble::dem_steps(t_end, p.dem_dt_fraction, p.dem_t_c_s, p.runs, progress);
+    let realizations = ensemble::realize(&seeds, |&seed| -> Result<Realization, CompareError> {
+        let (scene, _) = initial_scene(&CoolingParams { seed, ..p.clone() })?;
+        let (ed, ed_events, ed_max_overlap_rel) = run_ed(p, &scene, &times)?;
+        let (dem, dem_steps) = run_dem(p, &scene, &times, &steps)?;
+        Ok(Realization {
+            seed,
+            ed,
+            dem,
+            ed_events,
+            dem_steps,
+            ed_max_overlap_rel,
         })
-        .collect::<Result<Vec<_>, _>>()?;
+    })?;
     let ed = EngineRun::mean(
         &realizations.iter().map(|r| &r.ed).collect::<Vec<_>>(),
         gas.n,
@@ -486,22 +453,6 @@ pub fn run(p: &CoolingParams, progress: &dyn Progress) -> Result<CoolingRun, Com
         dem,
         realizations,
     })
-}
-
-/// Wraps an engine error; a collapse suggests the TC model.
-fn collapse(e: ed::EdError, p: &CoolingParams) -> CompareError {
-    match e {
-        ed::EdError::InelasticCollapse { .. } => CompareError::Collapse {
-            t_c: p.t_c_s,
-            suggest: if p.t_c_s > 0.0 {
-                10.0 * p.t_c_s
-            } else {
-                p.dem_t_c_s
-            },
-            source: e,
-        },
-        e => CompareError::Engine(e),
-    }
 }
 
 impl CoolingRun {

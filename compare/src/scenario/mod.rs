@@ -14,6 +14,7 @@
 pub mod binary_collision;
 pub mod chung_ooi;
 pub mod cooling;
+pub mod ensemble;
 pub mod free_fall;
 pub mod pipe_fall;
 pub mod short_fall;
@@ -63,6 +64,25 @@ impl Steps<'_> {
     }
 }
 
+/// What a scenario's run can do besides writing its outputs: the `run`
+/// flags that need it are refused for a scenario without it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Capabilities {
+    /// Writes frames of its samples (`--vtk`, `--dump`).
+    pub frames: bool,
+    /// Writes checkpoints and resumes from them (`--checkpoint-every`,
+    /// `--stop-after-checkpoint`, `compare resume`).
+    pub checkpoints: bool,
+}
+
+impl Capabilities {
+    /// Frames and checkpoints.
+    pub const ALL: Capabilities = Capabilities {
+        frames: true,
+        checkpoints: true,
+    };
+}
+
 /// A named experiment.
 pub trait Scenario: Sync {
     /// Name on the command line, e.g. "pipe-fall".
@@ -105,6 +125,12 @@ pub trait Scenario: Sync {
     /// no DEM run.
     fn dem_t_c_key(&self) -> Option<&'static str> {
         None
+    }
+
+    /// What the run can do besides writing its outputs; nothing by
+    /// default.
+    fn capabilities(&self) -> Capabilities {
+        Capabilities::default()
     }
 
     /// Settings `compare converge` applies before the user's (a scenario

@@ -47,6 +47,8 @@ pub mod params;
 
 pub use params::ShortFallParams;
 
+pub use super::ensemble::mean_sem;
+use super::ensemble::{self, Dissipated};
 use super::{ComparisonScenario, Progress, Steps};
 use crate::error::CompareError;
 use crate::harness::{Comparison, Curve, Observable, Series, Source};
@@ -56,10 +58,8 @@ use crate::observables::velocity::{centre_of_mass, free_fall, layer_velocities};
 use crate::observables::Pipe;
 use crate::output::{num, CsvOut};
 use crate::params::ScenarioParams;
-use rayon::prelude::*;
 use scene::{CollisionRecord, Snapshot, WallRole};
 use std::path::Path;
-use std::sync::atomic::AtomicU64;
 use std::time::Instant;
 
 /// The short-fall scenario.
@@ -308,17 +308,6 @@ impl ed::Observer for EdTally {
     }
 }
 
-#[derive(Default)]
-struct DemTally {
-    dissipated: f64,
-}
-
-impl dem::Observer for DemTally {
-    fn on_collision(&mut self, rec: &CollisionRecord) {
-        self.dissipated += rec.energy_lost;
-    }
-}
-
 /// Sample times, s: every `sample` from 0 to `t_end` (included).
 pub fn schedule(p: &ShortFallParams) -> Vec<f64> {
     let n = (p.t_end_ms / p.sample_ms + 1e-9).floor() as usize;
@@ -365,12 +354,8 @@ fn run_realization(
     let mut balance: f64 = 0.0;
     let mut e0 = None;
     for &t in &times {
-        ed_engine
-            .run_until(t, &mut tally)
-            .map_err(|e| collapse(e, p))?;
-        for o in ed_engine.check() {
-            max_overlap = max_overlap.max(o.relative());
-        }
+        let overlap = ensemble::ed_to(&mut ed_engine, t, &mut tally, p.t_c_s, p.dem_t_c_s)?;
+        max_overlap = max_overlap.max(overlap);
         let s = frame.sample(&ed_engine.snapshot(), tally.dissipated, tally.collisions, n);
         let e = s.e_tr + s.e_rot + s.e_pot + s.e_diss;
         let (e_start, k0) = *e0.get_or_insert((e, s.e_tr + s.e_rot));
@@ -397,18 +382,13 @@ fn run_realization(
     )?;
     dem_engine.remove_wall(bottom)?;
     dem_engine.set_materials(p.disk_material(), &walls)?;
-    let dt = dem_engine.dt();
-    let mut dtally = DemTally::default();
+    let mut dtally = Dissipated::default();
     let mut dem_run = EngineRun::default();
     for &t in &times {
-        let before = dem_engine.stats().steps;
-        while dem_engine.time() + 0.5 * dt <= t {
-            dem_engine.step(&mut dtally)?;
-        }
-        steps.add(dem_engine.stats().steps - before);
+        ensemble::dem_to(&mut dem_engine, t, &mut dtally, steps, |_| ())?;
         let s = frame.sample(
             &dem_engine.snapshot(),
-            dtally.dissipated,
+            dtally.0,
             dem_engine.stats().contacts_begun,
             n,
         );
@@ -433,7 +413,7 @@ fn run_realization(
 /// parallel, and averages.
 pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun, CompareError> {
     p.validate()?;
-    let seeds: Vec<u64> = (0..p.runs as u64).map(|k| p.seed.wrapping_add(k)).collect();
+    let seeds = ensemble::seeds(p.seed, p.runs);
     let packings = seeds
         .iter()
         .map(|&seed| scene::packing::pipe_packing(&ShortFallParams { seed, ..p.clone() }.packing()))
@@ -468,17 +448,11 @@ pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun,
         gap: p.wall_gap_mm * 1e-3,
         g,
     };
-    let steps = Steps {
-        done: AtomicU64::new(0),
-        total: (t_end * p.dem_dt_fraction / p.dem_t_c_s).round() as u64 * p.runs as u64,
-        t_end,
-        progress,
-    };
-    let realizations = seeds
-        .par_iter()
-        .zip(packings.par_iter())
-        .map(|(&seed, packing)| run_realization(p, seed, packing, &frame, &steps))
-        .collect::<Result<Vec<_>, _>>()?;
+    let steps = ensemble::dem_steps(t_end, p.dem_dt_fraction, p.dem_t_c_s, p.runs, progress);
+    let items: Vec<_> = seeds.iter().zip(&packings).collect();
+    let realizations = ensemble::realize(&items, |&(&seed, packing)| {
+        run_realization(p, seed, packing, &frame, &steps)
+    })?;
     let ed = EngineRun::mean(&realizations.iter().map(|r| &r.ed).collect::<Vec<_>>());
     let dem = EngineRun::mean(&realizations.iter().map(|r| &r.dem).collect::<Vec<_>>());
     Ok(ShortFallRun {
@@ -490,34 +464,6 @@ pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun,
         dem,
         realizations,
     })
-}
-
-/// Mean and standard error of the mean of `x` (NaN error for fewer than
-/// two values).
-pub fn mean_sem(x: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    if x.len() < 2 {
-        return (mean, f64::NAN);
-    }
-    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, (var / n).sqrt())
-}
-
-/// Wraps an engine error; a collapse suggests a longer TC contact duration.
-fn collapse(e: ed::EdError, p: &ShortFallParams) -> CompareError {
-    match e {
-        ed::EdError::InelasticCollapse { .. } => CompareError::Collapse {
-            t_c: p.t_c_s,
-            suggest: if p.t_c_s > 0.0 {
-                10.0 * p.t_c_s
-            } else {
-                p.dem_t_c_s
-            },
-            source: e,
-        },
-        e => CompareError::Engine(e),
-    }
 }
 
 impl ShortFallRun {

@@ -40,10 +40,9 @@
 //! docs/ed.md), with Walton's rule and friction at every bounce; it
 //! follows the closed form too (docs/validation.md, `tests/wall_friction.rs`).
 
-use super::binary_collision::{impact_series, standard_metrics};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::impact::{Impact, Partner};
+use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
 use crate::harness::sample::{sample_dem, sample_ed, times};
 use crate::harness::{Comparison, Observable, Series, Source};
 use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
