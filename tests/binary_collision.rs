@@ -68,7 +68,7 @@ fn dem_eps_is_its_normal_error_plus_the_turn_of_the_normal() {
             // of about tan(psi) times that angle (measured 0.0355 against
             // 0.0392 at 85 deg for equal disks, 0.0240 against 0.0263 for
             // a_2 = 2 a_1).
-            let bound = 2e-4 + p.v_n * tan * tan * p.t_c / a_sum;
+            let bound = 2e-4 + p.v_n * tan * tan * p.dem_t_c_s / a_sum;
             assert!(
                 (e_dem - e_ed).abs() <= bound,
                 "{name}: psi {psi}: DEM eps {e_dem} vs {e_ed}, bound {bound:e}"
@@ -132,7 +132,7 @@ fn the_normal_turn_shrinks_with_t_c() {
     // a ratio of 9.8; the normal error of 4e-5 is the floor).
     let at = |t_c: f64| {
         let p = BinaryCollisionParams {
-            t_c,
+            dem_t_c_s: t_c,
             native: false,
             ..BinaryCollisionParams::default()
         };

@@ -72,7 +72,7 @@ fn dem_normal_impacts_last_t_c_and_peak_at_the_oscillators_overlap() {
         for ((&v, &d), &o) in dur.x.iter().zip(&dur.y).zip(&ovl.y) {
             // docs/dem.md: t_c within 2.3e-4 (measured 1.7e-4 here).
             assert!(
-                (d * 1e-6 / p.t_c - 1.0).abs() < 2.3e-4,
+                (d * 1e-6 / p.dem_t_c_s - 1.0).abs() < 2.3e-4,
                 "{series}: v {v}: {d} us"
             );
             // The largest overlap is sampled at the steps: a peak
@@ -177,7 +177,7 @@ fn unequal_disks_turn_the_normal_as_predicted() {
         // tan psi times the normal's turn v_t t_c / (a_1 + a_2)
         // (measured 4.4e-4 against 7.3e-4 at a_2 = a_1 / 4).
         let a_sum = 0.5e-3 * p.d * (1.0 + ratio);
-        let bound = 2e-4 + p.v * tan * tan * p.t_c / a_sum;
+        let bound = 2e-4 + p.v * tan * tan * p.dem_t_c_s / a_sum;
         assert!(
             (e_dem - e_ed).abs() < bound,
             "ratio {ratio}: {e_dem} vs {e_ed}"

@@ -111,7 +111,7 @@ fn dilute_gas_cools_as_the_mean_field_theory_says() {
     // Fig. 1 friction mu = 0.5, beta0 = 0.5 (the Coulomb form).
     let base = CoolingParams {
         runs: 8,
-        t_c_s: 0.0,
+        ed_t_c_s: 0.0,
         ..CoolingParams::default()
     };
     let smooth = theory_deviation(&CoolingParams {

@@ -42,7 +42,7 @@ fn dem_beta_departs_from_beta0_just_below_the_stick_slip_transition() {
     // 0.0041 to 0.0070.) Floor unchanged.
     for t_c in [1e-5, 1e-7] {
         let p = binary_collision::BinaryCollisionParams {
-            t_c,
+            dem_t_c_s: t_c,
             native: false,
             ..Default::default()
         };

@@ -173,7 +173,7 @@ fn tc_model_at_the_dem_contact_duration_halves_the_dissipation() {
     // and two standard errors below; with the default t_c = 1e-8 s the
     // same numbers are 0.96 and +0.006 mm.
     let p = ShortFallParams {
-        t_c_s: 1e-5,
+        ed_t_c_s: 1e-5,
         ..ShortFallParams::default()
     };
     let r = short_fall::run(&p, &()).unwrap();

@@ -73,7 +73,7 @@ fn the_static_overlap_vanishes_as_t_c_squared() {
     // 0.00513 nm, order 1.98). Bound: more than 50, an order above 1.7.
     let bottom = |t_c: f64| {
         let c = compute(&StackParams {
-            t_c,
+            dem_t_c_s: t_c,
             native: false,
             ..StackParams::default()
         })

@@ -178,7 +178,7 @@ fn dem_keeps_rolling_and_sliding_for_200_ms() {
     // from the closed form as the disk speeds up (same bound and reason
     // as dem_rolls_and_slides_down_the_incline_as_the_closed_form).
     let c = compute(&WallFrictionParams {
-        t_end: 200.0,
+        t_end_ms: 200.0,
         samples: 20,
         n_psi: 2,
         native: false,

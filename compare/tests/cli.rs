@@ -38,7 +38,7 @@ fn params_lists_every_key_with_its_default() {
     let s = stdout(&o);
     for key in [
         "eps", "eps_w", "mu", "mu_w", "beta0", "beta0_w", "n", "w0", "width", "v_rms", "t_end",
-        "t_c", "seed", "sample",
+        "ed_t_c", "seed", "sample",
     ] {
         assert!(
             s.lines().any(|l| l.split_whitespace().next() == Some(key)),
@@ -85,8 +85,8 @@ fn bad_values_are_exit_2_naming_key_value_and_range() {
             "error: bad value 'lots' for parameter 'n': expected a whole number in [1, 1000000]",
         ),
         (
-            "t_c=-1",
-            "error: bad value '-1' for parameter 't_c': expected a number in [0, 1] s",
+            "ed_t_c=-1",
+            "error: bad value '-1' for parameter 'ed_t_c': expected a number in [0, 1] s",
         ),
         (
             "grey=pink",
@@ -138,7 +138,7 @@ fn collapse_without_tc_is_exit_1_suggesting_t_c() {
         "--set",
         "eps=0.3",
         "--set",
-        "t_c=0",
+        "ed_t_c=0",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -151,7 +151,7 @@ fn collapse_without_tc_is_exit_1_suggesting_t_c() {
     );
     assert!(
         e.trim_end()
-            .ends_with("rerun with --set t_c=1e-8 to switch the TC model on"),
+            .ends_with("rerun with --set ed_t_c=1e-8 to switch the TC model on"),
         "{e}"
     );
 }
@@ -333,7 +333,7 @@ fn scenario_files_run_and_reject_unknown_keys() {
     let file = dir.path().join("case.toml");
     std::fs::write(
         &file,
-        "scenario = \"binary-collision\"\nn_psi = 3\neps = 0.9\nt_c = \"2us\"\n",
+        "scenario = \"binary-collision\"\nn_psi = 3\neps = 0.9\ndem_t_c = \"2us\"\n",
     )
     .unwrap();
     let out = dir.path().join("o");
@@ -350,7 +350,7 @@ fn scenario_files_run_and_reject_unknown_keys() {
     let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(j["parameters"]["eps"], 0.9);
     assert_eq!(j["parameters"]["mu"], 0.3);
-    assert_eq!(j["parameters"]["t_c"], 2e-6);
+    assert_eq!(j["parameters"]["dem_t_c"], 2e-6);
     // The params.toml a run writes is itself a scenario file.
     let again = compare(&[
         "run",
@@ -594,4 +594,50 @@ fn converge_pipe_fall_runs_both_engines_at_each_contact_duration() {
         assert!(out.join(t).join("dem").join("summary.csv").exists(), "{t}");
     }
     assert!(out.join("converge.csv").exists());
+}
+
+/// The keys renamed so that one key means one quantity everywhere (the
+/// event-driven TC duration `ed_t_c`, the DEM contact duration `dem_t_c`
+/// and its steps `dem_dt_fraction`, free-fall's initial spin `spin0`):
+/// the old spellings still work for one release and give the same
+/// parameters as the new ones; a run given one warns once, in one line on
+/// standard error that names the new key.
+#[test]
+fn old_key_spellings_work_with_a_deprecation_warning() {
+    for (scenario, old, new, value) in [
+        ("pipe-fall", "t_c", "ed_t_c", "2e-8"),
+        ("short-fall", "t_c", "ed_t_c", "2e-8"),
+        ("cooling", "t_c", "ed_t_c", "2e-8"),
+        ("binary-collision", "t_c", "dem_t_c", "2e-6"),
+        ("chung-ooi", "dt_fraction", "dem_dt_fraction", "60"),
+        ("free-fall", "w0", "spin0", "3"),
+        ("stack", "t_c", "dem_t_c", "2e-6"),
+        ("wall-friction", "dt_fraction", "dem_dt_fraction", "60"),
+    ] {
+        let s = compare::scenario::find(scenario).unwrap();
+        let resolved = |key: &str| s.resolved(&[(key.to_string(), value.to_string())]).unwrap();
+        assert_eq!(resolved(old), resolved(new), "{scenario}: {old} and {new}");
+        assert_ne!(
+            resolved(new),
+            s.resolved(&[]).unwrap(),
+            "{scenario}: {new} unused"
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let o = compare(&[
+        "run",
+        "free-fall",
+        "--set",
+        "w0=3",
+        "--set",
+        "samples=2",
+        "--quiet",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        "warning: parameter 'w0' is deprecated and will be removed in the next release; use 'spin0' (initial spin, rad/s)\n"
+    );
 }

@@ -164,7 +164,8 @@ pub fn packing<P>(n_max: usize, seed_help: &'static str, f: PackingFields<P>) ->
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DemRole {
     /// Single impacts and small scenes beside the event-driven engine:
-    /// `t_c` in `[1e-12, 1]` s, `dt_fraction` in `[10, 1e5]`.
+    /// `dem_t_c` in `[1e-12, 1]` s, `dem_dt_fraction` in `[10, 1e5]`
+    /// (formerly `t_c` and `dt_fraction`).
     Impacts,
     /// Many-disk runs: `dem_t_c` in `(0, 1]` s, `dem_dt_fraction` in
     /// `[10, 1e6]`.
@@ -179,17 +180,19 @@ pub fn dem_contact<P>(role: DemRole, t_c: F64Field<P>, dt_fraction: F64Field<P>)
     match role {
         DemRole::Impacts => vec![
             param(
-                "t_c",
+                "dem_t_c",
                 Unit::S,
                 "DEM contact duration",
                 F64(t_c, Range::closed(1e-12, 1.0)),
-            ),
+            )
+            .formerly(&["t_c"]),
             param(
-                "dt_fraction",
+                "dem_dt_fraction",
                 Unit::None,
                 fraction,
                 F64(dt_fraction, Range::closed(10.0, 1e5)),
-            ),
+            )
+            .formerly(&["dt_fraction"]),
         ],
         DemRole::Piles => vec![
             param(
@@ -238,21 +241,16 @@ pub fn set_bool(slot: &mut bool, v: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// The row of the event-driven engine's TC-model contact duration
-/// (docs/model.md section 4) under `key`: `[0, 1]` s (0: off), or
+/// The row `ed_t_c`, the event-driven engine's TC-model contact duration
+/// (docs/model.md section 4): `[0, 1]` s (0: off), or
 /// `(0, 1]` s where the scenario needs the TC model on.
-pub fn ed_t_c<P>(
-    key: &'static str,
-    help: &'static str,
-    required: bool,
-    f: F64Field<P>,
-) -> Param<P> {
+pub fn ed_t_c<P>(help: &'static str, required: bool, f: F64Field<P>) -> Param<P> {
     let range = if required {
         Range::left_open(0.0, 1.0)
     } else {
         Range::closed(0.0, 1.0)
     };
-    param(key, Unit::S, help, Access::F64(f, range))
+    param("ed_t_c", Unit::S, help, Access::F64(f, range))
 }
 
 /// The rows `rows` with the first `helps.len()` help texts replaced (a

@@ -199,9 +199,18 @@ pub struct Param<P> {
     pub help: &'static str,
     /// Where it is stored and what is allowed.
     pub access: Access<P>,
+    /// Former spellings of the key, still accepted for one release with a
+    /// deprecation warning on standard error.
+    pub formerly: &'static [&'static str],
 }
 
 impl<P> Param<P> {
+    /// The parameter with former spellings of its key (deprecated).
+    pub fn formerly(mut self, old: &'static [&'static str]) -> Self {
+        self.formerly = old;
+        self
+    }
+
     /// The allowed values, as said in messages.
     pub fn expected(&self) -> String {
         let unit = match self.unit {
@@ -264,7 +273,47 @@ pub fn split_assignment(arg: &str) -> Result<(String, String), CompareError> {
     }
 }
 
-/// Applies `key=value` settings in order to `p` using `table`.
+/// The parameter of `table` that `key` names: by its key, or by a former
+/// spelling (then with a one-line deprecation warning on standard error,
+/// once per scenario and spelling in a process).
+pub fn find_param<'t, P>(table: &'t [Param<P>], scenario: &str, key: &str) -> Option<&'t Param<P>> {
+    if let Some(q) = table.iter().find(|q| q.key == key) {
+        return Some(q);
+    }
+    let q = table.iter().find(|q| q.formerly.contains(&key))?;
+    warn_deprecated(scenario, key, q);
+    Some(q)
+}
+
+/// The deprecation warning of the former spelling `old` of `q`'s key.
+pub fn deprecation(old: &str, q: &Param<impl Sized>) -> String {
+    let unit = match q.unit {
+        Unit::None => String::new(),
+        u => format!(", {}", u.symbol()),
+    };
+    format!(
+        "warning: parameter '{old}' is deprecated and will be removed in the next release; use '{}' ({}{unit})",
+        q.key, q.help
+    )
+}
+
+fn warn_deprecated<P>(scenario: &str, old: &str, q: &Param<P>) {
+    use std::collections::HashSet;
+    use std::sync::{Mutex, OnceLock};
+    static WARNED: OnceLock<Mutex<HashSet<String>>> = OnceLock::new();
+    let first = WARNED
+        .get_or_init(Default::default)
+        .lock()
+        .map(|mut w| w.insert(format!("{scenario} {old}")))
+        .unwrap_or(true);
+    if first {
+        eprintln!("{}", deprecation(old, q));
+    }
+}
+
+/// Applies `key=value` settings in order to `p` using `table`. A former
+/// spelling of a key still works (with a warning) and errors name the key
+/// as it was given.
 pub fn apply_all<P>(
     table: &[Param<P>],
     scenario: &str,
@@ -272,14 +321,23 @@ pub fn apply_all<P>(
     settings: &[(String, String)],
 ) -> Result<(), CompareError> {
     for (key, value) in settings {
-        let Some(param) = table.iter().find(|q| q.key == key) else {
+        let Some(param) = find_param(table, scenario, key) else {
             return Err(CompareError::UnknownParam {
                 key: key.clone(),
                 scenario: scenario.into(),
                 known: table.iter().map(|q| q.key).collect::<Vec<_>>().join(", "),
             });
         };
-        param.apply(p, value)?;
+        param.apply(p, value).map_err(|e| match e {
+            CompareError::BadValue {
+                value, expected, ..
+            } => CompareError::BadValue {
+                key: key.clone(),
+                value,
+                expected,
+            },
+            e => e,
+        })?;
     }
     Ok(())
 }
@@ -307,6 +365,7 @@ pub fn param<P>(key: &'static str, unit: Unit, help: &'static str, access: Acces
         unit,
         help,
         access,
+        formerly: &[],
     }
 }
 
@@ -407,24 +466,28 @@ mod tests {
                 unit: Unit::None,
                 help: "",
                 access: Access::F64(|p| &mut p.x, Range::closed(0.0, 1.0)),
+                formerly: &[],
             },
             Param {
                 key: "t",
                 unit: Unit::Ms,
-                help: "",
+                help: "a time",
                 access: Access::F64(|p| &mut p.t, Range::left_open(0.0, f64::INFINITY)),
+                formerly: &["t_old"],
             },
             Param {
                 key: "n",
                 unit: Unit::None,
                 help: "",
                 access: Access::Count(|p| &mut p.n, 1, 100),
+                formerly: &[],
             },
             Param {
                 key: "s",
                 unit: Unit::None,
                 help: "",
                 access: Access::Int(|p| &mut p.s, 0, u64::MAX),
+                formerly: &[],
             },
             Param {
                 key: "w",
@@ -441,6 +504,7 @@ mod tests {
                     },
                     vec!["a", "b"],
                 ),
+                formerly: &[],
             },
         ]
     }
@@ -509,5 +573,24 @@ mod tests {
         assert_eq!(e.to_string(), "malformed argument 'x': expected key=value");
         assert!(set(&["=3"]).is_err());
         assert!(set(&["x="]).is_err());
+    }
+
+    #[test]
+    fn former_spellings_still_work_and_errors_name_the_given_key() {
+        let p = set(&["t_old=45ms"]).unwrap();
+        assert_eq!(p.t, 45.0);
+        assert_eq!(set(&["t_old=12", "t=3"]).unwrap().t, 3.0);
+        assert_eq!(
+            set(&["t_old=0"]).unwrap_err().to_string(),
+            "bad value '0' for parameter 't_old': expected a number in (0, inf] ms"
+        );
+        // The listing of known keys has the new spelling only.
+        let e = set(&["t_older=1"]).unwrap_err().to_string();
+        assert!(e.ends_with("known parameters: x, t, n, s, w"), "{e}");
+        let table = table();
+        assert_eq!(
+            deprecation("t_old", &table[1]),
+            "warning: parameter 't_old' is deprecated and will be removed in the next release; use 't' (a time, ms)"
+        );
     }
 }

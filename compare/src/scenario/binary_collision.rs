@@ -61,9 +61,11 @@ pub struct BinaryCollisionParams {
     /// Number of impact angles (0 to `psi_max`). Default 18 (every 5 deg).
     pub n_psi: usize,
     /// DEM contact duration `t_c`, s. Default 1e-5 (the DEM's default).
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// DEM steps of free flight before the disks touch. Default 3.25 (the
     /// onset falls inside a step, as in a many-disk run).
     pub gap_steps: f64,
@@ -116,8 +118,8 @@ impl Default for BinaryCollisionParams {
             w2: 0.0,
             psi_max: 85.0,
             n_psi: 18,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             gap_steps: 3.25,
             native: true,
             tangential_mapping: Mapping::Release,
@@ -184,7 +186,7 @@ impl ScenarioParams for BinaryCollisionParams {
                 Count(|p| &mut p.n_psi, 1, 1000),
             ),
         ],
-            groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+            groups::dem_contact(DemRole::Impacts, |p| &mut p.dem_t_c_s, |p| &mut p.dem_dt_fraction),
             vec![
                 groups::gap_steps("DEM steps of free flight before the touch", |p| &mut p.gap_steps),
                 groups::native(|p, v| set_bool(&mut p.native, v)),
@@ -241,8 +243,8 @@ impl BinaryCollisionParams {
     /// The DEM parameters of a mode.
     pub fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             mode,
             tangential_mapping: self.tangential_mapping.dem(),
             ..dem::DemParams::default()
@@ -272,8 +274,8 @@ pub fn compute(p: &BinaryCollisionParams) -> Result<Comparison, CompareError> {
         "Walton: sticking up to psi = {:.2} deg (tan psi = mu (1 + eps) 3 / (1 + beta0) = {:.4}); DEM t_c = {:e} s, {} steps per contact",
         tan_stick.atan().to_degrees(),
         tan_stick,
-        p.t_c,
-        p.dt_fraction
+        p.dem_t_c_s,
+        p.dem_dt_fraction
     ));
     c.wall_s = started.elapsed().as_secs_f64();
     Ok(c)
@@ -288,7 +290,7 @@ impl ComparisonScenario for BinaryCollision {
     const NAME: &'static str = "binary-collision";
     const ABOUT: &'static str =
         "two disks over impact angles 0-85 deg: eps, beta, spins, rebound angle; ED, DEM, rapier-native, Walton";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(
         p: &BinaryCollisionParams,

@@ -67,9 +67,11 @@ pub struct ChungOoiParams {
     /// Points per sweep. Default 12.
     pub points: usize,
     /// DEM contact duration `t_c`, s. Default 1e-5.
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// DEM steps of free flight before the touch. Default 3.25.
     pub gap_steps: f64,
     /// Also run rapier's own solver. Default true.
@@ -88,8 +90,8 @@ impl Default for ChungOoiParams {
             w_max: 400.0,
             psi_pair: 30.0,
             points: 12,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             gap_steps: 3.25,
             native: true,
         }
@@ -140,7 +142,11 @@ impl ScenarioParams for ChungOoiParams {
                     Count(|p| &mut p.points, 2, 1000),
                 ),
             ],
-            groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+            groups::dem_contact(
+                DemRole::Impacts,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
+            ),
             vec![
                 groups::gap_steps("DEM steps of free flight before the touch", |p| {
                     &mut p.gap_steps
@@ -165,8 +171,8 @@ impl ChungOoiParams {
 
     fn dem(&self) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             ..dem::DemParams::default()
         }
     }
@@ -265,8 +271,12 @@ fn normal_series(
             dur.push(src, v_n, r.duration * 1e6);
             ovl.push(src, v_n, r.max_overlap * 1e9);
         }
-        dur.push(Source::Analytic, v_n, p.t_c * 1e6);
-        ovl.push(Source::Analytic, v_n, max_overlap(v_n, p.t_c, p.eps) * 1e9);
+        dur.push(Source::Analytic, v_n, p.dem_t_c_s * 1e6);
+        ovl.push(
+            Source::Analytic,
+            v_n,
+            max_overlap(v_n, p.dem_t_c_s, p.eps) * 1e9,
+        );
     }
     s.add(dur);
     s.add(ovl);
@@ -410,7 +420,7 @@ pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
         "Walton: sticking up to psi = {:.2} deg (tan psi = {:.4}); DEM t_c = {:e} s",
         tan_stick.atan().to_degrees(),
         tan_stick,
-        p.t_c
+        p.dem_t_c_s
     ));
     c.wall_s = started.elapsed().as_secs_f64();
     Ok(c)
@@ -425,7 +435,7 @@ impl ComparisonScenario for ChungOoi {
     const NAME: &'static str = "chung-ooi";
     const ABOUT: &'static str =
         "Chung & Ooi's eight particle-impact benchmarks with glass disks: ED, DEM, rapier-native, Walton";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(p: &ChungOoiParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
         compute(p)

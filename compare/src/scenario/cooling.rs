@@ -317,7 +317,7 @@ pub fn run_ed(
     let mut engine = ed::Engine::new(
         scene,
         ed::EdParams {
-            t_c: p.t_c_s,
+            t_c: p.ed_t_c_s,
             ..ed::EdParams::default()
         },
     )?;
@@ -331,7 +331,7 @@ pub fn run_ed(
     let mut w = Vec::new();
     let mut max_overlap: f64 = 0.0;
     for &t in times {
-        let overlap = ensemble::ed_to(&mut engine, t, &mut tally, p.t_c_s, p.dem_t_c_s)?;
+        let overlap = ensemble::ed_to(&mut engine, t, &mut tally, p.ed_t_c_s, p.dem_t_c_s)?;
         max_overlap = max_overlap.max(overlap);
         let snap = engine.snapshot();
         let (t_tr, t_rot) = temperatures(&snap);

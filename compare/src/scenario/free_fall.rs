@@ -37,15 +37,19 @@ pub struct FreeFallParams {
     /// Initial vertical velocity, m/s. Default 0.1 (upwards).
     pub vy0: f64,
     /// Initial spin, rad/s. Default 10.
-    pub w0: f64,
+    #[serde(alias = "w0")]
+    pub spin0: f64,
     /// Duration, ms. Default 40.
-    pub t_end: f64,
+    #[serde(rename = "t_end")]
+    pub t_end_ms: f64,
     /// Samples (plus the initial state). Default 40.
     pub samples: usize,
     /// DEM contact duration `t_c` (it sets the step), s. Default 1e-5.
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// Also run rapier's own solver. Default true.
     pub native: bool,
 }
@@ -56,11 +60,11 @@ impl Default for FreeFallParams {
             d: 1.0,
             vx0: 0.05,
             vy0: 0.1,
-            w0: 10.0,
-            t_end: 40.0,
+            spin0: 10.0,
+            t_end_ms: 40.0,
             samples: 40,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             native: true,
         }
     }
@@ -93,16 +97,16 @@ impl ScenarioParams for FreeFallParams {
                     F64(|p| &mut p.vy0, SPEED),
                 ),
                 p(
-                    "w0",
+                    "spin0",
                     Unit::RadPerS,
                     "initial spin",
-                    F64(|p| &mut p.w0, Range::closed(-1e6, 1e6)),
+                    F64(|p| &mut p.spin0, Range::closed(-1e6, 1e6)),
                 ),
                 p(
                     "t_end",
                     Unit::Ms,
                     "duration",
-                    F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
+                    F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
                 ),
                 p(
                     "samples",
@@ -112,7 +116,11 @@ impl ScenarioParams for FreeFallParams {
                 ),
             ],
             groups::with_helps(
-                groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+                groups::dem_contact(
+                    DemRole::Impacts,
+                    |p| &mut p.dem_t_c_s,
+                    |p| &mut p.dem_dt_fraction,
+                ),
                 &["DEM contact duration (sets the step)"],
             ),
             vec![groups::native(|p, v| set_bool(&mut p.native, v))],
@@ -126,21 +134,21 @@ impl ScenarioParams for FreeFallParams {
 impl FreeFallParams {
     /// The scene: one disk at the origin in a domain the flight stays in.
     pub fn scene(&self) -> Scene {
-        let t = self.t_end * 1e-3;
+        let t = self.t_end_ms * 1e-3;
         let reach = self.vx0.abs().max(self.vy0.abs()) * t + scene::G_STANDARD * t * t + 0.01;
         let mut s = Scene::new(Rect::new(Vec2::splat(-reach), Vec2::splat(reach)));
         s.add_disk(
             Disk::with_density(Vec2::ZERO, 0.5e-3 * self.d, scene::GLASS_DENSITY)
                 .with_vel(Vec2::new(self.vx0, self.vy0))
-                .with_spin(self.w0),
+                .with_spin(self.spin0),
         );
         s
     }
 
     fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             mode,
             ..dem::DemParams::default()
         }
@@ -154,7 +162,7 @@ pub fn compute(p: &FreeFallParams) -> Result<Comparison, CompareError> {
     let scene = p.scene();
     let g = scene.gravity;
     let (v0, w0) = (scene.disks[0].vel, scene.disks[0].spin);
-    let t_end = p.t_end * 1e-3;
+    let t_end = p.t_end_ms * 1e-3;
     // Relative errors against the largest closed-form magnitude where the
     // value itself is smaller (x, y and v_y start at or cross 0).
     let peak = |f: &dyn Fn(f64) -> f64| {
@@ -256,7 +264,7 @@ impl ComparisonScenario for FreeFall {
     const NAME: &'static str = "free-fall";
     const ABOUT: &'static str =
         "sanity: a disk thrown under gravity against r0 + v0 t + g t^2/2 in every engine";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(p: &FreeFallParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
         compute(p)

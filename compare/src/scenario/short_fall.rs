@@ -339,7 +339,7 @@ fn run_realization(
     let mut ed_engine = ed::Engine::new(
         scene,
         ed::EdParams {
-            t_c: p.t_c_s,
+            t_c: p.ed_t_c_s,
             ..ed::EdParams::default()
         },
     )?;
@@ -354,7 +354,7 @@ fn run_realization(
     let mut balance: f64 = 0.0;
     let mut e0 = None;
     for &t in &times {
-        let overlap = ensemble::ed_to(&mut ed_engine, t, &mut tally, p.t_c_s, p.dem_t_c_s)?;
+        let overlap = ensemble::ed_to(&mut ed_engine, t, &mut tally, p.ed_t_c_s, p.dem_t_c_s)?;
         max_overlap = max_overlap.max(overlap);
         let s = frame.sample(&ed_engine.snapshot(), tally.dissipated, tally.collisions, n);
         let e = s.e_tr + s.e_rot + s.e_pot + s.e_diss;
@@ -735,7 +735,7 @@ impl ShortFallRun {
         c.text = vec![
             format!(
                 "short-fall: {} realizations of {} disks (w0 = {} mm) in a pipe {} mm wide, {} ms; ED t_c = {:e} s, DEM t_c = {:e} s",
-                rs.len(), p.n, p.w0_mm, p.width_mm, p.t_end_ms, p.t_c_s, p.dem_t_c_s
+                rs.len(), p.n, p.w0_mm, p.width_mm, p.t_end_ms, p.ed_t_c_s, p.dem_t_c_s
             ),
             format!(
                 "at {} ms (mean +- standard error over the realizations): centre of mass {:.4} +- {:.4} mm (ED) and {:.4} +- {:.4} mm (DEM) above free fall",

@@ -59,13 +59,16 @@ pub struct StackParams {
     /// Initial gaps, in diameters. Default 1e-6.
     pub gap0: f64,
     /// Duration, ms. Default 10.
-    pub t_end: f64,
+    #[serde(rename = "t_end")]
+    pub t_end_ms: f64,
     /// Samples (plus the initial state). Default 50.
     pub samples: usize,
     /// DEM contact duration `t_c`, s. Default 1e-5.
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// TC-model contact duration of the event-driven engine, s. Default
     /// 1e-6.
     pub ed_t_c: f64,
@@ -85,10 +88,10 @@ impl Default for StackParams {
             mu_w: 0.5,
             beta0_w: 0.5,
             gap0: 1e-6,
-            t_end: 10.0,
+            t_end_ms: 10.0,
             samples: 50,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             ed_t_c: 1e-6,
             native: true,
         }
@@ -142,7 +145,7 @@ impl ScenarioParams for StackParams {
                     "t_end",
                     Unit::Ms,
                     "duration",
-                    F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
+                    F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
                 ),
                 p(
                     "samples",
@@ -151,10 +154,13 @@ impl ScenarioParams for StackParams {
                     Count(|p| &mut p.samples, 1, 100_000),
                 ),
             ],
-            groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+            groups::dem_contact(
+                DemRole::Impacts,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
+            ),
             vec![
                 groups::ed_t_c(
-                    "ed_t_c",
                     "TC-model contact duration of the event-driven engine",
                     true,
                     |p| &mut p.ed_t_c,
@@ -203,8 +209,8 @@ impl StackParams {
         let m = scene::GLASS_DENSITY * std::f64::consts::PI * a * a;
         let g = scene::G_STANDARD;
         // The wall's pair mass is the disk's, two equal disks' is m / 2.
-        let k_w = dem::law::normal_stiffness(m, self.eps_w, self.t_c);
-        let k_n = dem::law::normal_stiffness(0.5 * m, self.eps, self.t_c);
+        let k_w = dem::law::normal_stiffness(m, self.eps_w, self.dem_t_c_s);
+        let k_n = dem::law::normal_stiffness(0.5 * m, self.eps, self.dem_t_c_s);
         let n = self.n as f64;
         let mut off = vec![-n * m * g / k_w];
         for k in 1..self.n {
@@ -216,8 +222,8 @@ impl StackParams {
 
     fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             mode,
             ..dem::DemParams::default()
         }
@@ -275,7 +281,7 @@ pub fn compute(p: &StackParams) -> Result<Comparison, CompareError> {
             s.observable_mut(key).expect("added above").push(src, t, y);
         }
     };
-    let ts = times(p.t_end * 1e-3, p.samples);
+    let ts = times(p.t_end_ms * 1e-3, p.samples);
     for &t in &ts {
         let obs = s.observable_mut("bottom").expect("added above");
         obs.push(Source::Analytic, t * 1e3, statics[0] * 1e9);
@@ -334,7 +340,7 @@ impl ComparisonScenario for Stack {
     const NAME: &'static str = "stack";
     const ABOUT: &'static str =
         "sanity: a column of disks at rest on a floor (ED with TC stays put, DEM sinks to m g / k_n sums)";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(p: &StackParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
         compute(p)

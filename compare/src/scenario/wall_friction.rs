@@ -78,13 +78,16 @@ pub struct WallFrictionParams {
     /// Inclination of the wall from the horizontal, deg. Default 60.
     pub theta: f64,
     /// Duration of the incline runs, ms. Default 20.
-    pub t_end: f64,
+    #[serde(rename = "t_end")]
+    pub t_end_ms: f64,
     /// Samples of the incline runs (plus the initial state). Default 40.
     pub samples: usize,
     /// DEM contact duration `t_c`, s. Default 1e-5.
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// DEM steps of free flight before an impact. Default 3.25.
     pub gap_steps: f64,
     /// TC-model contact duration of the event-driven engine, s (0: off).
@@ -112,10 +115,10 @@ impl Default for WallFrictionParams {
             psi_max: 85.0,
             n_psi: 18,
             theta: 60.0,
-            t_end: 20.0,
+            t_end_ms: 20.0,
             samples: 40,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             gap_steps: 3.25,
             ed_t_c: 1e-6,
             gap0: 1e-6,
@@ -172,7 +175,7 @@ impl ScenarioParams for WallFrictionParams {
                     "t_end",
                     Unit::Ms,
                     "duration of the incline runs",
-                    F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
+                    F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
                 ),
                 p(
                     "samples",
@@ -181,13 +184,16 @@ impl ScenarioParams for WallFrictionParams {
                     Count(|p| &mut p.samples, 1, 100_000),
                 ),
             ],
-            groups::dem_contact(DemRole::Impacts, |p| &mut p.t_c, |p| &mut p.dt_fraction),
+            groups::dem_contact(
+                DemRole::Impacts,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
+            ),
             vec![
                 groups::gap_steps("DEM steps of free flight before an impact", |p| {
                     &mut p.gap_steps
                 }),
                 groups::ed_t_c(
-                    "ed_t_c",
                     "TC-model contact duration of the event-driven engine (0: off)",
                     false,
                     |p| &mut p.ed_t_c,
@@ -244,8 +250,8 @@ impl WallFrictionParams {
     /// The DEM parameters of a mode.
     pub fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             mode,
             ..dem::DemParams::default()
         }
@@ -339,10 +345,10 @@ pub fn incline_series(p: &WallFrictionParams, name: &str, mu: f64) -> Result<Ser
         "ms",
     );
     let a = p.radius();
-    let v_scale = inc.acceleration() * p.t_end * 1e-3;
+    let v_scale = inc.acceleration() * p.t_end_ms * 1e-3;
     // Relative errors of quantities that start at 0 are taken against
     // their closed-form final values where they are smaller.
-    let s_scale = 0.5 * inc.acceleration() * (p.t_end * 1e-3).powi(2) * 1e3;
+    let s_scale = 0.5 * inc.acceleration() * (p.t_end_ms * 1e-3).powi(2) * 1e3;
     s.add(Observable::new("s", "mm", "distance travelled downhill").with_scale(s_scale));
     s.add(Observable::new("v", "m/s", "downhill speed").with_scale(v_scale));
     s.add(Observable::new("spin", "rad/s", "spin").with_scale(v_scale / a));
@@ -352,7 +358,7 @@ pub fn incline_series(p: &WallFrictionParams, name: &str, mu: f64) -> Result<Ser
     );
     let scene = incline_scene(p, mu, &inc);
     let r0 = scene.disks[0].pos;
-    let ts = times(p.t_end * 1e-3, p.samples);
+    let ts = times(p.t_end_ms * 1e-3, p.samples);
     let push = |s: &mut Series, src: Source, snap: &Snapshot| {
         let t_ms = snap.time * 1e3;
         let v = snap.vel[0].dot(d);
@@ -448,7 +454,7 @@ impl ComparisonScenario for WallFriction {
     const NAME: &'static str = "wall-friction";
     const ABOUT: &'static str =
         "a disk against a wall (mu_w, beta0_w) over impact angles, and rolling or sliding down an inclined wall";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(
         p: &WallFrictionParams,

@@ -67,8 +67,8 @@ pub struct CoolingParams {
     /// TC-model contact duration of the event-driven engine, s (0: off).
     /// Default 0: in a dilute gas no particle collides twice within any
     /// contact duration worth the name.
-    #[serde(rename = "t_c")]
-    pub t_c_s: f64,
+    #[serde(rename = "ed_t_c", alias = "t_c")]
+    pub ed_t_c_s: f64,
     /// Contact duration `t_c` of the DEM reference, s. Default 1e-5.
     #[serde(rename = "dem_t_c")]
     pub dem_t_c_s: f64,
@@ -93,7 +93,7 @@ impl Default for CoolingParams {
             relax_collisions: 5.0,
             t_end_ms: 60.0,
             sample_ms: 1.0,
-            t_c_s: 0.0,
+            ed_t_c_s: 0.0,
             dem_t_c_s: 1e-5,
             dem_dt_fraction: 50.0,
         }
@@ -127,8 +127,8 @@ impl ScenarioParams for CoolingParams {
                 ),
                 p(
                     "density",
-                    Unit::None,
-                    "material density, kg/m^3",
+                    Unit::KgPerM3,
+                    "material density",
                     F64(|p| &mut p.density_kg_m3, POSITIVE),
                 ),
             ],
@@ -183,11 +183,11 @@ impl ScenarioParams for CoolingParams {
                 ),
             ],
             vec![groups::ed_t_c(
-                "t_c",
                 "TC-model contact duration of the ED engine (0: off)",
                 false,
-                |p| &mut p.t_c_s,
-            )],
+                |p: &mut Self| &mut p.ed_t_c_s,
+            )
+            .formerly(&["t_c"])],
             groups::dem_contact(
                 DemRole::Piles,
                 |p| &mut p.dem_t_c_s,

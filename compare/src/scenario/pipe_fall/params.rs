@@ -10,7 +10,7 @@
 
 use crate::error::CompareError;
 use crate::params::groups::{self, material_fields, packing_fields, DemRole, EPS_ED, MU_BOUNDED};
-use crate::params::{Access, Param, Range, Unit};
+use crate::params::{param, Access, Param, Range, Unit};
 use crate::render::fig1::GreyScale;
 use scene::packing::{PipePacking, PHI0_MAX, PHI0_MIN};
 use scene::{Material, RoughWall};
@@ -170,7 +170,9 @@ pub struct PipeFallParams {
     /// End of the run after the bottom is removed, ms. Default 45.
     pub t_end_ms: f64,
     /// TC-model contact duration `t_c`, s (0: TC model off). Default 1e-8
-    /// (see `docs/pipe-fall.md`, "The TC model").
+    /// (see `docs/pipe-fall.md`, "The TC model"). Key `ed_t_c`, formerly
+    /// `t_c`.
+    #[serde(rename = "ed_t_c_s", alias = "t_c_s")]
     pub t_c_s: f64,
     /// Interval between samples of the observables, ms. Default 0.5.
     pub sample_ms: f64,
@@ -352,12 +354,7 @@ pub fn set_key<'a>(table: &[Param<PipeFallParams>], key: &'a str) -> &'a str {
 /// The `--set` table of the pipe-fall scenario.
 pub fn table() -> Vec<Param<PipeFallParams>> {
     use Access::*;
-    let p = |key, unit, help, access| Param {
-        key,
-        unit,
-        help,
-        access,
-    };
+    let p = param::<PipeFallParams>;
     [
         groups::packing(
             1_000_000,
@@ -379,11 +376,11 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
         ),
     ],
         vec![groups::ed_t_c(
-            "t_c",
             "TC-model contact duration (0: off)",
             false,
-            |p| &mut p.t_c_s,
-        )],
+            |p: &mut PipeFallParams| &mut p.t_c_s,
+        )
+        .formerly(&["t_c", "t_c_s"])],
         vec![
         p(
             "sample",

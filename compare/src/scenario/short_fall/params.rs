@@ -69,8 +69,8 @@ pub struct ShortFallParams {
     /// with `t_c = dem_t_c` the TC model makes the frequent collisions of
     /// the dense pile elastic and the pile dissipates about half as much
     /// (docs/validation-fall-cooling.md).
-    #[serde(rename = "t_c")]
-    pub t_c_s: f64,
+    #[serde(rename = "ed_t_c", alias = "t_c")]
+    pub ed_t_c_s: f64,
     /// Contact duration `t_c` of the DEM reference, s. Default 1e-5.
     #[serde(rename = "dem_t_c")]
     pub dem_t_c_s: f64,
@@ -103,7 +103,7 @@ impl Default for ShortFallParams {
             beta0_w: 0.5,
             t_end_ms: 10.0,
             sample_ms: 0.25,
-            t_c_s: 1e-8,
+            ed_t_c_s: 1e-8,
             dem_t_c_s: 1e-5,
             dem_dt_fraction: 50.0,
             slice_mm: 1.0,
@@ -146,11 +146,11 @@ impl ScenarioParams for ShortFallParams {
                 ),
             ],
             vec![groups::ed_t_c(
-                "t_c",
                 "TC-model contact duration of the ED engine (0: off)",
                 false,
-                |p| &mut p.t_c_s,
-            )],
+                |p: &mut Self| &mut p.ed_t_c_s,
+            )
+            .formerly(&["t_c"])],
             groups::dem_contact(
                 DemRole::Piles,
                 |p| &mut p.dem_t_c_s,
@@ -257,7 +257,7 @@ mod tests {
     fn params_toml_runs_again_as_a_scenario_file() {
         let p = ShortFallParams {
             runs: 3,
-            t_c_s: 0.0,
+            ed_t_c_s: 0.0,
             dem_t_c_s: 2e-6,
             width_mm: 7.0,
             ..ShortFallParams::default()
