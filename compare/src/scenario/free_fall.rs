@@ -101,7 +101,8 @@ impl ScenarioParams for FreeFallParams {
                     Unit::RadPerS,
                     "initial spin",
                     F64(|p| &mut p.spin0, Range::closed(-1e6, 1e6)),
-                ),
+                )
+                .formerly(&["w0"]),
                 p(
                     "t_end",
                     Unit::Ms,
