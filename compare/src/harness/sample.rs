@@ -8,6 +8,7 @@
 //! `time`, which is the x to use: the metrics interpolate the reference
 //! curve there ([`super::metrics`]).
 
+use super::series::Source;
 use crate::error::CompareError;
 use scene::{Scene, Snapshot};
 
@@ -53,6 +54,35 @@ pub fn sample_dem(
 pub fn times(t_end: f64, n: usize) -> Vec<f64> {
     let n = n.max(1);
     (0..=n).map(|k| t_end * k as f64 / n as f64).collect()
+}
+
+/// Samples `scene` at `times_s` in every engine: the event-driven one
+/// with `ed`, the DEM reference with `dem` in spring-dashpot mode and, if
+/// `native`, rapier's own solver with the same contact duration and step;
+/// `f` receives each sample with its source. Returns the event-driven
+/// engine's statistics.
+pub fn sample_engines(
+    scene: &Scene,
+    ed: ed::EdParams,
+    dem: dem::DemParams,
+    native: bool,
+    times_s: &[f64],
+    mut f: impl FnMut(Source, &Snapshot),
+) -> Result<ed::Stats, CompareError> {
+    let stats = sample_ed(scene, ed, times_s, &mut (), |s| f(Source::Ed, s))?;
+    let spring = dem::DemParams {
+        mode: dem::DemMode::SpringDashpot,
+        ..dem
+    };
+    sample_dem(scene, spring, times_s, &mut (), |s| f(Source::Dem, s))?;
+    if native {
+        let rapier = dem::DemParams {
+            mode: dem::DemMode::RapierNative,
+            ..dem
+        };
+        sample_dem(scene, rapier, times_s, &mut (), |s| f(Source::RapierNative, s))?;
+    }
+    Ok(stats)
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@
 
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::sample::{sample_dem, sample_ed, times};
+use crate::harness::sample::{sample_engines, times};
 use crate::harness::{Comparison, Observable, Series, Source};
 use crate::params::groups::{self, set_bool, DemRole};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
@@ -207,25 +207,14 @@ pub fn compute(p: &FreeFallParams) -> Result<Comparison, CompareError> {
         };
         push(&mut s, Source::Analytic, &snap);
     }
-    sample_ed(&scene, ed::EdParams::default(), &ts, &mut (), |snap| {
-        push(&mut s, Source::Ed, snap)
-    })?;
-    sample_dem(
+    sample_engines(
         &scene,
+        ed::EdParams::default(),
         p.dem(dem::DemMode::SpringDashpot),
+        p.native,
         &ts,
-        &mut (),
-        |snap| push(&mut s, Source::Dem, snap),
+        |src, snap| push(&mut s, src, snap),
     )?;
-    if p.native {
-        sample_dem(
-            &scene,
-            p.dem(dem::DemMode::RapierNative),
-            &ts,
-            &mut (),
-            |snap| push(&mut s, Source::RapierNative, snap),
-        )?;
-    }
     c.add_series(s);
     c.compare(Source::Ed, Source::Analytic)
         .compare(Source::Dem, Source::Analytic)

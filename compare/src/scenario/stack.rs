@@ -28,7 +28,7 @@
 
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::sample::{sample_dem, sample_ed, times};
+use crate::harness::sample::{sample_engines, times};
 use crate::harness::{Comparison, Observable, Series, Source};
 use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
@@ -294,25 +294,14 @@ pub fn compute(p: &StackParams) -> Result<Comparison, CompareError> {
         t_c: p.ed_t_c,
         ..ed::EdParams::default()
     };
-    let stats = sample_ed(&scene, ed_params, &ts, &mut (), |snap| {
-        push(&mut s, Source::Ed, snap)
-    })?;
-    sample_dem(
+    let stats = sample_engines(
         &scene,
+        ed_params,
         p.dem(dem::DemMode::SpringDashpot),
+        p.native,
         &ts,
-        &mut (),
-        |snap| push(&mut s, Source::Dem, snap),
+        |src, snap| push(&mut s, src, snap),
     )?;
-    if p.native {
-        sample_dem(
-            &scene,
-            p.dem(dem::DemMode::RapierNative),
-            &ts,
-            &mut (),
-            |snap| push(&mut s, Source::RapierNative, snap),
-        )?;
-    }
     c.add_series(s);
     c.compare(Source::Dem, Source::Analytic)
         .compare(Source::Dem, Source::Ed)
