@@ -80,7 +80,9 @@ pub fn sample_engines(
             mode: dem::DemMode::RapierNative,
             ..dem
         };
-        sample_dem(scene, rapier, times_s, &mut (), |s| f(Source::RapierNative, s))?;
+        sample_dem(scene, rapier, times_s, &mut (), |s| {
+            f(Source::RapierNative, s)
+        })?;
     }
     Ok(stats)
 }

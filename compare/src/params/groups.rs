@@ -1,7 +1,8 @@
 //! Parameter groups that several scenarios' `--set` tables share: the
 //! packing of a pipe, the collision materials, the DEM contact and the
 //! event-driven engine's numerics. A group gives its rows with the same
-//! keys, units, order, ranges and help text wherever it is used; a
+//! keys, units, order, ranges and help text wherever it is used (the
+//! materials' help says which contact: disk-disk, disk-wall, wall); a
 //! scenario composes its table from groups and its own rows, pointing each
 //! row at the field of its parameter struct that stores it.
 
@@ -198,7 +199,7 @@ pub fn dem_contact<P>(role: DemRole, t_c: F64Field<P>, dt_fraction: F64Field<P>)
             param(
                 "dem_t_c",
                 Unit::S,
-                "contact duration of the DEM reference",
+                "DEM contact duration",
                 F64(t_c, Range::left_open(0.0, 1.0)),
             ),
             param(
@@ -244,22 +245,18 @@ pub fn set_bool(slot: &mut bool, v: &str) -> Result<(), String> {
 /// The row `ed_t_c`, the event-driven engine's TC-model contact duration
 /// (docs/model.md section 4): `[0, 1]` s (0: off), or
 /// `(0, 1]` s where the scenario needs the TC model on.
-pub fn ed_t_c<P>(help: &'static str, required: bool, f: F64Field<P>) -> Param<P> {
+pub fn ed_t_c<P>(required: bool, f: F64Field<P>) -> Param<P> {
     let range = if required {
         Range::left_open(0.0, 1.0)
     } else {
         Range::closed(0.0, 1.0)
     };
+    let help = if required {
+        "TC-model contact duration of the ED engine"
+    } else {
+        "TC-model contact duration of the ED engine (0: off)"
+    };
     param("ed_t_c", Unit::S, help, Access::F64(f, range))
-}
-
-/// The rows `rows` with the first `helps.len()` help texts replaced (a
-/// scenario whose rows say more than the group's).
-pub fn with_helps<P>(mut rows: Vec<Param<P>>, helps: &[&'static str]) -> Vec<Param<P>> {
-    for (q, h) in rows.iter_mut().zip(helps) {
-        q.help = h;
-    }
-    rows
 }
 
 /// Positive numbers, unbounded.

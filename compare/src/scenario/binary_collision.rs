@@ -132,10 +132,7 @@ impl ScenarioParams for BinaryCollisionParams {
         use Access::*;
         let p = param::<Self>;
         [
-            groups::with_helps(
-                groups::material(Side::Single, EPS, MU, material_fields!(eps, mu, beta0)),
-                &["normal restitution eps", "Coulomb friction mu", "maximum tangential restitution beta0"],
-            ),
+            groups::material(Side::Single, EPS, MU, material_fields!(eps, mu, beta0)),
             vec![
             p(
                 "d1",

@@ -116,13 +116,10 @@ impl ScenarioParams for FreeFallParams {
                     Count(|p| &mut p.samples, 1, 100_000),
                 ),
             ],
-            groups::with_helps(
-                groups::dem_contact(
-                    DemRole::Impacts,
-                    |p| &mut p.dem_t_c_s,
-                    |p| &mut p.dem_dt_fraction,
-                ),
-                &["DEM contact duration (sets the step)"],
+            groups::dem_contact(
+                DemRole::Impacts,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
             ),
             vec![groups::native(|p, v| set_bool(&mut p.native, v))],
         ]

@@ -117,22 +117,12 @@ impl ScenarioParams for StackParams {
                     F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
                 ),
             ],
-            groups::with_helps(
-                groups::material(Side::Disk, EPS, MU, material_fields!(eps, mu, beta0)),
-                &["disk-disk normal restitution", "disk-disk friction"],
-            ),
-            groups::with_helps(
-                groups::material(
-                    Side::DiskWall,
-                    EPS,
-                    MU,
-                    material_fields!(eps_w, mu_w, beta0_w),
-                ),
-                &[
-                    "floor normal restitution",
-                    "floor friction",
-                    "floor maximum tangential restitution",
-                ],
+            groups::material(Side::Disk, EPS, MU, material_fields!(eps, mu, beta0)),
+            groups::material(
+                Side::DiskWall,
+                EPS,
+                MU,
+                material_fields!(eps_w, mu_w, beta0_w),
             ),
             vec![
                 p(
@@ -160,11 +150,7 @@ impl ScenarioParams for StackParams {
                 |p| &mut p.dem_dt_fraction,
             ),
             vec![
-                groups::ed_t_c(
-                    "TC-model contact duration of the event-driven engine",
-                    true,
-                    |p| &mut p.ed_t_c,
-                ),
+                groups::ed_t_c(true, |p| &mut p.ed_t_c),
                 groups::native(|p, v| set_bool(&mut p.native, v)),
             ],
         ]

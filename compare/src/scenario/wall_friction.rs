@@ -193,11 +193,7 @@ impl ScenarioParams for WallFrictionParams {
                 groups::gap_steps("DEM steps of free flight before an impact", |p| {
                     &mut p.gap_steps
                 }),
-                groups::ed_t_c(
-                    "TC-model contact duration of the event-driven engine (0: off)",
-                    false,
-                    |p| &mut p.ed_t_c,
-                ),
+                groups::ed_t_c(false, |p| &mut p.ed_t_c),
             ],
             vec![p(
                 "gap0",

@@ -182,12 +182,7 @@ impl ScenarioParams for CoolingParams {
                     F64(|p| &mut p.sample_ms, POSITIVE),
                 ),
             ],
-            vec![groups::ed_t_c(
-                "TC-model contact duration of the ED engine (0: off)",
-                false,
-                |p: &mut Self| &mut p.ed_t_c_s,
-            )
-            .formerly(&["t_c"])],
+            vec![groups::ed_t_c(false, |p: &mut Self| &mut p.ed_t_c_s).formerly(&["t_c"])],
             groups::dem_contact(
                 DemRole::Piles,
                 |p| &mut p.dem_t_c_s,

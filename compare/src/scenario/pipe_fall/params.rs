@@ -375,11 +375,7 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
             F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e6)),
         ),
     ],
-        vec![groups::ed_t_c(
-            "TC-model contact duration (0: off)",
-            false,
-            |p: &mut PipeFallParams| &mut p.t_c_s,
-        )
+        vec![groups::ed_t_c(false, |p: &mut PipeFallParams| &mut p.t_c_s)
         .formerly(&["t_c", "t_c_s"])],
         vec![
         p(
@@ -561,13 +557,7 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
             ),
         ),
     ],
-        groups::with_helps(
-            groups::dem_contact(DemRole::Piles, |p| &mut p.dem_t_c_s, |p| &mut p.dem_dt_fraction),
-            &[
-                "contact duration of the DEM's spring-dashpot law",
-                "DEM time steps per contact duration",
-            ],
-        ),
+        groups::dem_contact(DemRole::Piles, |p| &mut p.dem_t_c_s, |p| &mut p.dem_dt_fraction),
     ]
     .into_iter()
     .flatten()
