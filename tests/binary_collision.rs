@@ -6,6 +6,7 @@
 
 use compare::harness::{Comparison, Curve, MetricKind, Source};
 use compare::scenario::binary_collision::{compute, BinaryCollisionParams};
+use scene::Material;
 
 fn curve<'a>(c: &'a Comparison, obs: &str, src: Source) -> &'a Curve {
     c.series("sweep")
@@ -67,7 +68,7 @@ fn dem_eps_is_its_normal_error_plus_the_turn_of_the_normal() {
             // of about tan(psi) times that angle (measured 0.0355 against
             // 0.0392 at 85 deg for equal disks, 0.0240 against 0.0263 for
             // a_2 = 2 a_1).
-            let bound = 2e-4 + p.v_n * tan * tan * p.t_c / a_sum;
+            let bound = 2e-4 + p.v_n * tan * tan * p.dem_t_c_s / a_sum;
             assert!(
                 (e_dem - e_ed).abs() <= bound,
                 "{name}: psi {psi}: DEM eps {e_dem} vs {e_ed}, bound {bound:e}"
@@ -84,7 +85,7 @@ fn dem_beta_sticks_near_beta0_and_slides_near_walton() {
             curve(&c, "beta", Source::Dem),
             curve(&c, "beta", Source::Ed),
         );
-        let stick = (p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0))
+        let stick = (Material::new(p.eps, p.mu, p.beta0).stick_tan_psi())
             .atan()
             .to_degrees();
         for ((&psi, &b_dem), &b_ed) in dem.x.iter().zip(&dem.y).zip(&ed.y) {
@@ -131,7 +132,7 @@ fn the_normal_turn_shrinks_with_t_c() {
     // a ratio of 9.8; the normal error of 4e-5 is the floor).
     let at = |t_c: f64| {
         let p = BinaryCollisionParams {
-            t_c,
+            dem_t_c_s: t_c,
             native: false,
             ..BinaryCollisionParams::default()
         };
@@ -184,7 +185,7 @@ fn stick_bound_holds_over_onset_phases() {
 fn converge_separates_the_normal_turn_from_the_documented_floor() {
     // compare converge binary-collision --tc 1e-5,1e-6,1e-7,1e-8
     // --set native=false (docs/dem.md, "Tangential mapping"; 0.2 s).
-    use compare::harness::Convergence;
+    use compare::converge::Convergence;
     let s = compare::scenario::find("binary-collision").unwrap();
     let out = std::env::temp_dir().join(format!("bc-converge-{}", std::process::id()));
     let set = vec![("native".to_string(), "false".to_string())];

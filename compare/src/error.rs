@@ -70,7 +70,7 @@ pub enum CompareError {
     Packing(#[from] scene::packing::PackingError),
     /// The event-driven engine stopped because the event rate ran away
     /// (inelastic collapse, docs/model.md section 4).
-    #[error("the run collapsed (t_c = {t_c} s): {source}; rerun with --set t_c={suggest:e} {}", collapse_hint(*.t_c))]
+    #[error("the run collapsed (t_c = {t_c} s): {source}; rerun with --set ed_t_c={suggest:e} {}", collapse_hint(*.t_c))]
     Collapse {
         /// The TC-model contact duration the run had, s.
         t_c: f64,
@@ -177,6 +177,20 @@ impl CompareError {
         Self::Io {
             path: path.to_path_buf(),
             source,
+        }
+    }
+
+    /// Wraps an event-driven engine error: an inelastic collapse becomes
+    /// [`CompareError::Collapse`] suggesting ten times the run's TC contact
+    /// duration `t_c` (s), or `fallback` (s) if the TC model was off.
+    pub fn from_ed(e: ed::EdError, t_c: f64, fallback: f64) -> Self {
+        match e {
+            ed::EdError::InelasticCollapse { .. } => Self::Collapse {
+                t_c,
+                suggest: if t_c > 0.0 { 10.0 * t_c } else { fallback },
+                source: e,
+            },
+            e => Self::Engine(e),
         }
     }
 

@@ -167,20 +167,11 @@ pub(crate) fn check_material(
     owner: impl Fn() -> String,
     m: &scene::Material,
 ) -> Result<(), EdError> {
-    let bad = |param, value, expected| EdError::Material {
+    // The ranges are the material's own (scene's Material::check).
+    m.check().map_err(|f| EdError::Material {
         owner: owner(),
-        param,
-        value,
-        expected,
-    };
-    if !(0.0..=1.0).contains(&m.eps) {
-        return Err(bad("eps", m.eps, "0 <= eps <= 1"));
-    }
-    if !(m.mu >= 0.0 && m.mu.is_finite()) {
-        return Err(bad("mu", m.mu, "a finite mu >= 0"));
-    }
-    if !(-1.0..=1.0).contains(&m.beta0) {
-        return Err(bad("beta0", m.beta0, "-1 <= beta0 <= 1"));
-    }
-    Ok(())
+        param: f.param,
+        value: f.value,
+        expected: f.expected,
+    })
 }

@@ -167,22 +167,13 @@ pub(crate) fn validate_material(
     finite(|| format!("{} eps", owner()), m.eps)?;
     finite(|| format!("{} mu", owner()), m.mu)?;
     finite(|| format!("{} beta0", owner()), m.beta0)?;
-    let range = |param, value, expected| SceneError::MaterialRange {
+    // The ranges are the material's own (Material::check).
+    m.check().map_err(|f| SceneError::MaterialRange {
         owner: owner(),
-        param,
-        value,
-        expected,
-    };
-    if !(0.0..=1.0).contains(&m.eps) {
-        return Err(range("eps", m.eps, "0 <= eps <= 1"));
-    }
-    if m.mu < 0.0 {
-        return Err(range("mu", m.mu, "mu >= 0"));
-    }
-    if !(-1.0..=1.0).contains(&m.beta0) {
-        return Err(range("beta0", m.beta0, "-1 <= beta0 <= 1"));
-    }
-    Ok(())
+        param: f.param,
+        value: f.value,
+        expected: f.expected,
+    })
 }
 
 pub(crate) fn validate(scene: &Scene) -> Result<(), SceneError> {

@@ -501,7 +501,7 @@ fn bad_parameters_name_the_key_value_and_range() {
         (PipePacking { outflow_depth_m: 0.0, ..d() }, "packing parameter outflow_depth_m = 0 is out of range, expected a finite outflow_depth_m > 0".into()),
         (PipePacking { headroom_m: f64::INFINITY, ..d() }, "packing parameter headroom_m = inf is out of range, expected a finite headroom_m >= 0".into()),
         (PipePacking { disk_material: Material::new(1.5, 0.5, 0.5), ..d() }, "packing parameter disk_material: eps = 1.5 is out of range, expected 0 <= eps <= 1".into()),
-        (PipePacking { wall_material: Material::new(0.99, -1.0, 0.5), ..d() }, "packing parameter wall_material: mu = -1 is out of range, expected mu >= 0".into()),
+        (PipePacking { wall_material: Material::new(0.99, -1.0, 0.5), ..d() }, "packing parameter wall_material: mu = -1 is out of range, expected a finite mu >= 0".into()),
         (PipePacking { bottom_material: Material::new(0.99, 10.0, 2.0), ..d() }, "packing parameter bottom_material: beta0 = 2 is out of range, expected -1 <= beta0 <= 1".into()),
     ];
     for (p, expected) in cases {

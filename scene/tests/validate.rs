@@ -98,7 +98,7 @@ fn negative_friction() {
     let (_, msg) = err(&s);
     assert_eq!(
         msg,
-        "disk-disk material: mu = -0.5 is out of range, expected mu >= 0"
+        "disk-disk material: mu = -0.5 is out of range, expected a finite mu >= 0"
     );
 }
 

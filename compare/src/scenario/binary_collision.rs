@@ -24,9 +24,10 @@
 
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::impact::{Impact, Partner, Rebound};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
+use crate::harness::Comparison;
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -60,9 +61,11 @@ pub struct BinaryCollisionParams {
     /// Number of impact angles (0 to `psi_max`). Default 18 (every 5 deg).
     pub n_psi: usize,
     /// DEM contact duration `t_c`, s. Default 1e-5 (the DEM's default).
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// DEM steps of free flight before the disks touch. Default 3.25 (the
     /// onset falls inside a step, as in a many-disk run).
     pub gap_steps: f64,
@@ -115,8 +118,8 @@ impl Default for BinaryCollisionParams {
             w2: 0.0,
             psi_max: 85.0,
             n_psi: 18,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             gap_steps: 3.25,
             native: true,
             tangential_mapping: Mapping::Release,
@@ -124,47 +127,13 @@ impl Default for BinaryCollisionParams {
     }
 }
 
-/// A `true`/`false` parameter.
-pub(crate) fn set_bool(slot: &mut bool, v: &str) -> Result<(), String> {
-    match v {
-        "true" => *slot = true,
-        "false" => *slot = false,
-        _ => return Err("expected true or false".into()),
-    }
-    Ok(())
-}
-
-const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
-
-/// Material ranges shared by the impact scenarios: `eps` in (0, 1] (the
-/// DEM's dashpot is infinite at 0), `mu >= 0`, `beta0` in [-1, 1].
-pub(crate) const EPS: Range = Range::left_open(0.0, 1.0);
-pub(crate) const MU: Range = Range::closed(0.0, f64::INFINITY);
-pub(crate) const BETA0: Range = Range::closed(-1.0, 1.0);
-
 impl ScenarioParams for BinaryCollisionParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "eps",
-                Unit::None,
-                "normal restitution eps",
-                F64(|p| &mut p.eps, EPS),
-            ),
-            p(
-                "mu",
-                Unit::None,
-                "Coulomb friction mu",
-                F64(|p| &mut p.mu, MU),
-            ),
-            p(
-                "beta0",
-                Unit::None,
-                "maximum tangential restitution beta0",
-                F64(|p| &mut p.beta0, BETA0),
-            ),
+        [
+            groups::material(Side::Single, EPS, MU, material_fields!(eps, mu, beta0)),
+            vec![
             p(
                 "d1",
                 Unit::Mm,
@@ -213,30 +182,13 @@ impl ScenarioParams for BinaryCollisionParams {
                 "number of impact angles from 0 to psi_max",
                 Count(|p| &mut p.n_psi, 1, 1000),
             ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "gap_steps",
-                Unit::None,
-                "DEM steps of free flight before the touch",
-                F64(|p| &mut p.gap_steps, Range::closed(0.0, 1e3)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+        ],
+            groups::dem_contact(DemRole::Impacts, |p| &mut p.dem_t_c_s, |p| &mut p.dem_dt_fraction),
+            vec![
+                groups::gap_steps("DEM steps of free flight before the touch", |p| &mut p.gap_steps),
+                groups::native(|p, v| set_bool(&mut p.native, v)),
+            ],
+            vec![
             p(
                 "tangential_mapping",
                 Unit::None,
@@ -249,7 +201,11 @@ impl ScenarioParams for BinaryCollisionParams {
                     vec!["release", "half-period"],
                 ),
             ),
+        ],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 
@@ -284,111 +240,13 @@ impl BinaryCollisionParams {
     /// The DEM parameters of a mode.
     pub fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             mode,
             tangential_mapping: self.tangential_mapping.dem(),
             ..dem::DemParams::default()
         }
     }
-}
-
-/// The observables of an impact sweep, with their relative-error scales:
-/// `beta` against 1 (its range is [-1, 1] and it crosses 0), spins against
-/// `v_n / a_1` (the spin a contact speed `v_n` gives), angles against 1 deg,
-/// and `vt1` against `v_n`.
-pub fn impact_observables(pair: bool, spin_scale: f64, v_scale: f64) -> Vec<Observable> {
-    let mut v = vec![
-        Observable::new("eps", "", "effective normal restitution -v_n'/v_n"),
-        Observable::new("beta", "", "effective tangential restitution -v_t'/v_t").with_scale(1.0),
-        Observable::new("spin1", "rad/s", "spin of disk 1 after the impact").with_scale(spin_scale),
-    ];
-    if pair {
-        v.push(
-            Observable::new("spin2", "rad/s", "spin of disk 2 after the impact")
-                .with_scale(spin_scale),
-        );
-    }
-    v.push(
-        Observable::new(
-            "vt1",
-            "m/s",
-            "tangential velocity of disk 1's centre after the impact, along t = (-1, 0)",
-        )
-        .with_scale(v_scale),
-    );
-    v.push(
-        Observable::new(
-            "rebound_angle",
-            "deg",
-            "angle of the contact-point velocity after the impact to the normal",
-        )
-        .with_scale(1.0),
-    );
-    v
-}
-
-/// Adds one rebound at `x` to the observables of [`impact_observables`].
-pub fn push_rebound(series: &mut Series, source: Source, x: f64, r: &Rebound) {
-    let values = [
-        ("eps", r.eps),
-        ("beta", r.beta),
-        ("spin1", r.spin1),
-        ("spin2", r.spin2),
-        ("rebound_angle", r.angle_deg),
-        ("vt1", -r.vel1.x),
-    ];
-    for (name, y) in values {
-        if let Some(o) = series.observable_mut(name) {
-            o.push(source, x, y);
-        }
-    }
-}
-
-/// Runs `impact(x)` for each x in ED, DEM, optionally rapier-native and
-/// Walton into a series of [`impact_observables`].
-#[allow(clippy::too_many_arguments)]
-pub fn impact_series(
-    name: &str,
-    about: &str,
-    x_name: &str,
-    x_unit: &str,
-    xs: &[f64],
-    impact: impl Fn(f64) -> Impact,
-    dem_params: dem::DemParams,
-    gap_steps: f64,
-    native: bool,
-) -> Result<Series, CompareError> {
-    let first = impact(xs.first().copied().unwrap_or(0.0));
-    let pair = matches!(first.partner, Partner::Disk { .. });
-    let mut s = Series::new(name, about, x_name, x_unit);
-    for o in impact_observables(pair, first.v_n / first.radius, first.v_n) {
-        s.add(o);
-    }
-    let t_touch = gap_steps * dem_params.dt();
-    for &x in xs {
-        let imp = impact(x);
-        push_rebound(&mut s, Source::Ed, x, &imp.run_ed(t_touch)?);
-        push_rebound(&mut s, Source::Dem, x, &imp.run_dem(dem_params, gap_steps)?);
-        if native {
-            let p = dem::DemParams {
-                mode: dem::DemMode::RapierNative,
-                ..dem_params
-            };
-            push_rebound(&mut s, Source::RapierNative, x, &imp.run_dem(p, gap_steps)?);
-        }
-        push_rebound(&mut s, Source::Analytic, x, &imp.walton());
-    }
-    Ok(s)
-}
-
-/// The metric pairs of an impact sweep: DEM and rapier-native against ED,
-/// ED against Walton's closed form (DEM against Walton would repeat DEM
-/// against ED, since ED applies Walton's rule).
-pub fn standard_metrics(c: &mut Comparison) {
-    c.compare(Source::Dem, Source::Ed)
-        .compare(Source::RapierNative, Source::Ed)
-        .compare(Source::Ed, Source::Analytic);
 }
 
 /// The binary-collision sweep, without writing anything.
@@ -408,13 +266,13 @@ pub fn compute(p: &BinaryCollisionParams) -> Result<Comparison, CompareError> {
     )?;
     c.add_series(s);
     standard_metrics(&mut c);
-    let tan_stick = p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0);
+    let tan_stick = Material::new(p.eps, p.mu, p.beta0).stick_tan_psi();
     c.text.push(format!(
         "Walton: sticking up to psi = {:.2} deg (tan psi = mu (1 + eps) 3 / (1 + beta0) = {:.4}); DEM t_c = {:e} s, {} steps per contact",
         tan_stick.atan().to_degrees(),
         tan_stick,
-        p.t_c,
-        p.dt_fraction
+        p.dem_t_c_s,
+        p.dem_dt_fraction
     ));
     c.wall_s = started.elapsed().as_secs_f64();
     Ok(c)
@@ -429,7 +287,7 @@ impl ComparisonScenario for BinaryCollision {
     const NAME: &'static str = "binary-collision";
     const ABOUT: &'static str =
         "two disks over impact angles 0-85 deg: eps, beta, spins, rebound angle; ED, DEM, rapier-native, Walton";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(
         p: &BinaryCollisionParams,

@@ -31,12 +31,12 @@
 //! Walton's sticking limit for glass is `tan psi = mu (1 + eps) 3 /
 //! (1 + beta0) = 0.3776` (20.7 deg).
 
-use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, EPS, MU};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::impact::{Impact, Partner};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
+use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -67,9 +67,11 @@ pub struct ChungOoiParams {
     /// Points per sweep. Default 12.
     pub points: usize,
     /// DEM contact duration `t_c`, s. Default 1e-5.
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// DEM steps of free flight before the touch. Default 3.25.
     pub gap_steps: f64,
     /// Also run rapier's own solver. Default true.
@@ -88,95 +90,73 @@ impl Default for ChungOoiParams {
             w_max: 400.0,
             psi_pair: 30.0,
             points: 12,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             gap_steps: 3.25,
             native: true,
         }
     }
 }
 
-const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
-
 impl ScenarioParams for ChungOoiParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "eps",
-                Unit::None,
-                "normal restitution",
-                F64(|p| &mut p.eps, EPS),
+        [
+            groups::material(Side::Single, EPS, MU, material_fields!(eps, mu, beta0)),
+            vec![
+                p(
+                    "d",
+                    Unit::Mm,
+                    "diameter of disk 1",
+                    F64(|p| &mut p.d, POSITIVE),
+                ),
+                p(
+                    "density",
+                    Unit::KgPerM3,
+                    "density",
+                    F64(|p| &mut p.density, POSITIVE),
+                ),
+                p(
+                    "v",
+                    Unit::MPerS,
+                    "impact speed (normal speed of the normal and tangential cases)",
+                    F64(|p| &mut p.v, POSITIVE),
+                ),
+                p(
+                    "w_max",
+                    Unit::RadPerS,
+                    "largest spin of the spin cases",
+                    F64(|p| &mut p.w_max, Range::left_open(0.0, 1e6)),
+                ),
+                p(
+                    "psi_pair",
+                    Unit::Deg,
+                    "impact angle of the size_pair case",
+                    F64(|p| &mut p.psi_pair, Range::closed(0.0, 89.0)),
+                ),
+                p(
+                    "points",
+                    Unit::None,
+                    "points per sweep",
+                    Count(|p| &mut p.points, 2, 1000),
+                ),
+            ],
+            groups::dem_contact(
+                DemRole::Impacts,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
             ),
-            p("mu", Unit::None, "Coulomb friction", F64(|p| &mut p.mu, MU)),
-            p(
-                "beta0",
-                Unit::None,
-                "maximum tangential restitution",
-                F64(|p| &mut p.beta0, BETA0),
-            ),
-            p(
-                "d",
-                Unit::Mm,
-                "diameter of disk 1",
-                F64(|p| &mut p.d, POSITIVE),
-            ),
-            p(
-                "density",
-                Unit::KgPerM3,
-                "density",
-                F64(|p| &mut p.density, POSITIVE),
-            ),
-            p(
-                "v",
-                Unit::MPerS,
-                "impact speed (normal speed of the normal and tangential cases)",
-                F64(|p| &mut p.v, POSITIVE),
-            ),
-            p(
-                "w_max",
-                Unit::RadPerS,
-                "largest spin of the spin cases",
-                F64(|p| &mut p.w_max, Range::left_open(0.0, 1e6)),
-            ),
-            p(
-                "psi_pair",
-                Unit::Deg,
-                "impact angle of the size_pair case",
-                F64(|p| &mut p.psi_pair, Range::closed(0.0, 89.0)),
-            ),
-            p(
-                "points",
-                Unit::None,
-                "points per sweep",
-                Count(|p| &mut p.points, 2, 1000),
-            ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "gap_steps",
-                Unit::None,
-                "DEM steps of free flight before the touch",
-                F64(|p| &mut p.gap_steps, Range::closed(0.0, 1e3)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+            vec![
+                groups::gap_steps("DEM steps of free flight before the touch", |p| {
+                    &mut p.gap_steps
+                }),
+                groups::native(|p, v| set_bool(&mut p.native, v)),
+            ],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 
@@ -191,8 +171,8 @@ impl ChungOoiParams {
 
     fn dem(&self) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             ..dem::DemParams::default()
         }
     }
@@ -236,8 +216,7 @@ impl ChungOoiParams {
 /// The linear spring-dashpot's largest overlap for approach speed `v_n`,
 /// contact duration `t_c` and restitution `eps` (module docs), m.
 pub fn max_overlap(v_n: f64, t_c: f64, eps: f64) -> f64 {
-    let w = std::f64::consts::PI / t_c;
-    let eta = -eps.ln() / t_c;
+    let (w, eta) = dem::law::normal_oscillator(eps, t_c);
     let t_star = if eta > 0.0 {
         (w / eta).atan() / w
     } else {
@@ -292,8 +271,12 @@ fn normal_series(
             dur.push(src, v_n, r.duration * 1e6);
             ovl.push(src, v_n, r.max_overlap * 1e9);
         }
-        dur.push(Source::Analytic, v_n, p.t_c * 1e6);
-        ovl.push(Source::Analytic, v_n, max_overlap(v_n, p.t_c, p.eps) * 1e9);
+        dur.push(Source::Analytic, v_n, p.dem_t_c_s * 1e6);
+        ovl.push(
+            Source::Analytic,
+            v_n,
+            max_overlap(v_n, p.dem_t_c_s, p.eps) * 1e9,
+        );
     }
     s.add(dur);
     s.add(ovl);
@@ -432,12 +415,12 @@ pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
             && m.reference == Source::Analytic
             && has_ed.contains(&(m.series.clone(), m.observable.clone())))
     });
-    let tan_stick = p.mu * (1.0 + p.eps) * 3.0 / (1.0 + p.beta0);
+    let tan_stick = Material::new(p.eps, p.mu, p.beta0).stick_tan_psi();
     c.text.push(format!(
         "Walton: sticking up to psi = {:.2} deg (tan psi = {:.4}); DEM t_c = {:e} s",
         tan_stick.atan().to_degrees(),
         tan_stick,
-        p.t_c
+        p.dem_t_c_s
     ));
     c.wall_s = started.elapsed().as_secs_f64();
     Ok(c)
@@ -452,7 +435,7 @@ impl ComparisonScenario for ChungOoi {
     const NAME: &'static str = "chung-ooi";
     const ABOUT: &'static str =
         "Chung & Ooi's eight particle-impact benchmarks with glass disks: ED, DEM, rapier-native, Walton";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(p: &ChungOoiParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
         compute(p)

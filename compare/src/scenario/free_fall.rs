@@ -16,12 +16,12 @@
 //! Observables against time (ms): the displacement `x - x0`, `y - y0`
 //! (mm), the vertical velocity and the spin.
 
-use super::binary_collision::set_bool;
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::sample::{sample_dem, sample_ed, times};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::sample::{sample_engines, times};
+use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, set_bool, DemRole};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Rect, Scene, Snapshot, Vec2};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -37,15 +37,19 @@ pub struct FreeFallParams {
     /// Initial vertical velocity, m/s. Default 0.1 (upwards).
     pub vy0: f64,
     /// Initial spin, rad/s. Default 10.
-    pub w0: f64,
+    #[serde(alias = "w0")]
+    pub spin0: f64,
     /// Duration, ms. Default 40.
-    pub t_end: f64,
+    #[serde(rename = "t_end")]
+    pub t_end_ms: f64,
     /// Samples (plus the initial state). Default 40.
     pub samples: usize,
     /// DEM contact duration `t_c` (it sets the step), s. Default 1e-5.
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// Also run rapier's own solver. Default true.
     pub native: bool,
 }
@@ -56,11 +60,11 @@ impl Default for FreeFallParams {
             d: 1.0,
             vx0: 0.05,
             vy0: 0.1,
-            w0: 10.0,
-            t_end: 40.0,
+            spin0: 10.0,
+            t_end_ms: 40.0,
             samples: 40,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             native: true,
         }
     }
@@ -72,83 +76,77 @@ impl ScenarioParams for FreeFallParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "d",
-                Unit::Mm,
-                "disk diameter",
-                F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+        [
+            vec![
+                p(
+                    "d",
+                    Unit::Mm,
+                    "disk diameter",
+                    F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+                ),
+                p(
+                    "vx0",
+                    Unit::MPerS,
+                    "initial horizontal velocity",
+                    F64(|p| &mut p.vx0, SPEED),
+                ),
+                p(
+                    "vy0",
+                    Unit::MPerS,
+                    "initial vertical velocity",
+                    F64(|p| &mut p.vy0, SPEED),
+                ),
+                p(
+                    "spin0",
+                    Unit::RadPerS,
+                    "initial spin",
+                    F64(|p| &mut p.spin0, Range::closed(-1e6, 1e6)),
+                )
+                .formerly(&["w0"]),
+                p(
+                    "t_end",
+                    Unit::Ms,
+                    "duration",
+                    F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
+                ),
+                p(
+                    "samples",
+                    Unit::None,
+                    "samples",
+                    Count(|p| &mut p.samples, 1, 100_000),
+                ),
+            ],
+            groups::dem_contact(
+                DemRole::Impacts,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
             ),
-            p(
-                "vx0",
-                Unit::MPerS,
-                "initial horizontal velocity",
-                F64(|p| &mut p.vx0, SPEED),
-            ),
-            p(
-                "vy0",
-                Unit::MPerS,
-                "initial vertical velocity",
-                F64(|p| &mut p.vy0, SPEED),
-            ),
-            p(
-                "w0",
-                Unit::RadPerS,
-                "initial spin",
-                F64(|p| &mut p.w0, Range::closed(-1e6, 1e6)),
-            ),
-            p(
-                "t_end",
-                Unit::Ms,
-                "duration",
-                F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
-            ),
-            p(
-                "samples",
-                Unit::None,
-                "samples",
-                Count(|p| &mut p.samples, 1, 100_000),
-            ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration (sets the step)",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+            vec![groups::native(|p, v| set_bool(&mut p.native, v))],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 
 impl FreeFallParams {
     /// The scene: one disk at the origin in a domain the flight stays in.
     pub fn scene(&self) -> Scene {
-        let t = self.t_end * 1e-3;
+        let t = self.t_end_ms * 1e-3;
         let reach = self.vx0.abs().max(self.vy0.abs()) * t + scene::G_STANDARD * t * t + 0.01;
         let mut s = Scene::new(Rect::new(Vec2::splat(-reach), Vec2::splat(reach)));
         s.add_disk(
             Disk::with_density(Vec2::ZERO, 0.5e-3 * self.d, scene::GLASS_DENSITY)
                 .with_vel(Vec2::new(self.vx0, self.vy0))
-                .with_spin(self.w0),
+                .with_spin(self.spin0),
         );
         s
     }
 
     fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             mode,
             ..dem::DemParams::default()
         }
@@ -162,7 +160,7 @@ pub fn compute(p: &FreeFallParams) -> Result<Comparison, CompareError> {
     let scene = p.scene();
     let g = scene.gravity;
     let (v0, w0) = (scene.disks[0].vel, scene.disks[0].spin);
-    let t_end = p.t_end * 1e-3;
+    let t_end = p.t_end_ms * 1e-3;
     // Relative errors against the largest closed-form magnitude where the
     // value itself is smaller (x, y and v_y start at or cross 0).
     let peak = |f: &dyn Fn(f64) -> f64| {
@@ -206,25 +204,14 @@ pub fn compute(p: &FreeFallParams) -> Result<Comparison, CompareError> {
         };
         push(&mut s, Source::Analytic, &snap);
     }
-    sample_ed(&scene, ed::EdParams::default(), &ts, &mut (), |snap| {
-        push(&mut s, Source::Ed, snap)
-    })?;
-    sample_dem(
+    sample_engines(
         &scene,
+        ed::EdParams::default(),
         p.dem(dem::DemMode::SpringDashpot),
+        p.native,
         &ts,
-        &mut (),
-        |snap| push(&mut s, Source::Dem, snap),
+        |src, snap| push(&mut s, src, snap),
     )?;
-    if p.native {
-        sample_dem(
-            &scene,
-            p.dem(dem::DemMode::RapierNative),
-            &ts,
-            &mut (),
-            |snap| push(&mut s, Source::RapierNative, snap),
-        )?;
-    }
     c.add_series(s);
     c.compare(Source::Ed, Source::Analytic)
         .compare(Source::Dem, Source::Analytic)
@@ -264,7 +251,7 @@ impl ComparisonScenario for FreeFall {
     const NAME: &'static str = "free-fall";
     const ABOUT: &'static str =
         "sanity: a disk thrown under gravity against r0 + v0 t + g t^2/2 in every engine";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(p: &FreeFallParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
         compute(p)

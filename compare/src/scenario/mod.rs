@@ -14,6 +14,7 @@
 pub mod binary_collision;
 pub mod chung_ooi;
 pub mod cooling;
+pub mod ensemble;
 pub mod free_fall;
 pub mod pipe_fall;
 pub mod short_fall;
@@ -21,7 +22,10 @@ pub mod stack;
 pub mod wall_friction;
 
 use crate::error::CompareError;
-use crate::harness::{Comparison, ScenarioParams};
+use crate::harness::Comparison;
+pub use crate::harness::Summary;
+pub use crate::params::ParamInfo;
+use crate::params::ScenarioParams;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -60,32 +64,23 @@ impl Steps<'_> {
     }
 }
 
-/// One line of a scenario's parameter listing.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ParamInfo {
-    /// The `--set` key.
-    pub key: &'static str,
-    /// Unit of plain numbers ("" if none).
-    pub unit: &'static str,
-    /// The default value, as text.
-    pub default: String,
-    /// What is allowed.
-    pub expected: String,
-    /// Meaning.
-    pub help: &'static str,
+/// What a scenario's run can do besides writing its outputs: the `run`
+/// flags that need it are refused for a scenario without it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Capabilities {
+    /// Writes frames of its samples (`--vtk`, `--dump`).
+    pub frames: bool,
+    /// Writes checkpoints and resumes from them (`--checkpoint-every`,
+    /// `--stop-after-checkpoint`, `compare resume`).
+    pub checkpoints: bool,
 }
 
-/// What a run reports at the end: named values (one row of a sweep's
-/// summary table, always the same names in the same order for a scenario)
-/// and a few lines for people.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Summary {
-    /// `(name, value)` pairs; deterministic for given parameters.
-    pub fields: Vec<(String, String)>,
-    /// Human-readable lines (may include wall time).
-    pub text: Vec<String>,
-    /// Wall time of the run, s.
-    pub wall_s: f64,
+impl Capabilities {
+    /// Frames and checkpoints.
+    pub const ALL: Capabilities = Capabilities {
+        frames: true,
+        checkpoints: true,
+    };
 }
 
 /// A named experiment.
@@ -130,6 +125,12 @@ pub trait Scenario: Sync {
     /// no DEM run.
     fn dem_t_c_key(&self) -> Option<&'static str> {
         None
+    }
+
+    /// What the run can do besides writing its outputs; nothing by
+    /// default.
+    fn capabilities(&self) -> Capabilities {
+        Capabilities::default()
     }
 
     /// Settings `compare converge` applies before the user's (a scenario

@@ -112,6 +112,10 @@ impl Scenario for PipeFall {
         "the seed paper's Fig. 1: a dense packing of disks falling in a vertical pipe (activity, cracks, spin order)"
     }
 
+    fn capabilities(&self) -> super::Capabilities {
+        super::Capabilities::ALL
+    }
+
     fn params(&self) -> Vec<ParamInfo> {
         let mut d = PipeFallParams::default();
         params::table()

@@ -26,12 +26,12 @@
 //! disk from the touching column (nm, analytic: the static overlaps) and
 //! the kinetic energy (J/m, analytic: 0 at rest).
 
-use super::binary_collision::{set_bool, BETA0, EPS, MU};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::sample::{sample_dem, sample_ed, times};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::sample::{sample_engines, times};
+use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -59,13 +59,16 @@ pub struct StackParams {
     /// Initial gaps, in diameters. Default 1e-6.
     pub gap0: f64,
     /// Duration, ms. Default 10.
-    pub t_end: f64,
+    #[serde(rename = "t_end")]
+    pub t_end_ms: f64,
     /// Samples (plus the initial state). Default 50.
     pub samples: usize,
     /// DEM contact duration `t_c`, s. Default 1e-5.
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// TC-model contact duration of the event-driven engine, s. Default
     /// 1e-6.
     pub ed_t_c: f64,
@@ -85,10 +88,10 @@ impl Default for StackParams {
             mu_w: 0.5,
             beta0_w: 0.5,
             gap0: 1e-6,
-            t_end: 10.0,
+            t_end_ms: 10.0,
             samples: 50,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             ed_t_c: 1e-6,
             native: true,
         }
@@ -99,98 +102,61 @@ impl ScenarioParams for StackParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "n",
-                Unit::None,
-                "number of disks",
-                Count(|p| &mut p.n, 1, 1000),
+        [
+            vec![
+                p(
+                    "n",
+                    Unit::None,
+                    "number of disks",
+                    Count(|p| &mut p.n, 1, 1000),
+                ),
+                p(
+                    "d",
+                    Unit::Mm,
+                    "disk diameter",
+                    F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+                ),
+            ],
+            groups::material(Side::Disk, EPS, MU, material_fields!(eps, mu, beta0)),
+            groups::material(
+                Side::DiskWall,
+                EPS,
+                MU,
+                material_fields!(eps_w, mu_w, beta0_w),
             ),
-            p(
-                "d",
-                Unit::Mm,
-                "disk diameter",
-                F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+            vec![
+                p(
+                    "gap0",
+                    Unit::None,
+                    "initial gaps, in diameters",
+                    F64(|p| &mut p.gap0, Range::left_open(0.0, 1.0)),
+                ),
+                p(
+                    "t_end",
+                    Unit::Ms,
+                    "duration",
+                    F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
+                ),
+                p(
+                    "samples",
+                    Unit::None,
+                    "samples",
+                    Count(|p| &mut p.samples, 1, 100_000),
+                ),
+            ],
+            groups::dem_contact(
+                DemRole::Impacts,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
             ),
-            p(
-                "eps",
-                Unit::None,
-                "disk-disk normal restitution",
-                F64(|p| &mut p.eps, EPS),
-            ),
-            p(
-                "mu",
-                Unit::None,
-                "disk-disk friction",
-                F64(|p| &mut p.mu, MU),
-            ),
-            p(
-                "beta0",
-                Unit::None,
-                "disk-disk maximum tangential restitution",
-                F64(|p| &mut p.beta0, BETA0),
-            ),
-            p(
-                "eps_w",
-                Unit::None,
-                "floor normal restitution",
-                F64(|p| &mut p.eps_w, EPS),
-            ),
-            p(
-                "mu_w",
-                Unit::None,
-                "floor friction",
-                F64(|p| &mut p.mu_w, MU),
-            ),
-            p(
-                "beta0_w",
-                Unit::None,
-                "floor maximum tangential restitution",
-                F64(|p| &mut p.beta0_w, BETA0),
-            ),
-            p(
-                "gap0",
-                Unit::None,
-                "initial gaps, in diameters",
-                F64(|p| &mut p.gap0, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "t_end",
-                Unit::Ms,
-                "duration",
-                F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
-            ),
-            p(
-                "samples",
-                Unit::None,
-                "samples",
-                Count(|p| &mut p.samples, 1, 100_000),
-            ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "ed_t_c",
-                Unit::S,
-                "TC-model contact duration of the event-driven engine",
-                F64(|p| &mut p.ed_t_c, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+            vec![
+                groups::ed_t_c(true, |p| &mut p.ed_t_c),
+                groups::native(|p, v| set_bool(&mut p.native, v)),
+            ],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 
@@ -228,9 +194,9 @@ impl StackParams {
         let a = self.radius();
         let m = scene::GLASS_DENSITY * std::f64::consts::PI * a * a;
         let g = scene::G_STANDARD;
-        let tc2 = self.t_c * self.t_c;
-        let k_w = m * (std::f64::consts::PI.powi(2) + self.eps_w.ln().powi(2)) / tc2;
-        let k_n = 0.5 * m * (std::f64::consts::PI.powi(2) + self.eps.ln().powi(2)) / tc2;
+        // The wall's pair mass is the disk's, two equal disks' is m / 2.
+        let k_w = dem::law::normal_stiffness(m, self.eps_w, self.dem_t_c_s);
+        let k_n = dem::law::normal_stiffness(0.5 * m, self.eps, self.dem_t_c_s);
         let n = self.n as f64;
         let mut off = vec![-n * m * g / k_w];
         for k in 1..self.n {
@@ -242,8 +208,8 @@ impl StackParams {
 
     fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             mode,
             ..dem::DemParams::default()
         }
@@ -301,7 +267,7 @@ pub fn compute(p: &StackParams) -> Result<Comparison, CompareError> {
             s.observable_mut(key).expect("added above").push(src, t, y);
         }
     };
-    let ts = times(p.t_end * 1e-3, p.samples);
+    let ts = times(p.t_end_ms * 1e-3, p.samples);
     for &t in &ts {
         let obs = s.observable_mut("bottom").expect("added above");
         obs.push(Source::Analytic, t * 1e3, statics[0] * 1e9);
@@ -314,25 +280,14 @@ pub fn compute(p: &StackParams) -> Result<Comparison, CompareError> {
         t_c: p.ed_t_c,
         ..ed::EdParams::default()
     };
-    let stats = sample_ed(&scene, ed_params, &ts, &mut (), |snap| {
-        push(&mut s, Source::Ed, snap)
-    })?;
-    sample_dem(
+    let stats = sample_engines(
         &scene,
+        ed_params,
         p.dem(dem::DemMode::SpringDashpot),
+        p.native,
         &ts,
-        &mut (),
-        |snap| push(&mut s, Source::Dem, snap),
+        |src, snap| push(&mut s, src, snap),
     )?;
-    if p.native {
-        sample_dem(
-            &scene,
-            p.dem(dem::DemMode::RapierNative),
-            &ts,
-            &mut (),
-            |snap| push(&mut s, Source::RapierNative, snap),
-        )?;
-    }
     c.add_series(s);
     c.compare(Source::Dem, Source::Analytic)
         .compare(Source::Dem, Source::Ed)
@@ -360,7 +315,7 @@ impl ComparisonScenario for Stack {
     const NAME: &'static str = "stack";
     const ABOUT: &'static str =
         "sanity: a column of disks at rest on a floor (ED with TC stays put, DEM sinks to m g / k_n sums)";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(p: &StackParams, _progress: &dyn Progress) -> Result<Comparison, CompareError> {
         compute(p)

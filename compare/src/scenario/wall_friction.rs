@@ -40,13 +40,13 @@
 //! docs/ed.md), with Walton's rule and friction at every bounce; it
 //! follows the closed form too (docs/validation.md, `tests/wall_friction.rs`).
 
-use super::binary_collision::{impact_series, set_bool, standard_metrics, BETA0, EPS, MU};
 use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
-use crate::harness::impact::{Impact, Partner};
-use crate::harness::sample::{sample_dem, sample_ed, times};
-use crate::harness::{param, Comparison, Observable, ScenarioParams, Series, Source};
-use crate::params::{Access, Param, Range, Unit};
+use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
+use crate::harness::sample::{sample_engines, times};
+use crate::harness::{Comparison, Observable, Series, Source};
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
+use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall, WallRole, Q_DISK};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -78,13 +78,16 @@ pub struct WallFrictionParams {
     /// Inclination of the wall from the horizontal, deg. Default 60.
     pub theta: f64,
     /// Duration of the incline runs, ms. Default 20.
-    pub t_end: f64,
+    #[serde(rename = "t_end")]
+    pub t_end_ms: f64,
     /// Samples of the incline runs (plus the initial state). Default 40.
     pub samples: usize,
     /// DEM contact duration `t_c`, s. Default 1e-5.
-    pub t_c: f64,
+    #[serde(rename = "dem_t_c", alias = "t_c")]
+    pub dem_t_c_s: f64,
     /// DEM steps per contact duration. Default 50.
-    pub dt_fraction: f64,
+    #[serde(alias = "dt_fraction")]
+    pub dem_dt_fraction: f64,
     /// DEM steps of free flight before an impact. Default 3.25.
     pub gap_steps: f64,
     /// TC-model contact duration of the event-driven engine, s (0: off).
@@ -112,10 +115,10 @@ impl Default for WallFrictionParams {
             psi_max: 85.0,
             n_psi: 18,
             theta: 60.0,
-            t_end: 20.0,
+            t_end_ms: 20.0,
             samples: 40,
-            t_c: 1e-5,
-            dt_fraction: 50.0,
+            dem_t_c_s: 1e-5,
+            dem_dt_fraction: 50.0,
             gap_steps: 3.25,
             ed_t_c: 1e-6,
             gap0: 1e-6,
@@ -124,117 +127,85 @@ impl Default for WallFrictionParams {
     }
 }
 
-const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
-
 impl ScenarioParams for WallFrictionParams {
     fn table() -> Vec<Param<Self>> {
         use Access::*;
         let p = param::<Self>;
-        vec![
-            p(
-                "eps_w",
-                Unit::None,
-                "wall normal restitution",
-                F64(|p| &mut p.eps_w, EPS),
+        [
+            groups::material(Side::Wall, EPS, MU, material_fields!(eps_w, mu_w, beta0_w)),
+            vec![
+                p(
+                    "mu_low",
+                    Unit::None,
+                    "wall friction of the _low_mu and _slide series",
+                    F64(|p| &mut p.mu_low, MU),
+                ),
+                p("d", Unit::Mm, "disk diameter", F64(|p| &mut p.d, POSITIVE)),
+                p(
+                    "density",
+                    Unit::KgPerM3,
+                    "disk density",
+                    F64(|p| &mut p.density, POSITIVE),
+                ),
+                p(
+                    "v_n",
+                    Unit::MPerS,
+                    "normal contact speed of the impacts",
+                    F64(|p| &mut p.v_n, POSITIVE),
+                ),
+                p(
+                    "psi_max",
+                    Unit::Deg,
+                    "largest impact angle",
+                    F64(|p| &mut p.psi_max, Range::closed(0.0, 89.9)),
+                ),
+                p(
+                    "n_psi",
+                    Unit::None,
+                    "number of impact angles",
+                    Count(|p| &mut p.n_psi, 1, 1000),
+                ),
+                p(
+                    "theta",
+                    Unit::Deg,
+                    "inclination of the wall from the horizontal",
+                    F64(|p| &mut p.theta, Range::closed(1.0, 89.0)),
+                ),
+                p(
+                    "t_end",
+                    Unit::Ms,
+                    "duration of the incline runs",
+                    F64(|p| &mut p.t_end_ms, Range::left_open(0.0, 1e4)),
+                ),
+                p(
+                    "samples",
+                    Unit::None,
+                    "samples of the incline runs",
+                    Count(|p| &mut p.samples, 1, 100_000),
+                ),
+            ],
+            groups::dem_contact(
+                DemRole::Impacts,
+                |p| &mut p.dem_t_c_s,
+                |p| &mut p.dem_dt_fraction,
             ),
-            p(
-                "mu_w",
-                Unit::None,
-                "wall Coulomb friction",
-                F64(|p| &mut p.mu_w, MU),
-            ),
-            p(
-                "beta0_w",
-                Unit::None,
-                "wall maximum tangential restitution",
-                F64(|p| &mut p.beta0_w, BETA0),
-            ),
-            p(
-                "mu_low",
-                Unit::None,
-                "wall friction of the _low_mu and _slide series",
-                F64(|p| &mut p.mu_low, MU),
-            ),
-            p("d", Unit::Mm, "disk diameter", F64(|p| &mut p.d, POSITIVE)),
-            p(
-                "density",
-                Unit::KgPerM3,
-                "disk density",
-                F64(|p| &mut p.density, POSITIVE),
-            ),
-            p(
-                "v_n",
-                Unit::MPerS,
-                "normal contact speed of the impacts",
-                F64(|p| &mut p.v_n, POSITIVE),
-            ),
-            p(
-                "psi_max",
-                Unit::Deg,
-                "largest impact angle",
-                F64(|p| &mut p.psi_max, Range::closed(0.0, 89.9)),
-            ),
-            p(
-                "n_psi",
-                Unit::None,
-                "number of impact angles",
-                Count(|p| &mut p.n_psi, 1, 1000),
-            ),
-            p(
-                "theta",
-                Unit::Deg,
-                "inclination of the wall from the horizontal",
-                F64(|p| &mut p.theta, Range::closed(1.0, 89.0)),
-            ),
-            p(
-                "t_end",
-                Unit::Ms,
-                "duration of the incline runs",
-                F64(|p| &mut p.t_end, Range::left_open(0.0, 1e4)),
-            ),
-            p(
-                "samples",
-                Unit::None,
-                "samples of the incline runs",
-                Count(|p| &mut p.samples, 1, 100_000),
-            ),
-            p(
-                "t_c",
-                Unit::S,
-                "DEM contact duration",
-                F64(|p| &mut p.t_c, Range::closed(1e-12, 1.0)),
-            ),
-            p(
-                "dt_fraction",
-                Unit::None,
-                "DEM steps per contact duration",
-                F64(|p| &mut p.dt_fraction, Range::closed(10.0, 1e5)),
-            ),
-            p(
-                "gap_steps",
-                Unit::None,
-                "DEM steps of free flight before an impact",
-                F64(|p| &mut p.gap_steps, Range::closed(0.0, 1e3)),
-            ),
-            p(
-                "ed_t_c",
-                Unit::S,
-                "TC-model contact duration of the event-driven engine (0: off)",
-                F64(|p| &mut p.ed_t_c, Range::closed(0.0, 1.0)),
-            ),
-            p(
+            vec![
+                groups::gap_steps("DEM steps of free flight before an impact", |p| {
+                    &mut p.gap_steps
+                }),
+                groups::ed_t_c(false, |p| &mut p.ed_t_c),
+            ],
+            vec![p(
                 "gap0",
                 Unit::None,
                 "initial gap to the incline, in diameters",
                 F64(|p| &mut p.gap0, Range::left_open(0.0, 1.0)),
-            ),
-            p(
-                "native",
-                Unit::None,
-                "also run rapier's own solver",
-                Choice(|p, v| set_bool(&mut p.native, v), vec!["true", "false"]),
-            ),
+            )],
+            vec![groups::native(|p, v| set_bool(&mut p.native, v))],
         ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 
@@ -275,8 +246,8 @@ impl WallFrictionParams {
     /// The DEM parameters of a mode.
     pub fn dem(&self, mode: dem::DemMode) -> dem::DemParams {
         dem::DemParams {
-            t_c: self.t_c,
-            dt_fraction: self.dt_fraction,
+            t_c: self.dem_t_c_s,
+            dt_fraction: self.dem_dt_fraction,
             mode,
             ..dem::DemParams::default()
         }
@@ -370,10 +341,10 @@ pub fn incline_series(p: &WallFrictionParams, name: &str, mu: f64) -> Result<Ser
         "ms",
     );
     let a = p.radius();
-    let v_scale = inc.acceleration() * p.t_end * 1e-3;
+    let v_scale = inc.acceleration() * p.t_end_ms * 1e-3;
     // Relative errors of quantities that start at 0 are taken against
     // their closed-form final values where they are smaller.
-    let s_scale = 0.5 * inc.acceleration() * (p.t_end * 1e-3).powi(2) * 1e3;
+    let s_scale = 0.5 * inc.acceleration() * (p.t_end_ms * 1e-3).powi(2) * 1e3;
     s.add(Observable::new("s", "mm", "distance travelled downhill").with_scale(s_scale));
     s.add(Observable::new("v", "m/s", "downhill speed").with_scale(v_scale));
     s.add(Observable::new("spin", "rad/s", "spin").with_scale(v_scale / a));
@@ -383,7 +354,7 @@ pub fn incline_series(p: &WallFrictionParams, name: &str, mu: f64) -> Result<Ser
     );
     let scene = incline_scene(p, mu, &inc);
     let r0 = scene.disks[0].pos;
-    let ts = times(p.t_end * 1e-3, p.samples);
+    let ts = times(p.t_end_ms * 1e-3, p.samples);
     let push = |s: &mut Series, src: Source, snap: &Snapshot| {
         let t_ms = snap.time * 1e3;
         let v = snap.vel[0].dot(d);
@@ -414,25 +385,14 @@ pub fn incline_series(p: &WallFrictionParams, name: &str, mu: f64) -> Result<Ser
         t_c: p.ed_t_c,
         ..ed::EdParams::default()
     };
-    sample_ed(&scene, ed_params, &ts, &mut (), |snap| {
-        push(&mut s, Source::Ed, snap)
-    })?;
-    sample_dem(
+    sample_engines(
         &scene,
+        ed_params,
         p.dem(dem::DemMode::SpringDashpot),
+        p.native,
         &ts,
-        &mut (),
-        |snap| push(&mut s, Source::Dem, snap),
+        |src, snap| push(&mut s, src, snap),
     )?;
-    if p.native {
-        sample_dem(
-            &scene,
-            p.dem(dem::DemMode::RapierNative),
-            &ts,
-            &mut (),
-            |snap| push(&mut s, Source::RapierNative, snap),
-        )?;
-    }
     Ok(s)
 }
 
@@ -454,7 +414,7 @@ pub fn compute(p: &WallFrictionParams) -> Result<Comparison, CompareError> {
             p.native,
         )?;
         c.add_series(s);
-        let tan_stick = mu * (1.0 + p.eps_w) * 3.0 / (1.0 + p.beta0_w);
+        let tan_stick = Material::new(p.eps_w, mu, p.beta0_w).stick_tan_psi();
         c.text.push(format!(
             "{name}: Walton sticks up to psi = {:.2} deg (tan psi = {:.4})",
             tan_stick.atan().to_degrees(),
@@ -479,7 +439,7 @@ impl ComparisonScenario for WallFriction {
     const NAME: &'static str = "wall-friction";
     const ABOUT: &'static str =
         "a disk against a wall (mu_w, beta0_w) over impact angles, and rolling or sliding down an inclined wall";
-    const DEM_T_C_KEY: &'static str = "t_c";
+    const DEM_T_C_KEY: &'static str = "dem_t_c";
 
     fn compute(
         p: &WallFrictionParams,

@@ -526,16 +526,5 @@ fn next_after(every: Option<f64>, tm: f64) -> Option<f64> {
 
 /// Wraps an engine error; a collapse suggests the TC model.
 fn collapse(e: ed::EdError, p: &PipeFallParams) -> CompareError {
-    match e {
-        ed::EdError::InelasticCollapse { .. } => CompareError::Collapse {
-            t_c: p.t_c_s,
-            suggest: if p.t_c_s > 0.0 {
-                10.0 * p.t_c_s
-            } else {
-                PipeFallParams::default().t_c_s
-            },
-            source: e,
-        },
-        e => CompareError::Engine(e),
-    }
+    CompareError::from_ed(e, p.t_c_s, PipeFallParams::default().t_c_s)
 }

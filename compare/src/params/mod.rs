@@ -9,6 +9,8 @@
 //! key's unit is ms). Out-of-range or unparsable values are refused with a
 //! message naming the key, the value and the allowed range.
 
+pub mod groups;
+
 use crate::error::CompareError;
 use std::fmt;
 
@@ -197,9 +199,18 @@ pub struct Param<P> {
     pub help: &'static str,
     /// Where it is stored and what is allowed.
     pub access: Access<P>,
+    /// Former spellings of the key, still accepted for one release with a
+    /// deprecation warning on standard error.
+    pub formerly: &'static [&'static str],
 }
 
 impl<P> Param<P> {
+    /// The parameter with former spellings of its key (deprecated).
+    pub fn formerly(mut self, old: &'static [&'static str]) -> Self {
+        self.formerly = old;
+        self
+    }
+
     /// The allowed values, as said in messages.
     pub fn expected(&self) -> String {
         let unit = match self.unit {
@@ -262,7 +273,47 @@ pub fn split_assignment(arg: &str) -> Result<(String, String), CompareError> {
     }
 }
 
-/// Applies `key=value` settings in order to `p` using `table`.
+/// The parameter of `table` that `key` names: by its key, or by a former
+/// spelling (then with a one-line deprecation warning on standard error,
+/// once per scenario and spelling in a process).
+pub fn find_param<'t, P>(table: &'t [Param<P>], scenario: &str, key: &str) -> Option<&'t Param<P>> {
+    if let Some(q) = table.iter().find(|q| q.key == key) {
+        return Some(q);
+    }
+    let q = table.iter().find(|q| q.formerly.contains(&key))?;
+    warn_deprecated(scenario, key, q);
+    Some(q)
+}
+
+/// The deprecation warning of the former spelling `old` of `q`'s key.
+pub fn deprecation(old: &str, q: &Param<impl Sized>) -> String {
+    let unit = match q.unit {
+        Unit::None => String::new(),
+        u => format!(", {}", u.symbol()),
+    };
+    format!(
+        "warning: parameter '{old}' is deprecated and will be removed in the next release; use '{}' ({}{unit})",
+        q.key, q.help
+    )
+}
+
+fn warn_deprecated<P>(scenario: &str, old: &str, q: &Param<P>) {
+    use std::collections::HashSet;
+    use std::sync::{Mutex, OnceLock};
+    static WARNED: OnceLock<Mutex<HashSet<String>>> = OnceLock::new();
+    let first = WARNED
+        .get_or_init(Default::default)
+        .lock()
+        .map(|mut w| w.insert(format!("{scenario} {old}")))
+        .unwrap_or(true);
+    if first {
+        eprintln!("{}", deprecation(old, q));
+    }
+}
+
+/// Applies `key=value` settings in order to `p` using `table`. A former
+/// spelling of a key still works (with a warning) and errors name the key
+/// as it was given.
 pub fn apply_all<P>(
     table: &[Param<P>],
     scenario: &str,
@@ -270,16 +321,129 @@ pub fn apply_all<P>(
     settings: &[(String, String)],
 ) -> Result<(), CompareError> {
     for (key, value) in settings {
-        let Some(param) = table.iter().find(|q| q.key == key) else {
+        let Some(param) = find_param(table, scenario, key) else {
             return Err(CompareError::UnknownParam {
                 key: key.clone(),
                 scenario: scenario.into(),
                 known: table.iter().map(|q| q.key).collect::<Vec<_>>().join(", "),
             });
         };
-        param.apply(p, value)?;
+        param.apply(p, value).map_err(|e| match e {
+            CompareError::BadValue {
+                value, expected, ..
+            } => CompareError::BadValue {
+                key: key.clone(),
+                value,
+                expected,
+            },
+            e => e,
+        })?;
     }
     Ok(())
+}
+
+/// One line of a scenario's parameter listing (`compare params`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamInfo {
+    /// The `--set` key.
+    pub key: &'static str,
+    /// Unit of plain numbers ("" if none).
+    pub unit: &'static str,
+    /// The default value, as text.
+    pub default: String,
+    /// What is allowed.
+    pub expected: String,
+    /// Meaning.
+    pub help: &'static str,
+}
+
+/// One entry of a `--set` table: the key, the unit of plain numbers, the
+/// one-line meaning and where the value is stored with what is allowed.
+pub fn param<P>(key: &'static str, unit: Unit, help: &'static str, access: Access<P>) -> Param<P> {
+    Param {
+        key,
+        unit,
+        help,
+        access,
+        formerly: &[],
+    }
+}
+
+/// The `compare params` listing of a `--set` table, with the defaults read
+/// from `defaults`; `choice` gives the default of a [`Access::Choice`]
+/// parameter by key (the table cannot read those back).
+pub fn param_infos<P>(
+    table: Vec<Param<P>>,
+    mut defaults: P,
+    choice: impl Fn(&str, &P) -> String,
+) -> Vec<ParamInfo> {
+    table
+        .into_iter()
+        .map(|q| {
+            let default = match &q.access {
+                Access::F64(get, _) => format!("{}", get(&mut defaults)),
+                Access::Int(get, _, _) => format!("{}", get(&mut defaults)),
+                Access::Count(get, _, _) => format!("{}", get(&mut defaults)),
+                Access::Choice(..) => choice(q.key, &defaults),
+            };
+            ParamInfo {
+                key: q.key,
+                unit: q.unit.symbol(),
+                default,
+                expected: q.expected(),
+                help: q.help,
+            }
+        })
+        .collect()
+}
+
+/// The parameters of a comparison scenario: a serde struct with defaults
+/// whose field names are its `--set` keys (so the `params.toml` a run
+/// writes is a scenario file that reruns it), a `--set` table and the
+/// checks the table's ranges cannot make.
+pub trait ScenarioParams: Default + Clone + serde::Serialize {
+    /// The `--set` table.
+    fn table() -> Vec<Param<Self>>;
+
+    /// Checks combinations of values. Default: nothing to check.
+    fn validate(&self) -> Result<(), crate::CompareError> {
+        Ok(())
+    }
+
+    /// The default of a [`Access::Choice`] parameter, as text. Default:
+    /// the value written under `key` in the TOML of `self` (the field
+    /// names are the `--set` keys), empty if there is none.
+    fn choice_default(&self, key: &str) -> String {
+        match toml::Table::try_from(self)
+            .ok()
+            .and_then(|t| t.get(key).cloned())
+        {
+            Some(toml::Value::String(s)) => s,
+            Some(v) => v.to_string(),
+            None => String::new(),
+        }
+    }
+
+    /// Defaults overridden by `settings`, validated.
+    fn from_settings(
+        scenario: &str,
+        settings: &[(String, String)],
+    ) -> Result<Self, crate::CompareError> {
+        let mut p = Self::default();
+        crate::params::apply_all(&Self::table(), scenario, &mut p, settings)?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The parameters as a TOML document.
+    fn to_toml(&self) -> Result<String, crate::CompareError> {
+        toml::to_string(self).map_err(|e| crate::CompareError::Toml(e.to_string()))
+    }
+
+    /// The `compare params` listing.
+    fn infos() -> Vec<ParamInfo> {
+        param_infos(Self::table(), Self::default(), |k, p| p.choice_default(k))
+    }
 }
 
 #[cfg(test)]
@@ -302,24 +466,28 @@ mod tests {
                 unit: Unit::None,
                 help: "",
                 access: Access::F64(|p| &mut p.x, Range::closed(0.0, 1.0)),
+                formerly: &[],
             },
             Param {
                 key: "t",
                 unit: Unit::Ms,
-                help: "",
+                help: "a time",
                 access: Access::F64(|p| &mut p.t, Range::left_open(0.0, f64::INFINITY)),
+                formerly: &["t_old"],
             },
             Param {
                 key: "n",
                 unit: Unit::None,
                 help: "",
                 access: Access::Count(|p| &mut p.n, 1, 100),
+                formerly: &[],
             },
             Param {
                 key: "s",
                 unit: Unit::None,
                 help: "",
                 access: Access::Int(|p| &mut p.s, 0, u64::MAX),
+                formerly: &[],
             },
             Param {
                 key: "w",
@@ -336,6 +504,7 @@ mod tests {
                     },
                     vec!["a", "b"],
                 ),
+                formerly: &[],
             },
         ]
     }
@@ -404,5 +573,24 @@ mod tests {
         assert_eq!(e.to_string(), "malformed argument 'x': expected key=value");
         assert!(set(&["=3"]).is_err());
         assert!(set(&["x="]).is_err());
+    }
+
+    #[test]
+    fn former_spellings_still_work_and_errors_name_the_given_key() {
+        let p = set(&["t_old=45ms"]).unwrap();
+        assert_eq!(p.t, 45.0);
+        assert_eq!(set(&["t_old=12", "t=3"]).unwrap().t, 3.0);
+        assert_eq!(
+            set(&["t_old=0"]).unwrap_err().to_string(),
+            "bad value '0' for parameter 't_old': expected a number in (0, inf] ms"
+        );
+        // The listing of known keys has the new spelling only.
+        let e = set(&["t_older=1"]).unwrap_err().to_string();
+        assert!(e.ends_with("known parameters: x, t, n, s, w"), "{e}");
+        let table = table();
+        assert_eq!(
+            deprecation("t_old", &table[1]),
+            "warning: parameter 't_old' is deprecated and will be removed in the next release; use 't' (a time, ms)"
+        );
     }
 }
