@@ -14,6 +14,7 @@
 
 use crate::error::CompareError;
 use crate::harness::{file, Comparison, Convergence, MetricKind, ScenarioFile};
+use crate::output::OutputLock;
 use crate::params::split_assignment;
 use crate::scenario::pipe_fall::{self, PipeFall};
 use crate::scenario::{self, Progress, Scenario as _};
@@ -255,16 +256,19 @@ pub fn resolve_text(
 static LISTENING: AtomicBool = AtomicBool::new(false);
 static STOP: AtomicBool = AtomicBool::new(false);
 
-/// What the binary's Ctrl-C handler calls: the first Ctrl-C during a
-/// pipe-fall run asks it to stop at the next sample with a checkpoint;
-/// otherwise (no run listening, or a second Ctrl-C) the process ends at
-/// once with status 130.
+/// What the binary's handler of Ctrl-C (SIGINT), SIGTERM and SIGHUP
+/// calls: the first signal during a pipe-fall run asks it to stop at the
+/// next sample with a checkpoint; otherwise (no run listening, or a second
+/// signal) the process ends at once with status 130, after removing the
+/// temporary files it is writing and the output folder's lock
+/// ([`crate::output::abandon`]).
 pub fn on_interrupt() {
     if LISTENING.load(Ordering::SeqCst) && !STOP.swap(true, Ordering::SeqCst) {
         eprintln!(
             "\ninterrupt: stopping at the next sample with a checkpoint (Ctrl-C again to quit at once)"
         );
     } else {
+        crate::output::abandon();
         std::process::exit(130);
     }
 }
@@ -442,14 +446,16 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
                                 "engine = both writes no frames and no checkpoints (--vtk, --dump, --checkpoint-every); run engine = ed or dem for those".into(),
                             ));
                         }
+                        let _lock = OutputLock::acquire(&dir)?;
                         return pipe_fall::both::run_both(&p, &dir, &bar);
                     }
+                    let _lock = OutputLock::acquire(&dir)?;
                     let _listening = Listening::start();
                     let end = pipe_fall::run_with(&p, &dir, &bar, &opts)?;
                     pipe_fall_end(&p, end, &dir)
                 })
             } else {
-                s.run_comparison(&set, &dir, &bar)
+                OutputLock::acquire(&dir).and_then(|_lock| s.run_comparison(&set, &dir, &bar))
             };
             bar.bar.finish_and_clear();
             print_comparison(&r?, json, at, &dir, out)?;
@@ -468,6 +474,12 @@ pub fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), CompareError> {
                 ..pipe_fall::RunOptions::default()
             };
             let r = {
+                // A folder that is not there holds no checkpoint (the
+                // resume says so); it is not created for the lock.
+                let _lock = dir
+                    .is_dir()
+                    .then(|| OutputLock::acquire(&dir))
+                    .transpose()?;
                 let _listening = Listening::start();
                 pipe_fall::resume(&dir, &bar, &opts)
                     .and_then(|(p, end)| pipe_fall_end(&p, end, &dir))

@@ -145,6 +145,15 @@ pub enum CompareError {
         /// The largest `chi2` that counts as stationary.
         chi2_max: f64,
     },
+    /// An output folder that another `compare` run writes into (its lock,
+    /// `crate::output::OutputLock`).
+    #[error("output folder {dir} is busy: {message}")]
+    Busy {
+        /// The folder.
+        dir: PathBuf,
+        /// Who holds it and what to do.
+        message: String,
+    },
     /// A run stopped on request (Ctrl-C) after writing a checkpoint; not a
     /// failure, but the run is not complete.
     #[error("interrupted at t = {t_ms} ms{phase}: checkpoint written to {checkpoint}, CSV files complete up to that time; continue with: compare resume {dir}")]
@@ -184,7 +193,7 @@ impl CompareError {
     /// 1 for a run that failed.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Checkpoint { .. } => 2,
+            Self::Checkpoint { .. } | Self::Busy { .. } => 2,
             Self::Interrupted { .. } => 130,
             Self::UnknownParam { .. }
             | Self::BadValue { .. }

@@ -15,7 +15,7 @@ use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
 use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Exporter, Frame};
 use crate::observables::Pipe;
-use crate::output::{create_dir, remove_temporaries};
+use crate::output::create_dir;
 use crate::scenario::{Progress, Scenario};
 use scene::{Snapshot, WallRole};
 use std::path::{Path, PathBuf};
@@ -238,11 +238,6 @@ impl<'a> Run<'a> {
             )));
         }
         create_dir(out)?;
-        // A run killed while writing may have left temporaries; what they
-        // were to hold is written again from the checkpoint on.
-        for d in [out.to_path_buf(), out.join("vtk"), out.join("xyz")] {
-            remove_temporaries(&d)?;
-        }
         write_params(out, &setup.toml)?;
         let tables = Tables::resume(out, csv).map_err(bad)?;
         Ok(Self {
