@@ -99,17 +99,30 @@ fn bad(path: &Path, message: String) -> CompareError {
     }
 }
 
+/// A checkpoint file's bytes around `payload`: the header with its length
+/// and checksum (module docs). What [`CheckpointData::to_bytes`] writes;
+/// for tests that change a payload and need a file whose checksum holds,
+/// so that what reads the payload, not the checksum, meets the change.
+pub fn seal(payload: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(HEADER + payload.len());
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&fnv1a(payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out
+}
+
+/// The payload of a checkpoint file's bytes (after the header), unchecked;
+/// `None` if the file is shorter than the header.
+pub fn payload(bytes: &[u8]) -> Option<&[u8]> {
+    bytes.get(HEADER..)
+}
+
 impl CheckpointData {
     /// The file's bytes: header and payload (module docs).
     pub fn to_bytes(&self) -> Result<Vec<u8>, CompareError> {
-        let payload = encode(self)?;
-        let mut out = Vec::with_capacity(HEADER + payload.len());
-        out.extend_from_slice(&MAGIC);
-        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
-        out.extend_from_slice(&payload);
-        Ok(out)
+        Ok(seal(&encode(self)?))
     }
 
     /// Reads the bytes of a checkpoint file; `path` names it in messages.

@@ -10,7 +10,7 @@ use super::recorders::{End, Sample};
 use super::setup::{FallStart, Geometry, Setup};
 use super::state::RunState;
 use super::summary::PipeFallResult;
-use super::{engine, params, prep, PipeFall, PipeFallParams, OVERLAP_BUG_REL};
+use super::{engine, params, prep, state, PipeFall, PipeFallParams, OVERLAP_BUG_REL};
 use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
 use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Exporter, Frame};
@@ -115,6 +115,8 @@ pub struct Run<'a> {
     pub state: RunState,
     tables: Tables,
     started: Instant,
+    /// True for a run that has taken no step yet (not a resumed one).
+    fresh: bool,
 }
 
 impl<'a> Run<'a> {
@@ -175,6 +177,7 @@ impl<'a> Run<'a> {
             state,
             tables,
             started,
+            fresh: true,
         };
         if run.state.prep.is_none() {
             run.begin_fall()?;
@@ -195,7 +198,14 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// Rebuilds a run from the checkpoint `data` read from `out`.
+    /// Rebuilds a run from the checkpoint `data` read from `out`, after
+    /// checking everything it embeds (docs/checkpoints.md, "What resume
+    /// checks"): its parameters go through the checks of a fresh run (as
+    /// `compare run OUT/params.toml` would) and must be the parameters its
+    /// CSV tables were written with; the engine's state must hold the
+    /// run's disks; the run state must fit the schedule, the frames, the
+    /// slices and the columns its parameters and geometry give. A state
+    /// that fails any check is refused, and nothing in `out` is written.
     pub fn resume(data: &CheckpointData, out: &'a Path) -> Result<Self, CompareError> {
         let path = checkpoint::path_in(out);
         let bad = |message: String| CompareError::Checkpoint {
@@ -208,38 +218,44 @@ impl<'a> Run<'a> {
                 data.scenario
             )));
         }
-        let p = PipeFallParams::from_toml(&data.params_toml)
-            .and_then(|p| p.validate().map(|()| p))
-            .map_err(|e| bad(format!("its parameters are refused: {e}")))?;
+        let p = checked_params(&data.params_toml).map_err(|e| {
+            bad(format!(
+                "its parameters are refused ({e}); expected those of a run that compare starts"
+            ))
+        })?;
         if p.seed != data.seed {
             return Err(bad(format!(
                 "its parameters have seed {} but it was written for seed {}",
                 p.seed, data.seed
             )));
         }
+        if p.engine == params::EngineKind::Both {
+            return Err(bad(
+                "its parameters say engine = both, which writes no checkpoints".into(),
+            ));
+        }
+        if let Some(dt) = data.checkpoint_every_ms {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(bad(format!(
+                    "its checkpoint interval is {dt} ms; expected a simulated time > 0 ms"
+                )));
+            }
+        }
         let engine =
             engine::PileEngine::from_checkpoint(p.engine == params::EngineKind::Dem, &data.engine)
                 .map_err(bad)?;
         let (state, csv): (RunState, Vec<Vec<u8>>) = checkpoint::decode(&data.state, &path)?;
-        let setup = Setup::new(&p, &state.geometry)?;
-        let t_ok = match &state.prep {
-            Some(prep) => state.next == 0 && prep.time() * 1e3 == data.t_ms,
-            None => setup
-                .schedule
-                .get(state.next.wrapping_sub(1))
-                .is_some_and(|&t| t == data.t_ms),
-        };
-        if !t_ok || state.next >= setup.schedule.len() {
+        let setup = state::checked_setup(&p, &state, &engine, data).map_err(bad)?;
+        let mut tables = Tables::resume(out, csv).map_err(bad)?;
+        let header = super::outputs::header(&setup.toml);
+        if let Some(k) = tables.headed_otherwise(&header) {
             return Err(bad(format!(
-                "its run state (sample {} at {} ms) does not fit the schedule of its parameters ({} samples)",
-                state.next,
-                data.t_ms,
-                setup.schedule.len()
+                "its table {} was written with other parameters than those it holds; expected a checkpoint as it was written",
+                Tables::NAMES[k]
             )));
         }
         create_dir(out)?;
         write_params(out, &setup.toml)?;
-        let tables = Tables::resume(out, csv).map_err(bad)?;
         Ok(Self {
             p,
             out,
@@ -248,6 +264,7 @@ impl<'a> Run<'a> {
             state,
             tables,
             started: Instant::now(),
+            fresh: false,
         })
     }
 
@@ -353,6 +370,15 @@ impl<'a> Run<'a> {
         exporters: &mut [&mut dyn Exporter],
         opts: &RunOptions<'_>,
     ) -> Result<Option<(f64, PathBuf, bool)>, CompareError> {
+        // A run that can be resumed writes its first checkpoint before any
+        // step, table row or frame: whenever it is stopped or killed
+        // after writing anything, a checkpoint is there to go on from. It
+        // is not counted in `stop_after_checkpoints`.
+        if std::mem::take(&mut self.fresh)
+            && (opts.stop.is_some() || opts.checkpoint_every_ms.is_some())
+        {
+            self.checkpoint(0.0, opts)?;
+        }
         let mut written = 0;
         if let Some((tm, path)) = self.drive_prep(progress, opts, &mut written)? {
             return Ok(Some((tm, path, true)));
@@ -515,4 +541,25 @@ fn collapse(e: ed::EdError, p: &PipeFallParams) -> CompareError {
         },
         e => CompareError::Engine(e),
     }
+}
+
+/// The parameters of a checkpoint's TOML `text`, through the checks of a
+/// fresh run: read as the scenario file `params.toml` is (its ranges, then
+/// [`PipeFallParams::validate`]), and written back to the same text.
+fn checked_params(text: &str) -> Result<PipeFallParams, CompareError> {
+    let file = format!("scenario = \"pipe-fall\"\n{text}");
+    let f = crate::harness::ScenarioFile::parse(&file, Path::new("params.toml"))?;
+    if f.scenario != PipeFall.name() {
+        return Err(CompareError::Inconsistent(format!(
+            "they name scenario '{}'",
+            f.scenario
+        )));
+    }
+    let p = PipeFall::params_from(&f.settings)?;
+    if p.to_toml()? != text {
+        return Err(CompareError::Inconsistent(
+            "they are not written as compare writes them".into(),
+        ));
+    }
+    Ok(p)
 }

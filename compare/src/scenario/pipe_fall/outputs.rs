@@ -111,6 +111,14 @@ impl Tables {
         })
     }
 
+    /// The first table (by its index in [`Tables::NAMES`]) whose text does
+    /// not begin with `header` ([`header`]), if there is one.
+    pub fn headed_otherwise(&mut self, header: &[u8]) -> Option<usize> {
+        self.all()
+            .into_iter()
+            .position(|w| w.bytes().map_or(true, |b| !b.starts_with(header)))
+    }
+
     /// Writes every table so far, each atomically.
     pub fn save(&mut self) -> Result<(), CompareError> {
         self.all().into_iter().try_for_each(CsvOut::save)
@@ -119,6 +127,14 @@ impl Tables {
     pub fn finish(mut self) -> Result<(), CompareError> {
         self.save()
     }
+}
+
+/// The comment lines every table of a run with the parameters `toml`
+/// begins with ([`CsvOut::create`]).
+pub fn header(toml: &str) -> Vec<u8> {
+    toml.lines()
+        .flat_map(|l| format!("# {l}\n").into_bytes())
+        .collect()
 }
 
 /// Writes the run's `params.toml`: the parameters' TOML under

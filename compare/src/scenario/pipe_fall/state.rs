@@ -216,3 +216,143 @@ impl<'de> Deserialize<'de> for RunState {
         })
     }
 }
+
+/// The largest number of height slices or velocity columns a resumed run
+/// accepts: the paper's pile has some 300 slices and 20 columns; a million
+/// is far beyond any pipe that fits in memory with its disks, and keeps a
+/// damaged geometry from asking for unbounded tables or canvases.
+const MAX_CELLS: usize = 1_000_000;
+
+/// The fixed frame of a resumed run of `p` from `state`, `engine` and the
+/// checkpoint `data`, after checking that they fit together (the checks of
+/// `driver::Run::resume`): the geometry is finite and gives bounded
+/// slices and columns, every array of the run state has the length its
+/// parameters and geometry give, the engine's disks are the run's, the
+/// schedule position and the time agree, and the frames written so far
+/// are the samples taken. The message says what does not fit.
+pub(super) fn checked_setup(
+    p: &PipeFallParams,
+    state: &RunState,
+    engine: &super::engine::PileEngine,
+    data: &crate::checkpoint::CheckpointData,
+) -> Result<Setup, String> {
+    let g = &state.geometry;
+    let finite = [
+        g.x_left,
+        g.x_right,
+        g.top_m,
+        g.phi_whole,
+        g.gravity[0],
+        g.gravity[1],
+    ]
+    .into_iter()
+    .chain(g.phi_bulk)
+    .all(f64::is_finite);
+    if !finite || g.x_left >= g.x_right || g.top_m <= 0.0 {
+        return Err(format!("its pipe geometry is impossible ({g:?})"));
+    }
+    let setup = Setup::new(p, g).map_err(|e| e.to_string())?;
+    let pipe_ok = setup.pipe.width() > 0.0 && setup.pipe.width().is_finite();
+    if !pipe_ok || setup.slices.n > MAX_CELLS || setup.n_cols > MAX_CELLS {
+        return Err(format!(
+            "its pipe geometry gives {} slices and {} columns (at most {MAX_CELLS} expected)",
+            setup.slices.n, setup.n_cols
+        ));
+    }
+    let ev = &state.events;
+    let r = &state.recorders;
+    let n = ev.counts.len();
+    let snap = engine.snapshot();
+    let mut shapes = vec![
+        (
+            "disks of the engine's state",
+            snap.len() <= n && snap.id.iter().all(|&i| i < n),
+        ),
+        (
+            "activity counters",
+            ev.activity.clone().activity(f64::NEG_INFINITY).len() == n,
+        ),
+        (
+            "velocity-profile columns",
+            r.velocity.sum.len() == setup.n_cols,
+        ),
+        (
+            "velocity-profile counts",
+            r.velocity.samples.len() == setup.n_cols,
+        ),
+        ("stress slices", r.stress.profile.slices() == setup.slices),
+        (
+            "stress series",
+            r.stress.times.len() == r.stress.values.len(),
+        ),
+        (
+            "packing series",
+            r.packing.times.len() == r.packing.values.len(),
+        ),
+        (
+            "wall materials",
+            state.fall_start.walls.len() > state.fall_start.bottom,
+        ),
+    ];
+    let rows = |v: &[Vec<f64>]| v.iter().all(|row| row.len() == setup.slices.n);
+    shapes.push(("packing profiles", rows(&r.packing.values)));
+    shapes.push(("stress profiles", rows(&r.stress.values)));
+    // Each disk's collision count: the disks of the packing (and the wall
+    // disks of rough walls), never fewer than n.
+    shapes.push(("collision counts", n >= p.n));
+    if let Some((what, _)) = shapes.iter().find(|(_, ok)| !ok) {
+        return Err(format!(
+            "its {what} do not fit its parameters and geometry; expected a checkpoint as it was written"
+        ));
+    }
+    let next = state.next;
+    let t_ok = match &state.prep {
+        Some(prep) => next == 0 && prep.time() * 1e3 == data.t_ms,
+        None => match next.checked_sub(1) {
+            // The checkpoint written before the first sample.
+            None => data.t_ms == 0.0,
+            Some(k) => setup.schedule.get(k) == Some(&data.t_ms),
+        },
+    };
+    // In the fall, the engine stands at the fall's clock plus `t0` (to
+    // within a microsecond, more than the DEM's time step and far less
+    // than a sample interval); its activity window is the run's.
+    let clock_ok =
+        state.prep.is_some() || (engine.time() - (ev.t0 + data.t_ms * 1e-3)).abs() <= 1e-6;
+    if !clock_ok || ev.activity.window() != p.window_ms * 1e-3 {
+        return Err(format!(
+            "its fall's clock (t0 = {} s, activity window {} s) does not fit its engine's time {} s at t = {} ms",
+            ev.t0,
+            ev.activity.window(),
+            engine.time(),
+            data.t_ms
+        ));
+    }
+    if !t_ok || next >= setup.schedule.len() {
+        return Err(format!(
+            "its run state (sample {next} at {} ms) does not fit the schedule of its parameters ({} samples)",
+            data.t_ms,
+            setup.schedule.len()
+        ));
+    }
+    let frames: &[f64] = if data.vtk || data.dump {
+        &setup.schedule[..next]
+    } else {
+        &[]
+    };
+    let frames_ok = state.frame_times.len() == frames.len()
+        && state
+            .frame_times
+            .iter()
+            .zip(frames)
+            .all(|(&t, &tm)| t == tm * 1e-3);
+    if !frames_ok {
+        return Err(format!(
+            "its {} frame times do not match the {} samples taken with frames {}",
+            state.frame_times.len(),
+            frames.len(),
+            if data.vtk || data.dump { "on" } else { "off" }
+        ));
+    }
+    Ok(setup)
+}
