@@ -261,15 +261,14 @@ static STOP: AtomicBool = AtomicBool::new(false);
 /// next sample with a checkpoint; otherwise (no run listening, or a second
 /// signal) the process ends at once with status 130, after removing the
 /// temporary files it is writing and the output folder's lock
-/// ([`crate::output::abandon`]).
+/// ([`crate::output::exit_abandoning`]).
 pub fn on_interrupt() {
     if LISTENING.load(Ordering::SeqCst) && !STOP.swap(true, Ordering::SeqCst) {
         eprintln!(
             "\ninterrupt: stopping at the next sample with a checkpoint (Ctrl-C again to quit at once)"
         );
     } else {
-        crate::output::abandon();
-        std::process::exit(130);
+        crate::output::exit_abandoning(130);
     }
 }
 

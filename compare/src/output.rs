@@ -52,7 +52,7 @@ pub fn temporary_path(path: &Path) -> PathBuf {
 }
 
 /// The temporary files being written now and the locks held, by this
-/// process: what [`abandon`] removes when the process must end at once.
+/// process: what [`exit_abandoning`] removes when the process must end at once.
 static IN_FLIGHT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 static HELD: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
@@ -67,16 +67,20 @@ fn forget(m: &Mutex<Vec<PathBuf>>, path: &Path) {
     }
 }
 
-/// Removes the temporary files this process is writing and the output
-/// locks it holds: for a process about to end without unwinding (a second
-/// Ctrl-C, `std::process::exit`), so that it leaves neither behind.
-pub fn abandon() {
-    for p in registry(&IN_FLIGHT).drain(..) {
+/// Ends the process at once with status `code`, after removing the
+/// temporary files it is writing and the output locks it holds: for a
+/// process that must end without unwinding (a second Ctrl-C), so that it
+/// leaves neither behind. The registry of temporaries stays locked until
+/// the end, so no other thread creates one in between.
+pub fn exit_abandoning(code: i32) -> ! {
+    let mut tmp = registry(&IN_FLIGHT);
+    for p in tmp.drain(..) {
         let _ = std::fs::remove_file(p);
     }
     for p in registry(&HELD).drain(..) {
         let _ = std::fs::remove_file(p);
     }
+    std::process::exit(code)
 }
 
 /// Writes `path` atomically with what `write` puts into the writer it is
@@ -89,17 +93,27 @@ where
     F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
 {
     let tmp = temporary_path(path);
-    registry(&IN_FLIGHT).push(tmp.clone());
-    let r = write_through(path, &tmp, write);
+    // Created and registered in one step ([`exit_abandoning`]).
+    let file = {
+        let mut in_flight = registry(&IN_FLIGHT);
+        let file = std::fs::File::create(&tmp).map_err(|e| CompareError::io(&tmp, e))?;
+        in_flight.push(tmp.clone());
+        file
+    };
+    let r = write_through(path, &tmp, file, write);
     forget(&IN_FLIGHT, &tmp);
     r
 }
 
-fn write_through<F>(path: &Path, tmp: &Path, write: F) -> Result<(), CompareError>
+fn write_through<F>(
+    path: &Path,
+    tmp: &Path,
+    file: std::fs::File,
+    write: F,
+) -> Result<(), CompareError>
 where
     F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
 {
-    let file = std::fs::File::create(tmp).map_err(|e| CompareError::io(tmp, e))?;
     let fill = || -> std::io::Result<()> {
         let mut buf = BufWriter::new(file);
         write(&mut buf)?;
@@ -253,7 +267,7 @@ fn start_time(pid: u32) -> Option<u64> {
 /// One run per output folder: the file [`LOCK_NAME`] in the folder,
 /// holding the pid, host and start time of the process that writes into
 /// it, while that process runs. Dropping it (every way a run ends but a
-/// kill: success, error, unwinding; [`abandon`] for an immediate exit)
+/// kill: success, error, unwinding; [`exit_abandoning`] for an immediate exit)
 /// removes the file, so a finished run leaves none among its outputs.
 #[derive(Debug)]
 pub struct OutputLock {

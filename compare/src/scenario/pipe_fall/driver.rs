@@ -245,15 +245,16 @@ impl<'a> Run<'a> {
             engine::PileEngine::from_checkpoint(p.engine == params::EngineKind::Dem, &data.engine)
                 .map_err(bad)?;
         let (state, csv): (RunState, Vec<Vec<u8>>) = checkpoint::decode(&data.state, &path)?;
-        let setup = state::checked_setup(&p, &state, &engine, data).map_err(bad)?;
         let mut tables = Tables::resume(out, csv).map_err(bad)?;
-        let header = super::outputs::header(&setup.toml);
+        // (`checked_params` made sure the text is the parameters'.)
+        let header = super::outputs::header(&data.params_toml);
         if let Some(k) = tables.headed_otherwise(&header) {
             return Err(bad(format!(
                 "its table {} was written with other parameters than those it holds; expected a checkpoint as it was written",
                 Tables::NAMES[k]
             )));
         }
+        let setup = state::checked_setup(&p, &state, &engine, data).map_err(bad)?;
         create_dir(out)?;
         write_params(out, &setup.toml)?;
         Ok(Self {
