@@ -202,7 +202,7 @@ impl CheckpointData {
                 return Err(bad(
                     dir,
                     format!(
-                        "no checkpoint {} (a run writes one with --checkpoint-every T, and when interrupted with Ctrl-C; a run that completed removes it)",
+                        "no checkpoint {} (a pipe-fall run keeps one while it runs, at every --checkpoint-every T, and a final one when interrupted; a run that completed removes it)",
                         path.display()
                     ),
                 ));
