@@ -70,7 +70,7 @@ pub enum CompareError {
     Packing(#[from] scene::packing::PackingError),
     /// The event-driven engine stopped because the event rate ran away
     /// (inelastic collapse, docs/model.md section 4).
-    #[error("the run collapsed (t_c = {t_c} s): {source}; rerun with --set ed_t_c={suggest:e} {}", collapse_hint(*.t_c))]
+    #[error("the run collapsed (ed_t_c = {t_c} s): {source}; rerun with --set ed_t_c={suggest:e} {}", collapse_hint(*.t_c))]
     Collapse {
         /// The TC-model contact duration the run had, s.
         t_c: f64,

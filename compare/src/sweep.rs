@@ -22,7 +22,7 @@
 //! the jobs (`docs/sweeps.md`).
 
 use crate::error::CompareError;
-use crate::output::{create_dir, write_atomic, CsvOut};
+use crate::output::{create_dir, write_atomic, CsvOut, OutputLock};
 use crate::params::split_assignment;
 use crate::scenario::{Scenario, Summary};
 use rayon::prelude::*;
@@ -402,6 +402,15 @@ pub fn run_sweep(
                 let mut s = base.to_vec();
                 s.extend(p.iter().cloned());
                 let folder = out.join(folder_name(k, &p));
+                // One run per folder: two jobs given the same point (a
+                // requeue overlapping its first attempt) do not interleave.
+                let _lock = match OutputLock::acquire(&folder) {
+                    Ok(l) => l,
+                    Err(e) => {
+                        done(k);
+                        return Err(e);
+                    }
+                };
                 let r = scenario.run(&s, &folder, &());
                 let wall = r.as_ref().map_or(0.0, |s| s.wall_s);
                 let rec = PointRecord::of(k, &r);

@@ -146,7 +146,7 @@ fn collapse_without_tc_is_exit_1_suggesting_t_c() {
     let e = stderr(&o);
     assert_eq!(e.lines().count(), 1, "{e}");
     assert!(
-        e.starts_with("error: the run collapsed (t_c = 0 s): inelastic collapse"),
+        e.starts_with("error: the run collapsed (ed_t_c = 0 s): inelastic collapse"),
         "{e}"
     );
     assert!(
