@@ -14,9 +14,17 @@
 //! disks of rough walls ([`render_fig1_with_wall_disks`]) are drawn in
 //! brown with a black outline, in every panel (they do not move), clipped
 //! to the pipe: the half behind a wall line is hidden by the wall.
+//!
+//! Under the panels: the activity bar (the grey of each activity, with
+//! ticks and its name) and a length scale bar ([`scale_bar_mm`]). Drawn
+//! with `plotters`' bitmap backend, supersampled ([`super::chart`]): the
+//! disks are anti-aliased by the averaging.
 
+use super::chart::{self, Axis};
 use super::{Canvas, Rgb, BLACK, WHITE};
 use crate::observables::Pipe;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use scene::{Snapshot, WallDisk};
 use serde::{Deserialize, Serialize};
 
@@ -110,11 +118,26 @@ pub struct Fig1Layout {
 const MARGIN: i64 = 14;
 const GAP: i64 = 24;
 const LABEL_H: i64 = 30;
-const LEGEND_H: i64 = 34;
+const LEGEND_H: i64 = 64;
 const BACKGROUND: Rgb = [214, 214, 214];
 const OUTLINE: Rgb = [70, 70, 70];
 /// Fill of the wall disks of rough walls: a colour no activity grey has.
 pub const WALL_DISK: Rgb = [150, 105, 60];
+/// Length of the activity bar, pixels.
+const BAR_W: i64 = 240;
+/// Height of the activity bar and thickness of the scale bar, pixels.
+const BAR_H: i64 = 12;
+const SCALE_BAR_H: i64 = 5;
+
+/// The length of the scale bar, mm: the longest of 1, 2, 5, 10, 20, 50 mm
+/// within half the pipe width `width` (m), so it reads against a panel.
+pub fn scale_bar_mm(width: f64) -> f64 {
+    let half = 0.5 * width * 1e3;
+    [50.0, 20.0, 10.0, 5.0, 2.0, 1.0]
+        .into_iter()
+        .find(|&l| l <= half)
+        .unwrap_or(1.0)
+}
 
 /// Draws the panels side by side (flat walls: no wall disks).
 pub fn render_fig1(
@@ -126,6 +149,18 @@ pub fn render_fig1(
     render_fig1_with_wall_disks(panels, pipe, &[], layout, scale)
 }
 
+/// Pixel layout: panel width and height, image width and height.
+fn geometry(n: usize, pipe: &Pipe, layout: &Fig1Layout) -> (i64, i64, i64, i64) {
+    let pw = (pipe.width() * layout.px_per_m).round() as i64;
+    let ph = ((layout.y_hi - layout.y_lo) * layout.px_per_m).round() as i64;
+    let n = n as i64;
+    let scale_px = (scale_bar_mm(pipe.width()) * 1e-3 * layout.px_per_m).round() as i64;
+    let legend_min = 2 * MARGIN + 90 + BAR_W + 40 + scale_px.max(60);
+    let width = (2 * MARGIN + n * pw + (n - 1).max(0) * GAP).max(legend_min);
+    let height = 2 * MARGIN + ph + LABEL_H + LEGEND_H;
+    (pw, ph, width, height)
+}
+
 /// Draws the panels side by side, with the immobile `wall_disks` of rough
 /// walls in every panel (module docs).
 pub fn render_fig1_with_wall_disks(
@@ -135,72 +170,202 @@ pub fn render_fig1_with_wall_disks(
     layout: &Fig1Layout,
     scale: &ActivityScale,
 ) -> Canvas {
-    let pw = (pipe.width() * layout.px_per_m).round() as i64;
-    let ph = ((layout.y_hi - layout.y_lo) * layout.px_per_m).round() as i64;
-    let n = panels.len() as i64;
-    let width = (2 * MARGIN + n * pw + (n - 1).max(0) * GAP).max(280);
-    let height = 2 * MARGIN + ph + LABEL_H + LEGEND_H;
-    let mut c = Canvas::new(width as usize, height as usize, WHITE);
+    let (_, _, width, height) = geometry(panels.len(), pipe, layout);
+    let (w, h) = (width as usize, height as usize);
+    let draw = |a: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, s: f64| {
+        draw(a, panels, pipe, wall_disks, layout, scale, s)
+    };
+    match chart::rgb_image(w as u32, h as u32, draw) {
+        Ok(rgb) => Canvas::from_rgb(w, h, rgb),
+        // Drawing into memory fails only on a plotters defect.
+        Err(_) => Canvas::new(w, h, WHITE),
+    }
+}
+
+fn colour(c: Rgb) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    panels: &[Panel<'_>],
+    pipe: &Pipe,
+    wall_disks: &[WallDisk],
+    layout: &Fig1Layout,
+    scale: &ActivityScale,
+    s: f64,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let p = |v: i64| (v as f64 * s).round() as i32;
+    let pf = |v: f64| (v * s).round() as i32;
+    let (pw, ph, width, height) = geometry(panels.len(), pipe, layout);
+    root.fill(&colour(WHITE)).map_err(err)?;
+    let rect = |x0: i64, y0: i64, w: i64, h: i64, c: Rgb| {
+        Rectangle::new([(p(x0), p(y0)), (p(x0 + w), p(y0 + h))], colour(c).filled())
+    };
+    // (The bitmap backend fills a rectangle's pixels from the upper-left
+    // corner up to, not including, the lower-right one.)
+    // A disk with an outline: the outline colour's disk under the fill's.
+    let disk = |cx: f64, cy: f64, r: f64, fill: Rgb, outline: Rgb, ow: f64| {
+        let c = (pf(cx), pf(cy));
+        [
+            Circle::new(c, pf(r).max(1), colour(outline).filled()),
+            Circle::new(c, pf(r - ow).max(0), colour(fill).filled()),
+        ]
+    };
+    let y0 = MARGIN;
     for (k, panel) in panels.iter().enumerate() {
         let x0 = MARGIN + k as i64 * (pw + GAP);
-        let y0 = MARGIN;
-        c.fill_rect(x0, y0, pw, ph, BACKGROUND);
+        root.draw(&rect(x0, y0, pw, ph, BACKGROUND)).map_err(err)?;
         let to_px = |x: f64, y: f64| {
             (
                 x0 as f64 + (x - pipe.x_left) * layout.px_per_m,
                 y0 as f64 + (layout.y_hi - y) * layout.px_per_m,
             )
         };
-        let r_px_outline = 0.6_f64.max(0.06 * layout.px_per_m * 1e-3);
-        for w in wall_disks {
-            let r = w.radius() * layout.px_per_m;
-            let (cx, cy) = to_px(w.pos.x, w.pos.y);
-            if cy + r < y0 as f64 || cy - r > (y0 + ph) as f64 {
-                continue;
+        let outline_w = 0.6_f64.max(0.06 * layout.px_per_m * 1e-3);
+        let visible = |cy: f64, r: f64| cy + r >= y0 as f64 && cy - r <= (y0 + ph) as f64;
+        for wd in wall_disks {
+            let r = wd.radius() * layout.px_per_m;
+            let (cx, cy) = to_px(wd.pos.x, wd.pos.y);
+            if visible(cy, r) {
+                for c in disk(cx, cy, r, WALL_DISK, BLACK, outline_w) {
+                    root.draw(&c).map_err(err)?;
+                }
             }
-            c.disk_in_columns((cx, cy, r), WALL_DISK, BLACK, r_px_outline, (x0, x0 + pw));
         }
         for i in 0..panel.snap.len() {
-            let p = panel.snap.pos[i];
+            let q = panel.snap.pos[i];
             let r = panel.snap.radius[i] * layout.px_per_m;
-            let (cx, cy) = to_px(p.x, p.y);
-            if cy + r < y0 as f64 || cy - r > (y0 + ph) as f64 {
+            let (cx, cy) = to_px(q.x, q.y);
+            if !visible(cy, r) {
                 continue;
             }
             let a = panel.activity.get(panel.snap.id[i]).copied().unwrap_or(0) as f64;
             let g = scale.grey(a);
-            c.disk(cx, cy, r, [g, g, g], OUTLINE, r_px_outline);
+            for c in disk(cx, cy, r, [g, g, g], OUTLINE, outline_w) {
+                root.draw(&c).map_err(err)?;
+            }
         }
-        // Clear what spilled outside the panel, then draw the walls.
-        c.fill_rect(x0, 0, pw, y0, WHITE);
-        c.fill_rect(x0, y0 + ph, pw, LABEL_H + MARGIN, WHITE);
-        c.line(x0 - 1, y0, x0 - 1, y0 + ph, 2, BLACK);
-        c.line(x0 + pw + 1, y0, x0 + pw + 1, y0 + ph, 2, BLACK);
-        c.text_centred(x0 + pw / 2, y0 + ph + 8, &panel.label, 2, BLACK);
     }
-    // Legend: a grey bar from activity 1 to 300.
-    let ly = height - LEGEND_H + 4;
-    let bar_w = 200;
-    let lx = MARGIN + 8 * 10;
-    c.text(MARGIN, ly + 4, "activity", 1, BLACK);
-    for u in 0..bar_w {
-        let t = u as f64 / (bar_w - 1) as f64;
-        let a = match scale.kind {
-            GreyScale::Log => scale.white_at * (scale.black_at / scale.white_at).powf(t),
-            GreyScale::Linear => scale.white_at + t * (scale.black_at - scale.white_at),
+    // Clear what spilled outside the panels (wall disks reach beyond the
+    // wall lines), then draw the walls and the labels.
+    let n = panels.len() as i64;
+    root.draw(&rect(0, 0, width, y0, WHITE)).map_err(err)?;
+    root.draw(&rect(0, y0 + ph, width, height - y0 - ph, WHITE))
+        .map_err(err)?;
+    root.draw(&rect(0, 0, MARGIN, height, WHITE)).map_err(err)?;
+    for k in 0..n {
+        let x1 = MARGIN + k * (pw + GAP) + pw;
+        let gap = if k + 1 < n { GAP } else { width - x1 };
+        root.draw(&rect(x1, 0, gap, height, WHITE)).map_err(err)?;
+    }
+    let label = chart::font(chart::LABEL_SIZE + 3.0, s).pos(Pos::new(HPos::Center, VPos::Top));
+    for (k, panel) in panels.iter().enumerate() {
+        let x0 = MARGIN + k as i64 * (pw + GAP);
+        root.draw(&rect(x0 - 2, y0, 2, ph, BLACK)).map_err(err)?;
+        root.draw(&rect(x0 + pw, y0, 2, ph, BLACK)).map_err(err)?;
+        root.draw(&Text::new(
+            panel.label.clone(),
+            (p(x0 + pw / 2), p(y0 + ph + 7)),
+            label.clone(),
+        ))
+        .map_err(err)?;
+    }
+    // The activity bar: the grey of each activity from the white to the
+    // black end, ticks under it, its name on the left.
+    let ly = height - LEGEND_H + 18;
+    let lx = MARGIN + 90;
+    let log = scale.kind == GreyScale::Log;
+    let bar_axis = if log {
+        // 1, 3, 10, 30, ... within the ends, and the black end.
+        let mut a = Axis::log(scale.white_at, scale.black_at);
+        let (lo, hi) = (scale.white_at, scale.black_at);
+        let mut ticks: Vec<f64> = (-3..=6)
+            .flat_map(|e| [format!("1e{e}"), format!("3e{e}")])
+            .filter_map(|t| t.parse::<f64>().ok())
+            .filter(|&v| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9))
+            .collect();
+        if ticks.last().is_some_and(|&v| v < hi * (1.0 - 1e-9)) {
+            ticks.push(hi);
+        }
+        a.labels = chart::log_tick_labels(&ticks);
+        a.ticks = ticks;
+        a
+    } else {
+        Axis::linear(scale.white_at, scale.black_at, 5)
+    };
+    let (b0, b1) = bar_axis.range;
+    let to_u = |v: f64| bar_axis.map(v).map(|m| (m - b0) / (b1 - b0));
+    let steps = 4 * BAR_W;
+    for u in 0..steps {
+        let t = (u as f64 + 0.5) / steps as f64;
+        let a = if log {
+            10f64.powf(b0 + t * (b1 - b0))
+        } else {
+            b0 + t * (b1 - b0)
         };
         let g = scale.grey(a);
-        c.fill_rect(lx + u, ly, 1, 14, [g, g, g]);
+        let xa = (lx as f64 + u as f64 * BAR_W as f64 / steps as f64) * s;
+        let xb = (lx as f64 + (u + 1) as f64 * BAR_W as f64 / steps as f64) * s;
+        root.draw(&Rectangle::new(
+            [
+                (xa.round() as i32, p(ly)),
+                (xb.round() as i32, p(ly + BAR_H)),
+            ],
+            colour([g, g, g]).filled(),
+        ))
+        .map_err(err)?;
     }
-    c.line(lx - 1, ly - 1, lx + bar_w, ly - 1, 1, BLACK);
-    c.line(lx - 1, ly + 14, lx + bar_w, ly + 14, 1, BLACK);
-    c.line(lx - 1, ly - 1, lx - 1, ly + 14, 1, BLACK);
-    c.line(lx + bar_w, ly - 1, lx + bar_w, ly + 14, 1, BLACK);
-    let lo = format!("{}", scale.white_at);
-    let hi = format!("{} ({})", scale.black_at, scale.kind);
-    c.text(lx, ly + 18, &lo, 1, BLACK);
-    c.text(lx + bar_w - 16, ly + 18, &hi, 1, BLACK);
-    c
+    root.draw(&Rectangle::new(
+        [(p(lx), p(ly)), (p(lx + BAR_W), p(ly + BAR_H))],
+        chart::INK.stroke_width(p(1).max(1) as u32),
+    ))
+    .map_err(err)?;
+    let tick_font = chart::font(chart::TICK_SIZE, s).pos(Pos::new(HPos::Center, VPos::Top));
+    for (v, l) in bar_axis.ticks.iter().zip(&bar_axis.labels) {
+        let Some(u) = to_u(*v) else { continue };
+        let x = lx as f64 + u * BAR_W as f64;
+        root.draw(&PathElement::new(
+            vec![(pf(x), p(ly + BAR_H)), (pf(x), p(ly + BAR_H + 4))],
+            chart::INK.stroke_width(p(1).max(1) as u32),
+        ))
+        .map_err(err)?;
+        root.draw(&Text::new(
+            l.clone(),
+            (pf(x), p(ly + BAR_H + 6)),
+            tick_font.clone(),
+        ))
+        .map_err(err)?;
+    }
+    let name = chart::font(chart::TICK_SIZE, s).pos(Pos::new(HPos::Left, VPos::Center));
+    root.draw(&Text::new(
+        "activity",
+        (p(MARGIN), p(ly + BAR_H / 2)),
+        name.clone(),
+    ))
+    .map_err(err)?;
+    root.draw(&Text::new(
+        format!("collisions in the last ms ({} scale)", scale.kind),
+        (p(lx), p(ly - 10)),
+        name.clone(),
+    ))
+    .map_err(err)?;
+    // The scale bar, right-aligned under the last panel.
+    let len_mm = scale_bar_mm(pipe.width());
+    let len = (len_mm * 1e-3 * layout.px_per_m).round() as i64;
+    let sx = width - MARGIN - len;
+    let sy = ly + BAR_H / 2 - SCALE_BAR_H / 2;
+    root.draw(&rect(sx, sy, len, SCALE_BAR_H, BLACK))
+        .map_err(err)?;
+    root.draw(&Text::new(
+        format!("{len_mm} mm"),
+        (p(sx + len / 2), p(sy + SCALE_BAR_H + 4)),
+        tick_font,
+    ))
+    .map_err(err)?;
+    root.present().map_err(err)
 }
 
 #[cfg(test)]
@@ -279,6 +444,54 @@ mod tests {
         assert_eq!(c.get(60, 30), Some(BACKGROUND));
         // Label text under panel 0 has dark pixels.
         assert!((114..144).any(|y| (30..100).any(|x| c.get(x, y) == Some(BLACK))));
+    }
+
+    #[test]
+    fn fig1_has_a_length_scale_bar() {
+        // The 20.2 mm pipe of the paper gets a 10 mm bar, a 10 mm pipe 5 mm.
+        assert_eq!(scale_bar_mm(20.2e-3), 10.0);
+        assert_eq!(scale_bar_mm(10e-3), 5.0);
+        assert_eq!(scale_bar_mm(1e-3), 1.0);
+        let snap = Snapshot {
+            time: 0.0,
+            id: vec![0],
+            pos: vec![Vec2::new(5e-3, 5e-3)],
+            vel: vec![Vec2::ZERO],
+            spin: vec![0.0],
+            radius: vec![1e-3],
+            mass: vec![1.0],
+        };
+        let act = [0];
+        let panel = Panel {
+            snap: &snap,
+            activity: &act,
+            label: "0 ms".into(),
+        };
+        let layout = Fig1Layout {
+            px_per_m: 1e4,
+            y_lo: 0.0,
+            y_hi: 10e-3,
+        };
+        let pipe = Pipe::new(0.0, 10e-3);
+        let c = render_fig1(&[panel], &pipe, &layout, &ActivityScale::default());
+        // The bar: 5 mm at 10 px/mm, black, in the legend row at the right
+        // edge (inside the margin); the longest black run of its middle row
+        // is exactly 50 px (the bar is a whole-pixel rectangle).
+        let (_, _, width, height) = geometry(1, &pipe, &layout);
+        let row = (height - LEGEND_H + 18 + BAR_H / 2) as usize;
+        let (mut best, mut run, mut end) = (0, 0, 0);
+        for x in 0..c.width() {
+            if c.get(x, row) == Some(BLACK) {
+                run += 1;
+                if run > best {
+                    (best, end) = (run, x);
+                }
+            } else {
+                run = 0;
+            }
+        }
+        assert_eq!(best, 50);
+        assert_eq!(end as i64, width - MARGIN - 1);
     }
 
     #[test]

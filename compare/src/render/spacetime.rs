@@ -2,10 +2,13 @@
 //! horizontal slices, drawn with time to the right and height upwards, the
 //! value in grey (white at `v_min`, black at `v_max`, linear; NaN in a pale
 //! colour). Each sample fills the time interval up to the next one, each
-//! slice its height interval. Ticks on both axes, labelled in ms and mm.
+//! slice its height interval. Axes in ms and mm with ticks every `t_tick`
+//! and `y_tick`, and a colour bar with ticks and the field's name, drawn
+//! with `plotters` in the figures' style ([`super::chart`]).
 
-use super::{Canvas, Rgb, BLACK, WHITE};
-
+use super::chart::{self, Axis};
+use super::{Canvas, Rgb, WHITE};
+use plotters::prelude::*;
 /// The data of a space-time picture.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpaceTime {
@@ -38,110 +41,189 @@ pub struct SpaceTimeStyle {
     pub y_tick: f64,
 }
 
-const LEFT: i64 = 110;
-const TOP: i64 = 30;
-const BOTTOM: i64 = 50;
-const RIGHT: i64 = 90;
+/// Left margin (y tick labels and description), pixels.
+pub const LEFT: i64 = 80;
+/// Top margin (title), pixels.
+pub const TOP: i64 = 40;
+const BOTTOM: i64 = 52;
+const RIGHT: i64 = 130;
 const NAN_COLOUR: Rgb = [235, 225, 200];
 
-/// Draws the picture.
+/// The field's name on the colour bar, from a title such as
+/// `packing fraction, 1 mm slices`: the part before the first comma.
+pub fn bar_label(title: &str) -> String {
+    title.split(',').next().unwrap_or("").trim().to_string()
+}
+
+/// Draws the picture; the colour bar is labelled [`bar_label`] of the
+/// title.
 pub fn render_spacetime(st: &SpaceTime, style: &SpaceTimeStyle) -> Canvas {
+    render_spacetime_labelled(st, style, &bar_label(&style.title))
+}
+
+/// Draws the picture with the colour bar labelled `bar`.
+pub fn render_spacetime_labelled(st: &SpaceTime, style: &SpaceTimeStyle, bar: &str) -> Canvas {
     let n_slices = st.values.first().map_or(0, |v| v.len());
     let pw = style.plot_w as i64;
     let ph = (n_slices * style.px_per_slice) as i64;
-    let mut c = Canvas::new(
-        (LEFT + pw + RIGHT) as usize,
-        (TOP + ph + BOTTOM) as usize,
-        WHITE,
-    );
-    c.text(LEFT, 8, &style.title, 2, BLACK);
+    let (w, h) = ((LEFT + pw + RIGHT) as usize, (TOP + ph + BOTTOM) as usize);
+    match chart::rgb_image(w as u32, h as u32, |a, s| draw(a, st, style, bar, s)) {
+        Ok(rgb) => Canvas::from_rgb(w, h, rgb),
+        // Drawing into memory fails only on a plotters defect.
+        Err(_) => Canvas::new(w, h, WHITE),
+    }
+}
+
+fn grey(style: &SpaceTimeStyle, v: f64) -> RGBColor {
+    if !v.is_finite() {
+        return RGBColor(NAN_COLOUR[0], NAN_COLOUR[1], NAN_COLOUR[2]);
+    }
+    let t = ((v - style.v_min) / (style.v_max - style.v_min)).clamp(0.0, 1.0);
+    let g = (255.0 * (1.0 - t)).round() as u8;
+    RGBColor(g, g, g)
+}
+
+/// Ticks every `step` over `[lo, hi]` as an axis.
+fn stepped_axis(lo: f64, hi: f64, step: f64) -> Axis {
+    let mut a = Axis::linear(lo, hi, 5);
+    if step > 0.0 && (hi - lo) / step < 40.0 {
+        let first = (lo / step - 1e-9).ceil() as i64;
+        let last = (hi / step + 1e-9).floor() as i64;
+        a.ticks = (first..=last).map(|k| k as f64 * step).collect();
+        a.labels = chart::tick_labels(&a.ticks);
+    }
+    a
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    st: &SpaceTime,
+    style: &SpaceTimeStyle,
+    bar: &str,
+    s: f64,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let p = |v: i64| (v as f64 * s).round() as i32;
+    root.fill(&WHITE_COLOUR).map_err(err)?;
+    root.draw(&Text::new(
+        chart::pretty(&style.title),
+        (p(LEFT), p(10)),
+        chart::font(chart::TITLE_SIZE, s),
+    ))
+    .map_err(err)?;
+    let n_slices = st.values.first().map_or(0, |v| v.len());
     let (t0, t1) = match (st.times.first(), st.times.last()) {
-        (Some(&a), Some(&b)) if b > a => (a, b),
-        _ => return c,
+        (Some(&a), Some(&b)) if b > a && n_slices > 0 => (a, b),
+        _ => return root.present().map_err(err),
     };
     // Sample k covers [times[k], times[k + 1]); the last one a mean interval.
     let mean_dt = (t1 - t0) / (st.times.len() - 1) as f64;
     let t_end = t1 + mean_dt;
-    let grey = |v: f64| -> Rgb {
-        if !v.is_finite() {
-            return NAN_COLOUR;
-        }
-        let t = ((v - style.v_min) / (style.v_max - style.v_min)).clamp(0.0, 1.0);
-        let g = (255.0 * (1.0 - t)).round() as u8;
-        [g, g, g]
-    };
-    for u in 0..pw {
-        let t = t0 + (u as f64 + 0.5) / pw as f64 * (t_end - t0);
-        let k = st.times.partition_point(|&s| s <= t).saturating_sub(1);
-        for j in 0..n_slices {
-            let y = TOP + ph - ((j + 1) * style.px_per_slice) as i64;
-            c.fill_rect(
-                LEFT + u,
-                y,
-                1,
-                style.px_per_slice as i64,
-                grey(st.values[k][j]),
-            );
-        }
-    }
-    // Frame and ticks.
-    c.line(LEFT - 1, TOP, LEFT - 1, TOP + ph, 1, BLACK);
-    c.line(LEFT + pw, TOP, LEFT + pw, TOP + ph, 1, BLACK);
-    c.line(LEFT - 1, TOP - 1, LEFT + pw, TOP - 1, 1, BLACK);
-    c.line(LEFT - 1, TOP + ph, LEFT + pw, TOP + ph, 1, BLACK);
-    if style.t_tick > 0.0 {
-        let mut t = (t0 / style.t_tick).ceil() * style.t_tick;
-        while t <= t_end + 1e-12 {
-            let u = LEFT + ((t - t0) / (t_end - t0) * pw as f64).round() as i64;
-            c.line(u, TOP + ph, u, TOP + ph + 5, 1, BLACK);
-            c.text_centred(u, TOP + ph + 9, &format!("{}", (t * 1e3).round()), 1, BLACK);
-            t += style.t_tick;
-        }
-    }
-    c.text_centred(LEFT + pw / 2, TOP + ph + 26, "time (ms)", 1, BLACK);
-    if style.y_tick > 0.0 && n_slices > 0 {
-        let y_top = st.y0 + n_slices as f64 * st.dy;
-        let mut y = (st.y0 / style.y_tick).ceil() * style.y_tick;
-        while y <= y_top + 1e-12 {
-            let v = TOP + ph - ((y - st.y0) / (y_top - st.y0) * ph as f64).round() as i64;
-            c.line(LEFT - 6, v, LEFT - 1, v, 1, BLACK);
-            let label = format!("{}", (y * 1e3).round());
-            c.text(
-                LEFT - 8 - Canvas::text_width(&label, 1) as i64,
-                v - 4,
-                &label,
-                1,
-                BLACK,
-            );
-            y += style.y_tick;
-        }
-    }
-    c.text(4, TOP + ph / 2 - 4, "y (mm)", 1, BLACK);
-    // Colour bar.
-    let bx = LEFT + pw + 20;
-    let bh = ph.min(200);
-    for v in 0..bh {
-        let t = 1.0 - v as f64 / (bh - 1).max(1) as f64;
-        c.fill_rect(
-            bx,
-            TOP + v,
-            16,
-            1,
-            grey(style.v_min + t * (style.v_max - style.v_min)),
-        );
-    }
-    c.line(bx - 1, TOP - 1, bx - 1, TOP + bh, 1, BLACK);
-    c.line(bx + 16, TOP - 1, bx + 16, TOP + bh, 1, BLACK);
-    c.line(bx - 1, TOP - 1, bx + 16, TOP - 1, 1, BLACK);
-    c.line(bx - 1, TOP + bh, bx + 16, TOP + bh, 1, BLACK);
-    c.text(bx + 20, TOP, &format!("{}", style.v_max), 1, BLACK);
-    c.text(bx + 20, TOP + bh - 8, &format!("{}", style.v_min), 1, BLACK);
-    c
+    let y_top = st.y0 + n_slices as f64 * st.dy;
+    let (w, h) = root.dim_in_pixel();
+    let (main, side) = root.split_horizontally(w as i32 - p(RIGHT));
+    let xa = stepped_axis(t0 * 1e3, t_end * 1e3, style.t_tick * 1e3);
+    let ya = stepped_axis(st.y0 * 1e3, y_top * 1e3, style.y_tick * 1e3);
+    let mut ctx = ChartBuilder::on(&main)
+        .margin_top(p(TOP))
+        .margin_bottom(p(BOTTOM) - p(44))
+        .margin_left(p(10))
+        .x_label_area_size(p(44))
+        .y_label_area_size(p(LEFT - 10))
+        .build_cartesian_2d(xa.coord(), ya.coord())
+        .map_err(err)?;
+    let x_fmt = |v: &f64| xa.label_at(*v);
+    let y_fmt = |v: &f64| ya.label_at(*v);
+    ctx.configure_mesh()
+        .disable_mesh()
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .axis_style(chart::INK.stroke_width(p(1).max(1) as u32))
+        .set_all_tick_mark_size(p(5))
+        .label_style(chart::font(chart::TICK_SIZE, s))
+        .axis_desc_style(chart::font(chart::LABEL_SIZE, s))
+        .x_desc("time [ms]")
+        .y_desc("y [mm]")
+        .draw()
+        .map_err(err)?;
+    let edges: Vec<f64> = st
+        .times
+        .iter()
+        .map(|t| t * 1e3)
+        .chain(std::iter::once(t_end * 1e3))
+        .collect();
+    ctx.draw_series(st.values.iter().enumerate().flat_map(|(k, col)| {
+        let (ta, tb) = (edges[k], edges[k + 1]);
+        col.iter().enumerate().map(move |(j, &v)| {
+            let ya = (st.y0 + j as f64 * st.dy) * 1e3;
+            let yb = ya + st.dy * 1e3;
+            Rectangle::new([(ta, ya), (tb, yb)], grey(style, v).filled())
+        })
+    }))
+    .map_err(err)?;
+    let (x0, x1) = xa.range;
+    let (y0, y1) = ya.range;
+    ctx.draw_series(std::iter::once(PathElement::new(
+        vec![(x0, y1), (x1, y1), (x1, y0)],
+        chart::INK.stroke_width(p(1).max(1) as u32),
+    )))
+    .map_err(err)?;
+    // Colour bar: the grey ramp against the value, ticks and the name.
+    let bar_h = (h as i32 - p(TOP) - p(BOTTOM)).min(p(240));
+    let ba = Axis::linear(style.v_min, style.v_max, 4);
+    let mut bctx = ChartBuilder::on(&side)
+        .margin_top(p(TOP))
+        .margin_bottom(h as i32 - p(TOP) - bar_h)
+        .margin_left(p(14))
+        .margin_right(p(50))
+        .right_y_label_area_size(p(44))
+        .build_cartesian_2d(0.0..1.0, ba.coord())
+        .map_err(err)?;
+    let b_fmt = |v: &f64| ba.label_at(*v);
+    bctx.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&b_fmt)
+        .axis_style(chart::INK.stroke_width(p(1).max(1) as u32))
+        .set_all_tick_mark_size(p(4))
+        .label_style(chart::font(chart::TICK_SIZE, s))
+        .draw()
+        .map_err(err)?;
+    let steps = 200;
+    bctx.draw_series((0..steps).map(|k| {
+        let a = style.v_min + (style.v_max - style.v_min) * k as f64 / steps as f64;
+        let b = style.v_min + (style.v_max - style.v_min) * (k + 1) as f64 / steps as f64;
+        let mid = 0.5 * (a + b);
+        Rectangle::new([(0.0, a), (1.0, b)], grey(style, mid).filled())
+    }))
+    .map_err(err)?;
+    bctx.draw_series(std::iter::once(Rectangle::new(
+        [(0.0, style.v_min), (1.0, style.v_max)],
+        chart::INK.stroke_width(p(1).max(1) as u32),
+    )))
+    .map_err(err)?;
+    // The name, upright beside the bar's labels.
+    let (sw, _) = side.dim_in_pixel();
+    side.draw(&Text::new(
+        chart::pretty(bar),
+        (sw as i32 - p(28), p(TOP) + bar_h / 2),
+        chart::font(chart::LABEL_SIZE, s)
+            .transform(plotters::style::FontTransform::Rotate90)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Center,
+            )),
+    ))
+    .map_err(err)?;
+    root.present().map_err(err)
 }
+
+const WHITE_COLOUR: RGBColor = RGBColor(255, 255, 255);
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::BLACK;
 
     #[test]
     fn cells_land_where_their_time_and_height_are() {
