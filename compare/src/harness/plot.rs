@@ -260,6 +260,26 @@ mod tests {
     }
 
     #[test]
+    fn near_equal_values_get_distinct_tick_labels() {
+        // The wall-friction eps plot: ED at 0.99, DEM 2.6e-5 below it. Every
+        // number written in the figure (the x labels 0, 20, ..., the y
+        // labels) is written once.
+        let mut s = Series::new("sweep", "", "psi", "deg");
+        let o = s.add(Observable::new("eps", "", ""));
+        let x: Vec<f64> = (0..18).map(|k| 5.0 * k as f64).collect();
+        o.set(Curve::new(Source::Ed, x.clone(), vec![0.99; 18]));
+        o.set(Curve::new(Source::Dem, x, vec![0.989974; 18]));
+        let texts = chart::svg_texts(plot(&s, &s.observables[0], "t").svg().unwrap());
+        let numbers: Vec<&String> = texts.iter().filter(|t| t.parse::<f64>().is_ok()).collect();
+        let y: Vec<&&String> = numbers.iter().filter(|t| t.starts_with("0.9")).collect();
+        assert!(y.len() >= 3, "{texts:?}");
+        let mut unique = numbers.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), numbers.len(), "{texts:?}");
+    }
+
+    #[test]
     fn wide_positive_x_goes_logarithmic() {
         // The Chung-Ooi speed sweep: 0.01 to 1 m/s.
         let mut s = Series::new("normal_pair", "", "v_n", "m/s");
