@@ -6,8 +6,8 @@
 #
 #   docs/figures/regenerate.sh [OUT]   # from the repository root; runs into OUT (default out/figures)
 #
-# About 4 minutes on two cores, most of it the DEM half of the
-# `engine=both` pipe (2 minutes).
+# The runs take about 4 minutes on two cores (2 of them the DEM half of
+# the `engine=both` pipe), plus the build of compare.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/../.." && pwd)

@@ -751,7 +751,9 @@ pub fn draw_line_chart<DB: DrawingBackend>(
                 ))
                 .map_err(err)?;
         }
-        draw_marker(&legend_area, ((a + b) / 2, yc), line.marker, line.colour, s)?;
+        if line.points.len() <= MARKER_MAX {
+            draw_marker(&legend_area, ((a + b) / 2, yc), line.marker, line.colour, s)?;
+        }
         legend_area
             .draw(&Text::new(
                 line.name.clone(),
