@@ -183,7 +183,7 @@ fn a_busy_folder_is_refused_and_sigterm_stops_a_run_with_a_checkpoint() {
     assert!(!whole.join(LOCK).exists(), "a complete run leaves no lock");
 
     let first = spawn(&run_args(&parts, LONG_MS));
-    wait_for(&parts.join("vtk/disks_000001.vtp"));
+    wait_for(&parts.join("vtk/disks_000001.vtu"));
     let lock = std::fs::read_to_string(parts.join(LOCK)).unwrap();
     assert!(
         lock.starts_with(&format!("pid = {}\n", first.id())),
@@ -253,7 +253,7 @@ fn a_run_killed_before_its_first_periodic_checkpoint_resumes() {
     let mut args = run_args(&parts, LONG_MS);
     args.extend(["--checkpoint-every".into(), "100".into()]);
     let child = spawn(&args);
-    wait_for(&parts.join("vtk/disks_000001.vtp"));
+    wait_for(&parts.join("vtk/disks_000001.vtu"));
     signal(&child, "-KILL");
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), None, "killed, not ended: {o:?}");
@@ -271,7 +271,7 @@ fn a_second_ctrl_c_ends_at_once_and_leaves_no_lock() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     let child = spawn(&run_args(&dir, LONG_MS));
-    wait_for(&dir.join("vtk/disks_000001.vtp"));
+    wait_for(&dir.join("vtk/disks_000001.vtu"));
     signal(&child, "-INT");
     signal(&child, "-INT");
     let o = child.wait_with_output().unwrap();
