@@ -232,7 +232,12 @@ impl Comparison {
         files.push(p);
         for s in &self.series {
             files.push(s.write_csv(dir, &params)?);
-            files.extend(plot::write_plots(s, dir, &format!("{} ", self.scenario))?);
+            files.extend(plot::write_plots_with_dense(
+                s,
+                dir,
+                &format!("{} ", self.scenario),
+                &|o| s.dense_for(&o.name).cloned(),
+            )?);
         }
         let mut w = CsvOut::create(
             dir,

@@ -385,8 +385,34 @@ pub fn impact_series(
         }
         push_rebound(&mut s, Source::Analytic, x, &imp.walton());
     }
+    // Walton's closed form again at 400 points between the first and the
+    // last x, for the plots: its kink at the stick/slip angle falls between
+    // sample points and would otherwise be cut.
+    if let (Some(&lo), Some(&hi)) = (xs.first(), xs.last()) {
+        let mut fine = s.clone();
+        for o in &mut fine.observables {
+            o.curves.clear();
+        }
+        for k in 0..DENSE_POINTS {
+            let f = k as f64 / (DENSE_POINTS - 1) as f64;
+            let x = if k + 1 == DENSE_POINTS {
+                hi
+            } else {
+                lo + (hi - lo) * f
+            };
+            push_rebound(&mut fine, Source::Analytic, x, &impact(x).walton());
+        }
+        s.dense = fine
+            .observables
+            .iter()
+            .filter_map(|o| Some((o.name.clone(), o.curve(Source::Analytic)?.clone())))
+            .collect();
+    }
     Ok(s)
 }
+
+/// Points of the dense closed-form curves of an impact sweep's plots.
+const DENSE_POINTS: usize = 400;
 
 /// The metric pairs of an impact sweep: DEM and rapier-native against ED,
 /// ED against Walton's closed form (DEM against Walton would repeat DEM
@@ -431,6 +457,53 @@ mod tests {
         // Touching after 1e-4 s with normal n.
         let sep = (d1.pos + d1.vel * 1e-4) - (d2.pos + d2.vel * 1e-4);
         assert!((sep - 1.5e-3 * n).length() < 1e-15);
+    }
+
+    #[test]
+    fn the_plots_get_waltons_beta_densely_with_its_kink() {
+        // Sample tangential speeds 0, 0.1, 0.2 m/s at v_n = 0.1: the stick
+        // limit v_t = mu (1 + eps) (1 + 1/q) v_n / (1 + beta0) = 0.1179 m/s
+        // falls between the last two samples.
+        let m = Material::new(0.9, 0.3, 0.4);
+        let kink = m.stick_tan_psi() * 0.1;
+        let xs = [0.0, 0.1, 0.2];
+        let s = impact_series(
+            "s",
+            "",
+            "v_t",
+            "m/s",
+            &xs,
+            pair,
+            dem::DemParams::default(),
+            2.0,
+            false,
+        )
+        .unwrap();
+        let beta = s.dense_for("beta").expect("a dense beta curve");
+        assert_eq!(beta.len(), DENSE_POINTS);
+        assert_eq!((beta.x[0], beta.x[DENSE_POINTS - 1]), (0.0, 0.2));
+        // Sticking (beta0) up to the kink, sliding (below beta0) beyond it:
+        // points on both sides between the samples 0.1 and 0.2.
+        let near = |lo: f64, hi: f64| {
+            beta.x
+                .iter()
+                .zip(&beta.y)
+                .filter(|(x, _)| **x > lo && **x < hi)
+                .map(|(_, y)| *y)
+                .collect::<Vec<_>>()
+        };
+        assert!(near(0.1, kink).iter().all(|&b| b == 0.4));
+        assert!(near(kink + 1e-3, 0.2).iter().all(|&b| b < 0.4));
+        assert!(!near(0.1, kink).is_empty() && !near(kink + 1e-3, 0.2).is_empty());
+        // The samples themselves (CSV, metrics) are untouched.
+        assert_eq!(
+            s.observable("beta")
+                .unwrap()
+                .curve(Source::Analytic)
+                .unwrap()
+                .len(),
+            3
+        );
     }
 
     #[test]

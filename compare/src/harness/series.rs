@@ -225,6 +225,10 @@ pub struct Series {
     pub x_unit: String,
     /// The observables.
     pub observables: Vec<Observable>,
+    /// Closed forms sampled densely, by observable name, for the plots
+    /// only (so a kink between two sample points is drawn): never in the
+    /// CSV or the metrics, which use the samples.
+    pub dense: Vec<(String, Curve)>,
 }
 
 impl Series {
@@ -241,7 +245,13 @@ impl Series {
             x_name: x_name.into(),
             x_unit: x_unit.into(),
             observables: Vec::new(),
+            dense: Vec::new(),
         }
+    }
+
+    /// The dense closed-form curve of observable `name`, if there is one.
+    pub fn dense_for(&self, name: &str) -> Option<&Curve> {
+        self.dense.iter().find(|(n, _)| n == name).map(|(_, c)| c)
     }
 
     /// Adds an observable (replacing one of the same name) and returns it.
