@@ -2,6 +2,7 @@
 //! command line, with a message that says what was wrong and what was
 //! expected, and the process exit status it maps to.
 
+use ed::Short;
 use std::path::{Path, PathBuf};
 
 /// Everything that can go wrong in `compare`.
@@ -70,7 +71,7 @@ pub enum CompareError {
     Packing(#[from] scene::packing::PackingError),
     /// The event-driven engine stopped because the event rate ran away
     /// (inelastic collapse, docs/model.md section 4).
-    #[error("the run collapsed (ed_t_c = {t_c} s): {source}; rerun with --set ed_t_c={suggest:e} {}", collapse_hint(*.t_c))]
+    #[error("{}", collapse_message(*.t_c, *.suggest, source))]
     Collapse {
         /// The TC-model contact duration the run had, s.
         t_c: f64,
@@ -82,8 +83,9 @@ pub enum CompareError {
     /// Any other failure of the event-driven engine.
     #[error("the event-driven engine failed: {0}")]
     Engine(#[from] ed::EdError),
-    /// The engine's state has overlapping disks (a bug in the engine).
-    #[error("overlap found at t = {time_s} s: {what}; expected none (hard disks), this is an engine bug")]
+    /// The engine's state has overlapping disks: a failed assertion on
+    /// the engine (hard disks never overlap).
+    #[error("overlap found at t = {} s: {what}; expected none (hard disks): an assertion on the event-driven engine failed, please report it with the run's params.toml", Short(*.time_s))]
     Overlap {
         /// Simulated time, s.
         time_s: f64,
@@ -144,7 +146,7 @@ pub enum CompareError {
     },
     /// The dynamic preparation of the pipe-fall pile did not become
     /// stationary within its cap (`prep_max`).
-    #[error("the pile's preparation did not become stationary within {t_ms} ms ({windows} windows): the stress profiles of the last two windows differ by chi2 = {chi2:.3} per slice, expected at most {chi2_max}; raise prep_max, or lengthen prep_window for smaller statistical errors")]
+    #[error("the pile's preparation did not become stationary within {} ms ({windows} windows): the stress profiles of the last two windows differ by chi2 = {chi2:.3} per slice, expected at most {}; raise prep_max, or lengthen prep_window for smaller statistical errors", Short(*.t_ms), Short(*.chi2_max))]
     NotStationary {
         /// Simulated preparation time reached, ms.
         t_ms: f64,
@@ -164,6 +166,12 @@ pub enum CompareError {
         /// Who holds it and what to do.
         message: String,
     },
+    /// A run that panicked (a failed assertion), caught so that a sweep's
+    /// other points go on.
+    #[error(
+        "the run stopped on a failed assertion ({0}); please report it with the run's params.toml"
+    )]
+    Panicked(String),
     /// A run stopped on request (Ctrl-C) after writing a checkpoint; not a
     /// failure, but the run is not complete.
     #[error("interrupted at t = {t_ms} ms{phase}: checkpoint written to {checkpoint}, CSV files complete up to that time; continue with: compare resume {dir}")]
@@ -203,6 +211,17 @@ impl CompareError {
         }
     }
 
+    /// [`CompareError::Panicked`] from a caught panic's payload (its
+    /// message when it is text, first line only).
+    pub fn panicked(payload: &(dyn std::any::Any + Send)) -> Self {
+        let text = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic without a message".into());
+        Self::Panicked(text.lines().next().unwrap_or("").to_string())
+    }
+
     /// A CSV error on `path`.
     pub fn csv(path: &Path, source: csv::Error) -> Self {
         Self::Csv {
@@ -231,11 +250,34 @@ impl CompareError {
     }
 }
 
-/// The end of the collapse message: what the suggested `t_c` does.
-fn collapse_hint(t_c: f64) -> &'static str {
-    if t_c > 0.0 {
+/// The collapse message in the scenario's terms: the run's `ed_t_c`, when
+/// and how fast the events came, and the `ed_t_c` to rerun with (a longer
+/// TC contact time when the model was on, the model switched on when it
+/// was off; the collapse guard's ceiling is not a scenario key, so the
+/// engine's own advice, in its parameter names, is left out).
+fn collapse_message(t_c: f64, suggest: f64, source: &ed::EdError) -> String {
+    let what = match source {
+        ed::EdError::InelasticCollapse {
+            time,
+            rate_hz,
+            max_rate_hz,
+            ..
+        } => format!(
+            "inelastic collapse at t = {} s, {} events per particle per second, above the collapse guard's ceiling of {}",
+            Short(*time),
+            Short(*rate_hz),
+            Short(*max_rate_hz)
+        ),
+        other => other.to_string(),
+    };
+    let hint = if t_c > 0.0 {
         "for a longer TC contact time"
     } else {
         "to switch the TC model on"
-    }
+    };
+    format!(
+        "the run collapsed (ed_t_c = {} s): {what}; rerun with --set ed_t_c={} {hint}",
+        Short(t_c),
+        Short(suggest)
+    )
 }

@@ -411,7 +411,12 @@ pub fn run_sweep(
                         return Err(e);
                     }
                 };
-                let r = scenario.run(&s, &folder, &());
+                // A panic inside one point's run (a failed assertion) is that
+                // point's failure; the other points go on.
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    scenario.run(&s, &folder, &())
+                }))
+                .unwrap_or_else(|payload| Err(CompareError::panicked(payload.as_ref())));
                 let wall = r.as_ref().map_or(0.0, |s| s.wall_s);
                 let rec = PointRecord::of(k, &r);
                 let written = rec.write(&folder).map(|()| (rec, wall));

@@ -45,7 +45,7 @@ pub mod queue;
 pub mod rules;
 
 pub use engine::{Checkpoint, Engine, Overlap, Stats};
-pub use error::EdError;
+pub use error::{EdError, Short};
 pub use event::{Axis, Event, EventKind};
 pub use observer::{Observer, Recorder};
 pub use params::{CollapseGuard, EdParams, Neighbours, QueueKind};

@@ -112,7 +112,7 @@ impl Impact {
     pub fn validate(&self) -> Result<(), CompareError> {
         let bad = |key: &str, value: f64, expected: &str| CompareError::BadValue {
             key: key.into(),
-            value: value.to_string(),
+            value: ed::Short(value).to_string(),
             expected: expected.into(),
         };
         if !(self.v_n > 0.0 && self.v_n.is_finite()) {
@@ -242,6 +242,20 @@ impl Impact {
         }
     }
 
+    /// The impact in a few words for messages: partner, speeds, radius.
+    fn describe(&self) -> String {
+        let partner = match self.partner {
+            Partner::Wall => "a wall".to_string(),
+            Partner::Disk { radius, .. } => format!("a disk of radius {} m", ed::Short(radius)),
+        };
+        format!(
+            "the impact of a disk of radius {} m on {partner} at v_n = {} m/s, v_t = {} m/s",
+            ed::Short(self.radius),
+            ed::Short(self.v_n),
+            ed::Short(self.v_t)
+        )
+    }
+
     /// The event-driven engine's rebound (touching after `t_touch` s).
     pub fn run_ed(&self, t_touch: f64) -> Result<Rebound, CompareError> {
         self.validate()?;
@@ -258,7 +272,8 @@ impl Impact {
         }
         let Some(c) = rec.collisions.first() else {
             return Err(CompareError::Inconsistent(format!(
-                "the event-driven engine found no collision for the impact {self:?}"
+                "the event-driven engine found no collision for {}; expected one within 16 events; lower v_n if it is extreme",
+                self.describe()
             )));
         };
         let s = e.snapshot();
@@ -286,8 +301,9 @@ impl Impact {
         }
         let Some(c) = catch.0 else {
             return Err(CompareError::Inconsistent(format!(
-                "the DEM ({}) contact did not end within {max_steps} steps for the impact {self:?}",
-                params.mode.name()
+                "the DEM ({}) contact did not end within {max_steps} steps for {}; expected it to end within twenty contact durations; lower v_n if it is extreme",
+                params.mode.name(),
+                self.describe()
             )));
         };
         let s = e.snapshot();
