@@ -225,6 +225,24 @@ pub fn temperatures(snap: &Snapshot) -> (f64, f64) {
     (e.translational / n, 2.0 * e.rotational / n)
 }
 
+/// Events the relaxation may take per collision it is asked for (plus one
+/// per disk): far above the few crossings per collision of the scenario's
+/// densities, so only an extremely dilute box reaches it.
+const RELAX_EVENTS_PER_COLLISION: u64 = 1000;
+
+/// Events the relaxation may go on for to leave a round-off overlap.
+const RELAX_EXTRA_EVENTS: usize = 64;
+
+/// Whether `scene` with its disks moved to the snapshot's positions is
+/// valid (no overlap, minimum image in the periodic box).
+fn valid_at(scene: &Scene, s: &Snapshot) -> bool {
+    let mut moved = scene.clone();
+    for (d, &x) in moved.disks.iter_mut().zip(&s.pos) {
+        d.pos = x;
+    }
+    moved.validate().is_ok()
+}
+
 /// The initial state (protocol steps 1 and 2): the scene at `t = 0` with
 /// the run's material, and the number of relaxation collisions.
 pub fn initial_scene(p: &CoolingParams) -> Result<(Scene, u64), CompareError> {
@@ -246,11 +264,25 @@ pub fn initial_scene(p: &CoolingParams) -> Result<(Scene, u64), CompareError> {
         scene.add_disk(Disk::new(Vec2::new(x[0], x[1]), a, m).with_vel(Vec2::new(v[0], v[1])));
     }
     let target = (p.relax_collisions * p.n as f64 / 2.0).ceil() as u64;
+    // At extreme dilution (phi = 1e-12) a collision takes millions of cell
+    // crossings: the relaxation stops after RELAX_EVENTS_PER_COLLISION
+    // events per collision asked for (an RSA placement so dilute is already
+    // the uniform ideal gas the relaxation aims at; the collisions done are
+    // reported).
+    let budget = RELAX_EVENTS_PER_COLLISION.saturating_mul(target.saturating_add(p.n as u64));
     let mut relaxed = 0;
     if target > 0 {
         let mut e = ed::Engine::new(&scene, ed::EdParams::default())?;
-        while e.stats().pair_collisions < target {
+        while e.stats().pair_collisions < target && e.stats().events < budget {
             if e.step(&mut ())?.is_none() {
+                break;
+            }
+        }
+        // The last collision leaves its pair touching, which round-off at
+        // the large coordinates of a dilute box can turn into an overlap of
+        // a few ulps: then take the state a few events later, the pair apart.
+        for _ in 0..RELAX_EXTRA_EVENTS {
+            if valid_at(&scene, &e.snapshot()) || e.step(&mut ())?.is_none() {
                 break;
             }
         }
@@ -272,7 +304,7 @@ pub fn initial_scene(p: &CoolingParams) -> Result<(Scene, u64), CompareError> {
     scene.material = p.material();
     scene.validate().map_err(|e| {
         CompareError::Inconsistent(format!(
-            "the relaxed initial state is invalid ({e}); expected a valid scene, this is a bug"
+            "the relaxed initial state is invalid ({e}); expected a valid scene: an assertion on the relaxation failed, please report it with the run's params.toml"
         ))
     })?;
     Ok((scene, relaxed))
