@@ -203,6 +203,10 @@ pub fn pretty(s: &str) -> String {
     out
 }
 
+/// The most tick intervals an axis is given, whatever its range and step
+/// (a bound on the tick loops).
+pub const MAX_TICKS: i64 = 1000;
+
 /// Tick values covering `[lo, hi]`: the multiples of a step of 1, 2 or 5
 /// times a power of ten giving about `n` intervals.
 pub fn linear_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -218,6 +222,11 @@ pub fn linear_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .unwrap_or(10.0 * p);
     let first = (lo / step - 1e-9).ceil() as i64;
     let last = (hi / step + 1e-9).floor() as i64;
+    // About n ticks; a range whose ends lost the step in round-off (or
+    // saturated the integer conversion) gets its ends only.
+    if last.saturating_sub(first) > MAX_TICKS {
+        return vec![lo, hi];
+    }
     // k * step, rounded to the step's decimals so 3 * 0.2 reads 0.6.
     let decimals = (-step.log10().floor()).max(0.0) as i32 + 1;
     let unit = 10f64.powi(decimals);
@@ -875,6 +884,30 @@ mod tests {
         );
         let t = linear_ticks(0.0, 90.0, 6);
         assert_eq!(t, vec![0.0, 20.0, 40.0, 60.0, 80.0]);
+    }
+
+    #[test]
+    fn extreme_ranges_get_few_ticks() {
+        // Ranges at the ends of f64 (user-scaled values such as a 1e300 mm
+        // slice): the tick loop ends with at most MAX_TICKS + 1 ticks, each
+        // labelled.
+        let big = f64::MAX;
+        for (lo, hi) in [
+            (-1e300, 1e300),
+            (0.0, big),
+            (-big, big),
+            (1e300, 1e300 * (1.0 + 1e-15)),
+            (-1e-300, 1e-300),
+            (0.0, 5e-324),
+        ] {
+            let t = linear_ticks(lo, hi, 5);
+            assert!(
+                !t.is_empty() && t.len() as i64 <= MAX_TICKS + 1,
+                "{lo} {hi}: {}",
+                t.len()
+            );
+            assert_eq!(tick_labels(&t).len(), t.len());
+        }
     }
 
     #[test]

@@ -83,12 +83,17 @@ fn grey(style: &SpaceTimeStyle, v: f64) -> RGBColor {
     RGBColor(g, g, g)
 }
 
-/// Ticks every `step` over `[lo, hi]` as an axis.
+/// Ticks every `step` over `[lo, hi]` as an axis (fewer than 40 of them,
+/// else the axis's own; the count is also checked on the integers, which
+/// saturate for ends far beyond the step).
 fn stepped_axis(lo: f64, hi: f64, step: f64) -> Axis {
     let mut a = Axis::linear(lo, hi, 5);
     if step > 0.0 && (hi - lo) / step < 40.0 {
         let first = (lo / step - 1e-9).ceil() as i64;
         let last = (hi / step + 1e-9).floor() as i64;
+        if last.saturating_sub(first) > chart::MAX_TICKS {
+            return a;
+        }
         a.ticks = (first..=last).map(|k| k as f64 * step).collect();
         a.labels = chart::tick_labels(&a.ticks);
     }
@@ -224,6 +229,17 @@ const WHITE_COLOUR: RGBColor = RGBColor(255, 255, 255);
 mod tests {
     use super::*;
     use crate::render::BLACK;
+
+    #[test]
+    fn stepped_axes_of_extreme_ranges_end() {
+        // A 1e300 m slice drawn in mm with 10 mm ticks: the step is lost
+        // in the ends' round-off; the axis falls back to its own ticks.
+        for (lo, hi) in [(0.0, 1e303), (1e303, 2e303), (-f64::MAX, f64::MAX)] {
+            let a = stepped_axis(lo, hi, 10.0);
+            assert!(a.ticks.len() as i64 <= chart::MAX_TICKS + 1);
+            assert_eq!(a.labels.len(), a.ticks.len());
+        }
+    }
 
     #[test]
     fn cells_land_where_their_time_and_height_are() {
