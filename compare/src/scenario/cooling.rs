@@ -7,8 +7,10 @@
 //!    box of area fraction `phi`, with Maxwellian velocities of
 //!    `sqrt(<v^2>) = v_rms` and zero total momentum.
 //! 2. Relax the placement into a hard-disk fluid: an elastic, smooth
-//!    event-driven run of `relax_collisions` collisions per particle. Its
-//!    final positions and velocities (rescaled to exactly `T_tr(0)`), with
+//!    event-driven run of `relax_collisions` collisions per particle (at
+//!    most 1000 events per collision asked for: an extremely dilute box,
+//!    whose collisions take millions of cell crossings, stops there, its
+//!    placement already the uniform ideal gas). Its final positions and velocities (rescaled to exactly `T_tr(0)`), with
 //!    Maxwellian spins of `T_rot(0) = rot_ratio T_tr(0)`, are the initial
 //!    state of both engines at `t = 0`.
 //! 3. Switch the material `(eps, mu, beta0)` on (docs/model.md section 3) and
@@ -252,7 +254,7 @@ pub fn initial_scene(p: &CoolingParams) -> Result<(Scene, u64), CompareError> {
     let pos = init::random_positions(p.n, 2.0 * a, side, &mut rng, max_trials).ok_or_else(|| {
         CompareError::Inconsistent(format!(
             "random placement of n = {} disks at phi = {} gave up after {max_trials} trials; expected a lower phi (RSA jams near 0.547)",
-            p.n, p.phi
+            p.n, ed::Short(p.phi)
         ))
     })?;
     let vel = init::maxwell_velocities(p.n, m, p.t_tr0(), &mut rng);
