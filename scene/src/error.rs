@@ -398,7 +398,7 @@ pub enum PackingError {
         v_rms: f64,
     },
     /// No stable site was found for a disk: a bug in this module.
-    #[error("the packing generator found no stable site for disk {disk}; expected one always (a disk dropped from above lands on one), this is a bug")]
+    #[error("the packing generator found no stable site for disk {disk}; expected one always (a disk dropped from above lands on one): an assertion of the packing generator failed, please report it with the run's params.toml")]
     NoSite {
         /// Index of the disk being placed.
         disk: usize,
@@ -424,7 +424,7 @@ pub enum PackingError {
         tol: f64,
     },
     /// The final clearing of overlaps did not settle: a bug in this module.
-    #[error("the packing generator could not clear the overlaps of disk {disk} in {passes} passes; expected a few, this is a bug")]
+    #[error("the packing generator could not clear the overlaps of disk {disk} in {passes} passes; expected a few: an assertion of the packing generator failed, please report it with the run's params.toml")]
     Stuck {
         /// Index of the disk.
         disk: usize,
@@ -432,6 +432,6 @@ pub enum PackingError {
         passes: usize,
     },
     /// The generator produced something invalid: a bug in this module.
-    #[error("the packing generator produced an invalid scene ({0}); expected a valid one, this is a bug")]
+    #[error("the packing generator produced an invalid scene ({0}); expected a valid one: an assertion of the packing generator failed, please report it with the run's params.toml")]
     Scene(#[from] SceneError),
 }
