@@ -277,8 +277,9 @@ pub fn resolve_text(
     };
     let s = scenario::find(&f.scenario).map_err(in_file)?;
     s.check(&f.settings).map_err(in_file)?;
-    let mut all = f.settings;
-    all.extend(set.iter().cloned());
+    // A --set value overrides the file's setting of its parameter, whatever
+    // the file's spelling (a params.toml's t_end_ms by --set t_end).
+    let all = crate::params::overridden(&f.settings, set, |k| s.param_key(k));
     s.check(&all)?;
     Ok((s, all))
 }

@@ -172,7 +172,12 @@ impl Convergence {
         let mut runs = Vec::new();
         for &tc in t_c {
             let mut s = scenario.converge_settings();
-            s.extend(settings.iter().filter(|(k, _)| k != key).cloned());
+            s.extend(
+                settings
+                    .iter()
+                    .filter(|(k, _)| k != key && scenario.param_key(k) != Some(key))
+                    .cloned(),
+            );
             s.push((key.to_string(), format!("{tc:e}")));
             scenario.check(&s)?;
             let dir = out.join(format!("tc_{tc:e}"));

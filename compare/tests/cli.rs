@@ -82,7 +82,7 @@ fn bad_values_are_exit_2_naming_key_value_and_range() {
         ),
         (
             "n=lots",
-            "error: bad value 'lots' for parameter 'n': expected a whole number in [1, 1000000]",
+            "error: bad value 'lots' for parameter 'n': expected a whole number in [1, 20000]",
         ),
         (
             "ed_t_c=-1",

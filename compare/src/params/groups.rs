@@ -156,7 +156,12 @@ pub fn packing<P>(n_max: usize, seed_help: &'static str, f: PackingFields<P>) ->
             "initial sqrt(<v^2>)",
             F64(f.v_rms_m_s, Range::closed(0.0, 100.0)),
         ),
-        param("seed", Unit::None, seed_help, Int(f.seed, 0, u64::MAX)),
+        param(
+            "seed",
+            Unit::None,
+            seed_help,
+            Int(f.seed, 0, super::SEED_MAX),
+        ),
     ]
 }
 

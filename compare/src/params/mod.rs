@@ -114,6 +114,11 @@ impl Unit {
     }
 }
 
+/// The largest seed: a TOML integer is a signed 64-bit one, so larger
+/// seeds could not be written to `params.toml` and read back
+/// (docs/output-formats.md, "Bounds and round trips").
+pub const SEED_MAX: u64 = i64::MAX as u64;
+
 /// An interval of allowed values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
@@ -169,10 +174,20 @@ impl fmt::Display for Range {
         write!(
             f,
             "{}{}, {}{}",
-            if self.lo_closed { "[" } else { "(" },
+            // An infinite end is never a value (`inf` is refused), so it
+            // reads open: "(0, inf)".
+            if self.lo_closed && self.lo.is_finite() {
+                "["
+            } else {
+                "("
+            },
             self.lo,
             self.hi,
-            if self.hi_closed { "]" } else { ")" }
+            if self.hi_closed && self.hi.is_finite() {
+                "]"
+            } else {
+                ")"
+            }
         )
     }
 }
@@ -285,6 +300,55 @@ pub fn find_param<'t, P>(table: &'t [Param<P>], scenario: &str, key: &str) -> Op
     Some(q)
 }
 
+/// The parameter of `table` that `key` names, by its key or a former
+/// spelling, without a warning.
+pub fn lookup<'t, P>(table: &'t [Param<P>], key: &str) -> Option<&'t Param<P>> {
+    table
+        .iter()
+        .find(|q| q.key == key)
+        .or_else(|| table.iter().find(|q| q.formerly.contains(&key)))
+}
+
+/// Refuses two different spellings of one parameter in one list of
+/// settings (`t_end` and `t_end_ms`, `ed_t_c` and its former `t_c`): one
+/// of them would silently win. `key_of` gives the parameter's key of a
+/// spelling (`None` for unknown keys, left to the table to refuse). The
+/// same spelling given twice is an override: the later one wins.
+pub fn check_spellings(
+    settings: &[(String, String)],
+    key_of: impl Fn(&str) -> Option<&'static str>,
+) -> Result<(), CompareError> {
+    for (i, (a, _)) in settings.iter().enumerate() {
+        let Some(ka) = key_of(a) else { continue };
+        if let Some((b, _)) = settings[..i]
+            .iter()
+            .find(|(b, _)| b != a && key_of(b) == Some(ka))
+        {
+            return Err(CompareError::Inconsistent(format!(
+                "'{b}' and '{a}' both set the parameter '{ka}'; give one of them"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// `base` settings overridden by `over`: the settings of `base` whose
+/// parameter (`key_of`) `over` sets too are left out, whatever their
+/// spelling (a `params.toml`'s `t_end_ms` by `--set t_end=...`), then
+/// `over` follows.
+pub fn overridden(
+    base: &[(String, String)],
+    over: &[(String, String)],
+    key_of: impl Fn(&str) -> Option<&'static str>,
+) -> Vec<(String, String)> {
+    let set: Vec<&'static str> = over.iter().filter_map(|(k, _)| key_of(k)).collect();
+    base.iter()
+        .filter(|(k, _)| key_of(k).is_none_or(|q| !set.contains(&q)))
+        .chain(over)
+        .cloned()
+        .collect()
+}
+
 /// The deprecation warning of the former spelling `old` of `q`'s key.
 pub fn deprecation(old: &str, q: &Param<impl Sized>) -> String {
     let unit = match q.unit {
@@ -320,6 +384,7 @@ pub fn apply_all<P>(
     p: &mut P,
     settings: &[(String, String)],
 ) -> Result<(), CompareError> {
+    check_spellings(settings, |k| lookup(table, k).map(|q| q.key))?;
     for (key, value) in settings {
         let Some(param) = find_param(table, scenario, key) else {
             return Err(CompareError::UnknownParam {
@@ -543,7 +608,12 @@ mod tests {
         let e = set(&["t=0"]).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "bad value '0' for parameter 't': expected a number in (0, inf] ms"
+            "bad value '0' for parameter 't': expected a number in (0, inf) ms"
+        );
+        // The range says inf is not in it, and it is refused.
+        assert_eq!(
+            set(&["t=inf"]).unwrap_err().to_string(),
+            "bad value 'inf' for parameter 't': expected a number in (0, inf) ms"
         );
         // A length suffix on a time is refused, as is an unknown suffix.
         assert!(set(&["t=3mm"]).is_err());
@@ -576,13 +646,34 @@ mod tests {
     }
 
     #[test]
+    fn two_spellings_of_one_key_are_refused_and_overrides_replace() {
+        let e = set(&["t_old=12", "x=0.5", "t=3"]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "inconsistent parameters: 't_old' and 't' both set the parameter 't'; give one of them"
+        );
+        assert_eq!(e.exit_code(), 2);
+        // The same spelling twice: the later wins.
+        assert_eq!(set(&["t=12", "t=3"]).unwrap().t, 3.0);
+        // An override replaces the base's setting of its parameter in any
+        // spelling; unknown keys stay for the table to refuse.
+        let table = table();
+        let kv = |k: &str, v: &str| (k.to_string(), v.to_string());
+        let all = overridden(
+            &[kv("t_old", "12"), kv("x", "0.5"), kv("y", "1")],
+            &[kv("t", "3")],
+            |k| lookup(&table, k).map(|q| q.key),
+        );
+        assert_eq!(all, [kv("x", "0.5"), kv("y", "1"), kv("t", "3")]);
+    }
+
+    #[test]
     fn former_spellings_still_work_and_errors_name_the_given_key() {
         let p = set(&["t_old=45ms"]).unwrap();
         assert_eq!(p.t, 45.0);
-        assert_eq!(set(&["t_old=12", "t=3"]).unwrap().t, 3.0);
         assert_eq!(
             set(&["t_old=0"]).unwrap_err().to_string(),
-            "bad value '0' for parameter 't_old': expected a number in (0, inf] ms"
+            "bad value '0' for parameter 't_old': expected a number in (0, inf) ms"
         );
         // The listing of known keys has the new spelling only.
         let e = set(&["t_older=1"]).unwrap_err().to_string();

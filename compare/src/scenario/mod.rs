@@ -93,6 +93,10 @@ pub trait Scenario: Sync {
     fn params(&self) -> Vec<ParamInfo>;
     /// Checks `key=value` settings without running anything.
     fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError>;
+    /// The `--set` key of the parameter a setting's key names (by its key,
+    /// a former spelling or its name in `params.toml`); `None` for a key
+    /// the scenario does not know.
+    fn param_key(&self, key: &str) -> Option<&'static str>;
     /// The complete parameters that `settings` give, as a TOML document.
     fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError>;
     /// Runs with `settings` applied over the defaults, writing outputs into
@@ -187,6 +191,10 @@ impl<T: ComparisonScenario> Scenario for T {
 
     fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
         T::Params::from_settings(T::NAME, settings).map(|_| ())
+    }
+
+    fn param_key(&self, key: &str) -> Option<&'static str> {
+        crate::params::lookup(&T::Params::table(), key).map(|q| q.key)
     }
 
     fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {

@@ -92,6 +92,7 @@ impl PipeFall {
     /// `params.toml` a run writes is a scenario file that reruns it.
     pub fn params_from(settings: &[(String, String)]) -> Result<PipeFallParams, CompareError> {
         let table = params::table();
+        crate::params::check_spellings(settings, |k| params::param_key(&table, k))?;
         let settings: Vec<(String, String)> = settings
             .iter()
             .map(|(k, v)| (params::set_key(&table, k).to_string(), v.clone()))
@@ -148,6 +149,10 @@ impl Scenario for PipeFall {
 
     fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
         Self::params_from(settings).map(|_| ())
+    }
+
+    fn param_key(&self, key: &str) -> Option<&'static str> {
+        params::param_key(&params::table(), key)
     }
 
     fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {

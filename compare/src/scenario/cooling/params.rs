@@ -155,7 +155,7 @@ impl ScenarioParams for CoolingParams {
                     "seed",
                     Unit::None,
                     "seed of the first initial state",
-                    Int(|p| &mut p.seed, 0, u64::MAX),
+                    Int(|p| &mut p.seed, 0, crate::params::SEED_MAX),
                 ),
                 p(
                     "runs",

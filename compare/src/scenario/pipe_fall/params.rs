@@ -12,7 +12,7 @@ use crate::error::CompareError;
 use crate::params::groups::{self, material_fields, packing_fields, DemRole, EPS_ED, MU_BOUNDED};
 use crate::params::{param, Access, Param, Range, Unit};
 use crate::render::fig1::GreyScale;
-use scene::packing::{PipePacking, PHI0_MAX, PHI0_MIN};
+use scene::packing::{PipePacking, MAX_WIDTH_D0, PHI0_MAX, PHI0_MIN};
 use scene::{Material, RoughWall};
 use serde::{Deserialize, Serialize};
 
@@ -328,6 +328,25 @@ pub fn queue_name(q: ed::QueueKind) -> String {
 
 const POSITIVE: Range = Range::left_open(0.0, f64::INFINITY);
 
+/// The most slices a run's height profiles may have: the space-time
+/// pictures draw a pixel row per slice at least, some 1 110 x 50 000
+/// pixels at this bound (the paper's run has some 100 slices).
+pub const MAX_SLICES: f64 = 5e4;
+
+/// The most columns of the velocity profile and the crack detector (the
+/// paper's run has 40).
+pub const MAX_COLUMNS: f64 = 1e5;
+
+/// The most values of one profile table (`packing.csv`, `stress.csv`):
+/// samples times slices, some 200 MB of text (the paper's run has some
+/// 1e4).
+pub const MAX_TABLE_CELLS: f64 = 1e7;
+
+/// The most pixels of a picture (Fig. 1): drawn supersampled 3 x 3, its
+/// buffer holds 27 bytes a pixel, 2.7 GB at this bound (the paper's Fig. 1
+/// has some 4.7e5 pixels).
+pub const MAX_PIXELS: f64 = 1e8;
+
 /// The `--set` key of `key`: itself, or, for a parameter's name in
 /// `params.toml` (the key with its unit appended, `d0_mm`, `t_c_s`,
 /// `v_rms_m_s`), the key it names. Unknown keys come back unchanged, for
@@ -351,13 +370,19 @@ pub fn set_key<'a>(table: &[Param<PipeFallParams>], key: &'a str) -> &'a str {
     key
 }
 
+/// The `--set` key of the parameter `key` names: by its key, a former
+/// spelling or its name in `params.toml` ([`set_key`]).
+pub fn param_key(table: &[Param<PipeFallParams>], key: &str) -> Option<&'static str> {
+    crate::params::lookup(table, set_key(table, key)).map(|q| q.key)
+}
+
 /// The `--set` table of the pipe-fall scenario.
 pub fn table() -> Vec<Param<PipeFallParams>> {
     use Access::*;
     let p = param::<PipeFallParams>;
     [
         groups::packing(
-            1_000_000,
+            scene::packing::MAX_DISKS,
             "seed of the packing's random numbers",
             packing_fields!(PipeFallParams),
         ),
@@ -506,7 +531,7 @@ pub fn table() -> Vec<Param<PipeFallParams>> {
             "wall_seed",
             Unit::None,
             "seed of the wall-disk diameters",
-            Int(|p| &mut p.wall_seed, 0, u64::MAX),
+            Int(|p| &mut p.wall_seed, 0, crate::params::SEED_MAX),
         ),
         p(
             "phi0",
@@ -611,6 +636,14 @@ impl PipeFallParams {
                 self.t_end_ms / self.sample_ms
             ));
         }
+        if self.width_mm > MAX_WIDTH_D0 * self.d0_mm {
+            return bad(format!(
+                "width = {} mm must be at most {MAX_WIDTH_D0:e} d0 = {} mm (beyond, positions in the pipe cannot resolve the contact gap)",
+                self.width_mm,
+                MAX_WIDTH_D0 * self.d0_mm
+            ));
+        }
+        self.check_sizes()?;
         if self.prep == Prep::Dynamic {
             if self.prep_window_ms < 10.0 * self.prep_rescale_ms {
                 return bad(format!(
@@ -696,6 +729,114 @@ impl PipeFallParams {
             }
         }
         Ok(())
+    }
+
+    /// An upper estimate of the height of the pile at `t = 0`, mm, from
+    /// the parameters alone (the packing is not built): the disks' mean
+    /// area over the width the rows can fill (`floor(L / (d0 + w0))`
+    /// largest disks, at most `L`) at a packing fraction of 0.75, below
+    /// every relaxed pile's (some 0.8), or at `phi0` for a dilated pile; at
+    /// least one largest diameter.
+    pub fn pile_height_estimate_mm(&self) -> f64 {
+        let d_max = self.d0_mm + self.w0_mm;
+        let inner = self.width_mm - 2.0 * self.wall_inset_mm();
+        let per_row = (inner / d_max).floor().max(1.0);
+        let fill_width = inner.min(per_row * d_max).max(d_max);
+        let mean_area =
+            0.25 * std::f64::consts::PI * (self.d0_mm.powi(2) + self.w0_mm.powi(2) / 3.0);
+        let phi = if self.phi0 > 0.0 {
+            self.phi0.min(0.75)
+        } else {
+            0.75
+        };
+        (self.n as f64 * mean_area / (fill_width * phi)).max(d_max)
+    }
+
+    /// How far the pile may fall during the run, mm, as the height profiles
+    /// frame it: `g t_end^2 / 2 + 3 v_rms t_end`.
+    pub fn fall_mm(&self) -> f64 {
+        let t = self.t_end_ms * 1e-3;
+        (0.5 * 9.81 * t * t + 3.0 * self.v_rms_m_s * t) * 1e3
+    }
+
+    /// The sizes of the run's tables and pictures, from the parameters
+    /// alone, against the bounds of docs/output-formats.md, "Bounds and
+    /// round trips": refused before anything is built.
+    fn check_sizes(&self) -> Result<(), CompareError> {
+        let too_big = |keys: &[&str], what: String, limit: f64| {
+            let given: Vec<String> = keys
+                .iter()
+                .map(|k| format!("{k} = {}", self.key_value(k)))
+                .collect();
+            let verb = if keys.len() == 1 { "gives" } else { "give" };
+            Err(CompareError::Inconsistent(format!(
+                "{} {verb} {what}, expected at most {limit:e}",
+                given.join(" and ")
+            )))
+        };
+        let height = self.pile_height_estimate_mm();
+        // The height profiles span the fall and the pile, 2 d0 more at
+        // each end (the frame of the run's slices).
+        let span = height + self.fall_mm() + 4.0 * self.d0_mm;
+        let slices = (span / self.slice_mm).ceil();
+        if slices > MAX_SLICES {
+            return too_big(
+                &["slice"],
+                format!(
+                    "some {slices:.3e} slices over the {span:.1} mm of the pile's height and fall"
+                ),
+                MAX_SLICES,
+            );
+        }
+        let columns = (self.width_mm / self.column_mm).round();
+        if columns > MAX_COLUMNS {
+            return too_big(
+                &["column"],
+                format!("{columns:.3e} columns across width = {} mm", self.width_mm),
+                MAX_COLUMNS,
+            );
+        }
+        // Samples: every `sample`, the five panel times and the end.
+        let samples = (self.t_end_ms / self.sample_ms).floor() + 7.0;
+        let cells = samples * slices;
+        if cells > MAX_TABLE_CELLS {
+            return too_big(
+                &["sample", "slice"],
+                format!(
+                    "profile tables of {samples} samples x {slices} slices = {cells:.3e} values"
+                ),
+                MAX_TABLE_CELLS,
+            );
+        }
+        // Fig. 1: five panels of the pipe's width side by side, as high as
+        // the pile and its fall (at most to the outflow level 50 mm below
+        // the bottom) and a diameter, with margins, labels and legend.
+        let ppm = self.px_per_mm;
+        let drop = self.fall_mm().min(50.0);
+        let fig_w = (5.0 * self.width_mm * ppm).round() + 124.0;
+        let fig_h = ((height + drop + 2.0 * (self.d0_mm + self.w0_mm)) * ppm).round() + 122.0;
+        if fig_w * fig_h > MAX_PIXELS {
+            return too_big(
+                &["px_per_mm"],
+                format!(
+                    "a Fig. 1 picture of some {fig_w} x {fig_h} = {:.3e} pixels (width = {} mm, a pile some {height:.1} mm high)",
+                    fig_w * fig_h,
+                    self.width_mm
+                ),
+                MAX_PIXELS,
+            );
+        }
+        Ok(())
+    }
+
+    /// The value of a size-setting key, as said in messages.
+    fn key_value(&self, key: &str) -> String {
+        match key {
+            "slice" => format!("{} mm", self.slice_mm),
+            "column" => format!("{} mm", self.column_mm),
+            "sample" => format!("{} ms", self.sample_ms),
+            _ => format!("{} px/mm", self.px_per_mm),
+        }
     }
 
     /// How far the wall disks reach into the pipe from each wall line, mm:
@@ -803,7 +944,7 @@ mod tests {
         let p = PipeFallParams {
             grey: GreyScale::Linear,
             queue: ed::QueueKind::BinaryHeap,
-            seed: u64::MAX / 3,
+            seed: crate::params::SEED_MAX,
             ..PipeFallParams::default()
         };
         let text = p.to_toml().unwrap();
