@@ -21,6 +21,17 @@ pub const EPS_ED: Range = Range::closed(0.0, 1.0);
 pub const MU: Range = Range::closed(0.0, f64::INFINITY);
 /// Coulomb friction, up to 1e6 (far beyond sticking at every angle).
 pub const MU_BOUNDED: Range = Range::closed(0.0, 1e6);
+/// Disk diameters, mm: a micrometre to a metre (beyond, masses,
+/// stiffnesses and the DEM's steps leave the range where they stay
+/// finite and resolved; the same as the packing's `d0`).
+pub const DIAMETER_MM: Range = Range::closed(1e-3, 1e3);
+/// Material densities, kg/m^3: from a light foam to beyond osmium (a
+/// density of 1e-300 gives disks of zero mass).
+pub const DENSITY: Range = Range::closed(1.0, 1e5);
+/// Impact speeds, m/s: a micrometre per second to 100 m/s (the packing's
+/// `v_rms` bound; faster impacts overlap the DEM's disks by a sizeable
+/// part of their radius).
+pub const SPEED: Range = Range::closed(1e-6, 100.0);
 /// Maximum tangential restitution (docs/model.md section 3).
 pub const BETA0: Range = Range::closed(-1.0, 1.0);
 

@@ -26,7 +26,9 @@ use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
 use crate::harness::Comparison;
-use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
+use crate::params::groups::{
+    self, material_fields, set_bool, DemRole, Side, DENSITY, DIAMETER_MM, EPS, MU_BOUNDED, SPEED,
+};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
@@ -132,13 +134,13 @@ impl ScenarioParams for BinaryCollisionParams {
         use Access::*;
         let p = param::<Self>;
         [
-            groups::material(Side::Single, EPS, MU, material_fields!(eps, mu, beta0)),
+            groups::material(Side::Single, EPS, MU_BOUNDED, material_fields!(eps, mu, beta0)),
             vec![
             p(
                 "d1",
                 Unit::Mm,
                 "diameter of disk 1",
-                F64(|p| &mut p.d1, POSITIVE),
+                F64(|p| &mut p.d1, DIAMETER_MM),
             ),
             p(
                 "size_ratio",
@@ -150,13 +152,13 @@ impl ScenarioParams for BinaryCollisionParams {
                 "density",
                 Unit::KgPerM3,
                 "density of the disks",
-                F64(|p| &mut p.density, POSITIVE),
+                F64(|p| &mut p.density, DENSITY),
             ),
             p(
                 "v_n",
                 Unit::MPerS,
                 "normal contact speed",
-                F64(|p| &mut p.v_n, POSITIVE),
+                F64(|p| &mut p.v_n, SPEED),
             ),
             p(
                 "w1",

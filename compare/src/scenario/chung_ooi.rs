@@ -35,7 +35,9 @@ use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
 use crate::harness::{Comparison, Observable, Series, Source};
-use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
+use crate::params::groups::{
+    self, material_fields, set_bool, DemRole, Side, DENSITY, DIAMETER_MM, EPS, MU_BOUNDED, SPEED,
+};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::Material;
 use serde::{Deserialize, Serialize};
@@ -103,25 +105,30 @@ impl ScenarioParams for ChungOoiParams {
         use Access::*;
         let p = param::<Self>;
         [
-            groups::material(Side::Single, EPS, MU, material_fields!(eps, mu, beta0)),
+            groups::material(
+                Side::Single,
+                EPS,
+                MU_BOUNDED,
+                material_fields!(eps, mu, beta0),
+            ),
             vec![
                 p(
                     "d",
                     Unit::Mm,
                     "diameter of disk 1",
-                    F64(|p| &mut p.d, POSITIVE),
+                    F64(|p| &mut p.d, DIAMETER_MM),
                 ),
                 p(
                     "density",
                     Unit::KgPerM3,
                     "density",
-                    F64(|p| &mut p.density, POSITIVE),
+                    F64(|p| &mut p.density, DENSITY),
                 ),
                 p(
                     "v",
                     Unit::MPerS,
                     "impact speed (normal speed of the normal and tangential cases)",
-                    F64(|p| &mut p.v, POSITIVE),
+                    F64(|p| &mut p.v, SPEED),
                 ),
                 p(
                     "w_max",

@@ -82,7 +82,7 @@ impl ScenarioParams for FreeFallParams {
                     "d",
                     Unit::Mm,
                     "disk diameter",
-                    F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+                    F64(|p| &mut p.d, crate::params::groups::DIAMETER_MM),
                 ),
                 p(
                     "vx0",

@@ -30,7 +30,7 @@ use super::{ComparisonScenario, Progress};
 use crate::error::CompareError;
 use crate::harness::sample::{sample_engines, times};
 use crate::harness::{Comparison, Observable, Series, Source};
-use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU};
+use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall};
 use serde::{Deserialize, Serialize};
@@ -114,14 +114,19 @@ impl ScenarioParams for StackParams {
                     "d",
                     Unit::Mm,
                     "disk diameter",
-                    F64(|p| &mut p.d, Range::left_open(0.0, 1e3)),
+                    F64(|p| &mut p.d, groups::DIAMETER_MM),
                 ),
             ],
-            groups::material(Side::Disk, EPS, MU, material_fields!(eps, mu, beta0)),
+            groups::material(
+                Side::Disk,
+                EPS,
+                groups::MU_BOUNDED,
+                material_fields!(eps, mu, beta0),
+            ),
             groups::material(
                 Side::DiskWall,
                 EPS,
-                MU,
+                groups::MU_BOUNDED,
                 material_fields!(eps_w, mu_w, beta0_w),
             ),
             vec![

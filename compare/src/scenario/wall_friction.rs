@@ -45,7 +45,9 @@ use crate::error::CompareError;
 use crate::harness::impact::{impact_series, standard_metrics, Impact, Partner};
 use crate::harness::sample::{sample_engines, times};
 use crate::harness::{Comparison, Observable, Series, Source};
-use crate::params::groups::{self, material_fields, set_bool, DemRole, Side, EPS, MU, POSITIVE};
+use crate::params::groups::{
+    self, material_fields, set_bool, DemRole, Side, DENSITY, DIAMETER_MM, EPS, MU_BOUNDED, SPEED,
+};
 use crate::params::{param, Access, Param, Range, ScenarioParams, Unit};
 use scene::{Disk, Material, Rect, Scene, Snapshot, Vec2, Wall, WallRole, Q_DISK};
 use serde::{Deserialize, Serialize};
@@ -132,26 +134,36 @@ impl ScenarioParams for WallFrictionParams {
         use Access::*;
         let p = param::<Self>;
         [
-            groups::material(Side::Wall, EPS, MU, material_fields!(eps_w, mu_w, beta0_w)),
+            groups::material(
+                Side::Wall,
+                EPS,
+                MU_BOUNDED,
+                material_fields!(eps_w, mu_w, beta0_w),
+            ),
             vec![
                 p(
                     "mu_low",
                     Unit::None,
                     "wall friction of the _low_mu and _slide series",
-                    F64(|p| &mut p.mu_low, MU),
+                    F64(|p| &mut p.mu_low, MU_BOUNDED),
                 ),
-                p("d", Unit::Mm, "disk diameter", F64(|p| &mut p.d, POSITIVE)),
+                p(
+                    "d",
+                    Unit::Mm,
+                    "disk diameter",
+                    F64(|p| &mut p.d, DIAMETER_MM),
+                ),
                 p(
                     "density",
                     Unit::KgPerM3,
                     "disk density",
-                    F64(|p| &mut p.density, POSITIVE),
+                    F64(|p| &mut p.density, DENSITY),
                 ),
                 p(
                     "v_n",
                     Unit::MPerS,
                     "normal contact speed of the impacts",
-                    F64(|p| &mut p.v_n, POSITIVE),
+                    F64(|p| &mut p.v_n, SPEED),
                 ),
                 p(
                     "psi_max",

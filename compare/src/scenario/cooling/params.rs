@@ -129,7 +129,7 @@ impl ScenarioParams for CoolingParams {
                     "density",
                     Unit::KgPerM3,
                     "material density",
-                    F64(|p| &mut p.density_kg_m3, POSITIVE),
+                    F64(|p| &mut p.density_kg_m3, groups::DENSITY),
                 ),
             ],
             groups::material(
