@@ -101,3 +101,30 @@ fn every_good_file_runs() {
         assert!(covered.contains(n), "no good scenario file runs {n}");
     }
 }
+
+/// The parameters a run writes (`params.toml`: `scenario` and the resolved
+/// parameters) are a scenario file that gives the same parameters again,
+/// with the largest seed too, and a `--set` value overrides the file's
+/// setting of its parameter in the file's spelling (`t_end_ms` by
+/// `t_end`) instead of being refused as a second spelling.
+#[test]
+fn params_toml_reruns_its_run() {
+    let max_seed = [("seed".to_string(), "9223372036854775807".to_string())];
+    for s in compare::scenario::all() {
+        let set: &[(String, String)] = if s.params().iter().any(|p| p.key == "seed") {
+            &max_seed
+        } else {
+            &[]
+        };
+        let toml = s.resolved(set).unwrap();
+        let text = format!("scenario = \"{}\"\n{toml}", s.name());
+        let (again, set2) = compare::cli::resolve_text(&text, Path::new("params.toml"), &[])
+            .unwrap_or_else(|e| panic!("{}: {e}", s.name()));
+        assert_eq!(again.resolved(&set2).unwrap(), toml, "{}", s.name());
+    }
+    let pipe = compare::scenario::find("pipe-fall").unwrap();
+    let text = format!("scenario = \"pipe-fall\"\n{}", pipe.resolved(&[]).unwrap());
+    let over = [("t_end".to_string(), "10".to_string())];
+    let (s, set) = compare::cli::resolve_text(&text, Path::new("params.toml"), &over).unwrap();
+    assert!(s.resolved(&set).unwrap().contains("t_end_ms = 10.0"));
+}

@@ -82,7 +82,16 @@ fn check_refusal(e: &CompareError) -> Result<(), TestCaseError> {
 fn check_accepted(r: &compare::cli::Resolved) -> Result<(), TestCaseError> {
     let (s, set) = r;
     prop_assert!(s.check(set).is_ok());
-    prop_assert!(s.resolved(set).is_ok(), "{:?}", set);
+    let toml = s.resolved(set);
+    prop_assert!(toml.is_ok(), "{:?}", set);
+    // The parameters written out are a scenario file that gives the same
+    // parameters again (docs/output-formats.md, "Bounds and round trips").
+    let toml = toml.unwrap();
+    let text = format!("scenario = \"{}\"\n{toml}", s.name());
+    let again = resolve_text(&text, Path::new("params.toml"), &[]);
+    prop_assert!(again.is_ok(), "{:?} -> {}: {:?}", set, toml, again.err());
+    let (s2, set2) = again.unwrap();
+    prop_assert_eq!(s2.resolved(&set2).ok(), Some(toml));
     Ok(())
 }
 
