@@ -203,6 +203,36 @@ impl ScenarioParams for ShortFallParams {
         if self.v_rms_m_s > 0.0 && self.n < 2 {
             return bad("v_rms > 0 needs n >= 2 (the net momentum is removed)".into());
         }
+        // The slices of the packing profiles, as pipe-fall bounds them
+        // (docs/output-formats.md, "Bounds and round trips"): the pile's
+        // height estimated as pipe-fall's, its fall, 2 d0 at each end.
+        use crate::scenario::pipe_fall::params::{MAX_SLICES, MAX_TABLE_CELLS};
+        let pile = crate::scenario::pipe_fall::PipeFallParams {
+            n: self.n,
+            d0_mm: self.d0_mm,
+            w0_mm: self.w0_mm,
+            width_mm: self.width_mm,
+            v_rms_m_s: self.v_rms_m_s,
+            t_end_ms: self.t_end_ms,
+            ..Default::default()
+        };
+        let span = pile.pile_height_estimate_mm() + pile.fall_mm() + 4.0 * self.d0_mm;
+        let slices = (span / self.slice_mm).ceil();
+        if slices > MAX_SLICES {
+            return bad(format!(
+                "slice = {} mm gives some {slices:.3e} slices over the {span:.1} mm of the pile's height and fall, expected at most {MAX_SLICES:e}",
+                self.slice_mm
+            ));
+        }
+        let samples = (self.t_end_ms / self.sample_ms).floor() + 2.0;
+        if samples * slices > MAX_TABLE_CELLS {
+            return bad(format!(
+                "sample = {} ms and slice = {} mm give profiles of {samples} samples x {slices} slices = {:.3e} values, expected at most {MAX_TABLE_CELLS:e}",
+                self.sample_ms,
+                self.slice_mm,
+                samples * slices
+            ));
+        }
         let steps = self.t_end_ms * 1e-3 * self.dem_dt_fraction / self.dem_t_c_s;
         if steps > 1e9 {
             return bad(format!(
