@@ -129,7 +129,7 @@ impl ScenarioParams for CoolingParams {
                     "density",
                     Unit::KgPerM3,
                     "material density",
-                    F64(|p| &mut p.density_kg_m3, POSITIVE),
+                    F64(|p| &mut p.density_kg_m3, groups::DENSITY),
                 ),
             ],
             groups::material(
@@ -155,7 +155,7 @@ impl ScenarioParams for CoolingParams {
                     "seed",
                     Unit::None,
                     "seed of the first initial state",
-                    Int(|p| &mut p.seed, 0, u64::MAX),
+                    Int(|p| &mut p.seed, 0, crate::params::SEED_MAX),
                 ),
                 p(
                     "runs",
