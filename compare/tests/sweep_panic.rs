@@ -23,6 +23,9 @@ impl Scenario for Panicky {
     fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
         self.0.check(settings)
     }
+    fn param_key(&self, key: &str) -> Option<&'static str> {
+        self.0.param_key(key)
+    }
     fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
         self.0.resolved(settings)
     }
