@@ -79,9 +79,14 @@ fn a_huge_impact_speed_is_one_short_line() {
             "--out",
             &out,
         ]);
+        // Refused up front by the parameter range (a speed that high
+        // gives no finite contact), in short form.
         let e = one_line(&o, 2);
-        assert!(e.contains("v_n = 1e300 m/s"), "{e}");
-        assert!(e.contains("lower v_n"), "{e}");
+        assert!(e.contains("bad value '1e300' for parameter 'v_n'"), "{e}");
+        assert!(
+            e.contains("expected a number in [0.000001, 100] m/s"),
+            "{e}"
+        );
     }
 }
 
@@ -183,13 +188,21 @@ fn an_extremely_dilute_cooling_run_ends() {
 fn a_failing_sweep_point_is_in_the_summary_and_the_others_run() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("s");
+    // Both points pass the parameter checks; the second collapses when it
+    // runs (strong dissipation without the TC model).
     let o = compare(&[
         "sweep",
-        "binary-collision",
+        "pipe-fall",
         "--set",
-        "n_psi=2",
+        "eps=0.3",
+        "--set",
+        "n=200",
+        "--set",
+        "prep=geometric",
+        "--set",
+        "t_end=1",
         "--grid",
-        "v_n=1,1e300",
+        "ed_t_c=1e-5,0",
         "--quiet",
         "--out",
         &out_arg(&out),
@@ -200,9 +213,13 @@ fn a_failing_sweep_point_is_in_the_summary_and_the_others_run() {
     let rows: Vec<&str> = summary.lines().filter(|l| !l.starts_with('#')).collect();
     // Header and one row per point.
     assert_eq!(rows.len(), 3, "{summary}");
-    assert!(rows[1].starts_with("0,000_v_n=1,1,ok,"), "{}", rows[1]);
     assert!(
-        rows[2].starts_with("1,001_v_n=1e300,1e300,\"inconsistent parameters: the event-driven engine found no collision"),
+        rows[1].starts_with("0,000_ed_t_c=1e-5,1e-5,ok,"),
+        "{}",
+        rows[1]
+    );
+    assert!(
+        rows[2].starts_with("1,001_ed_t_c=0,0,\"the run collapsed (ed_t_c = 0 s)"),
         "{}",
         rows[2]
     );
