@@ -186,100 +186,136 @@ fn colour(c: Rgb) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
-#[allow(clippy::too_many_arguments)]
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, plotters::coord::Shift>,
-    panels: &[Panel<'_>],
-    pipe: &Pipe,
-    wall_disks: &[WallDisk],
-    layout: &Fig1Layout,
-    scale: &ActivityScale,
+/// What every drawing step of the figure needs: the drawing area, the
+/// supersampling factor `s` and the pixel layout.
+struct Sheet<'r, 'a, DB: DrawingBackend> {
+    root: &'r DrawingArea<DB, plotters::coord::Shift>,
     s: f64,
-) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    let p = |v: i64| (v as f64 * s).round() as i32;
-    let pf = |v: f64| (v * s).round() as i32;
-    let (pw, ph, width, height) = geometry(panels.len(), pipe, layout);
-    root.fill(&colour(WHITE)).map_err(err)?;
-    let rect = |x0: i64, y0: i64, w: i64, h: i64, c: Rgb| {
-        Rectangle::new([(p(x0), p(y0)), (p(x0 + w), p(y0 + h))], colour(c).filled())
-    };
-    // (The bitmap backend fills a rectangle's pixels from the upper-left
-    // corner up to, not including, the lower-right one.)
-    // A disk with an outline: the outline colour's disk under the fill's.
-    let disk = |cx: f64, cy: f64, r: f64, fill: Rgb, outline: Rgb, ow: f64| {
-        let c = (pf(cx), pf(cy));
-        [
-            Circle::new(c, pf(r).max(1), colour(outline).filled()),
-            Circle::new(c, pf(r - ow).max(0), colour(fill).filled()),
-        ]
-    };
-    let y0 = MARGIN;
-    for (k, panel) in panels.iter().enumerate() {
-        let x0 = MARGIN + k as i64 * (pw + GAP);
-        root.draw(&rect(x0, y0, pw, ph, BACKGROUND)).map_err(err)?;
-        let to_px = |x: f64, y: f64| {
-            (
-                x0 as f64 + (x - pipe.x_left) * layout.px_per_m,
-                y0 as f64 + (layout.y_hi - y) * layout.px_per_m,
-            )
-        };
+    panels: &'r [Panel<'a>],
+    pipe: &'r Pipe,
+    layout: &'r Fig1Layout,
+    scale: &'r ActivityScale,
+    /// Panel width and height, image width and height (layout pixels).
+    pw: i64,
+    ph: i64,
+    width: i64,
+    height: i64,
+}
+
+type Drawn = Result<(), String>;
+
+fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    e.to_string()
+}
+
+impl<DB: DrawingBackend> Sheet<'_, '_, DB> {
+    /// A layout length in supersampled pixels.
+    fn p(&self, v: i64) -> i32 {
+        (v as f64 * self.s).round() as i32
+    }
+
+    fn pf(&self, v: f64) -> i32 {
+        (v * self.s).round() as i32
+    }
+
+    /// A filled rectangle. (The bitmap backend fills a rectangle's pixels
+    /// from the upper-left corner up to, not including, the lower-right
+    /// one.)
+    fn rect(&self, x0: i64, y0: i64, w: i64, h: i64, c: Rgb) -> Drawn {
+        let r = Rectangle::new(
+            [(self.p(x0), self.p(y0)), (self.p(x0 + w), self.p(y0 + h))],
+            colour(c).filled(),
+        );
+        self.root.draw(&r).map_err(err)
+    }
+
+    /// A disk with an outline: the outline colour's disk under the fill's.
+    fn disk(&self, cx: f64, cy: f64, r: f64, fill: Rgb, outline: Rgb, ow: f64) -> Drawn {
+        let c = (self.pf(cx), self.pf(cy));
+        let under = Circle::new(c, self.pf(r).max(1), colour(outline).filled());
+        self.root.draw(&under).map_err(err)?;
+        let over = Circle::new(c, self.pf(r - ow).max(0), colour(fill).filled());
+        self.root.draw(&over).map_err(err)
+    }
+
+    fn text(&self, t: String, at: (i32, i32), style: &TextStyle<'_>) -> Drawn {
+        self.root
+            .draw(&Text::new(t, at, style.clone()))
+            .map_err(err)
+    }
+
+    fn panel_x0(&self, k: usize) -> i64 {
+        MARGIN + k as i64 * (self.pw + GAP)
+    }
+
+    /// Each panel's background, wall disks and disks.
+    fn panels(&self, wall_disks: &[WallDisk]) -> Drawn {
+        let (y0, layout) = (MARGIN, self.layout);
         let outline_w = 0.6_f64.max(0.06 * layout.px_per_m * 1e-3);
-        let visible = |cy: f64, r: f64| cy + r >= y0 as f64 && cy - r <= (y0 + ph) as f64;
-        for wd in wall_disks {
-            let r = wd.radius() * layout.px_per_m;
-            let (cx, cy) = to_px(wd.pos.x, wd.pos.y);
-            if visible(cy, r) {
-                for c in disk(cx, cy, r, WALL_DISK, BLACK, outline_w) {
-                    root.draw(&c).map_err(err)?;
+        for (k, panel) in self.panels.iter().enumerate() {
+            let x0 = self.panel_x0(k);
+            self.rect(x0, y0, self.pw, self.ph, BACKGROUND)?;
+            let to_px = |x: f64, y: f64| {
+                (
+                    x0 as f64 + (x - self.pipe.x_left) * layout.px_per_m,
+                    y0 as f64 + (layout.y_hi - y) * layout.px_per_m,
+                )
+            };
+            let visible = |cy: f64, r: f64| cy + r >= y0 as f64 && cy - r <= (y0 + self.ph) as f64;
+            for wd in wall_disks {
+                let r = wd.radius() * layout.px_per_m;
+                let (cx, cy) = to_px(wd.pos.x, wd.pos.y);
+                if visible(cy, r) {
+                    self.disk(cx, cy, r, WALL_DISK, BLACK, outline_w)?;
                 }
             }
-        }
-        for i in 0..panel.snap.len() {
-            let q = panel.snap.pos[i];
-            let r = panel.snap.radius[i] * layout.px_per_m;
-            let (cx, cy) = to_px(q.x, q.y);
-            if !visible(cy, r) {
-                continue;
-            }
-            let a = panel.activity.get(panel.snap.id[i]).copied().unwrap_or(0) as f64;
-            let g = scale.grey(a);
-            for c in disk(cx, cy, r, [g, g, g], OUTLINE, outline_w) {
-                root.draw(&c).map_err(err)?;
+            for i in 0..panel.snap.len() {
+                let q = panel.snap.pos[i];
+                let r = panel.snap.radius[i] * layout.px_per_m;
+                let (cx, cy) = to_px(q.x, q.y);
+                if !visible(cy, r) {
+                    continue;
+                }
+                let a = panel.activity.get(panel.snap.id[i]).copied().unwrap_or(0) as f64;
+                let g = self.scale.grey(a);
+                self.disk(cx, cy, r, [g, g, g], OUTLINE, outline_w)?;
             }
         }
+        Ok(())
     }
-    // Clear what spilled outside the panels (wall disks reach beyond the
-    // wall lines), then draw the walls and the labels.
-    let n = panels.len() as i64;
-    root.draw(&rect(0, 0, width, y0, WHITE)).map_err(err)?;
-    root.draw(&rect(0, y0 + ph, width, height - y0 - ph, WHITE))
-        .map_err(err)?;
-    root.draw(&rect(0, 0, MARGIN, height, WHITE)).map_err(err)?;
-    for k in 0..n {
-        let x1 = MARGIN + k * (pw + GAP) + pw;
-        let gap = if k + 1 < n { GAP } else { width - x1 };
-        root.draw(&rect(x1, 0, gap, height, WHITE)).map_err(err)?;
+
+    /// Clears what spilled outside the panels (wall disks reach beyond the
+    /// wall lines), then draws the walls and the labels.
+    fn walls_and_labels(&self) -> Drawn {
+        let (y0, pw, ph, width, height) = (MARGIN, self.pw, self.ph, self.width, self.height);
+        let n = self.panels.len() as i64;
+        self.rect(0, 0, width, y0, WHITE)?;
+        self.rect(0, y0 + ph, width, height - y0 - ph, WHITE)?;
+        self.rect(0, 0, MARGIN, height, WHITE)?;
+        for k in 0..n {
+            let x1 = MARGIN + k * (pw + GAP) + pw;
+            let gap = if k + 1 < n { GAP } else { width - x1 };
+            self.rect(x1, 0, gap, height, WHITE)?;
+        }
+        let label =
+            chart::font(chart::LABEL_SIZE + 3.0, self.s).pos(Pos::new(HPos::Center, VPos::Top));
+        for (k, panel) in self.panels.iter().enumerate() {
+            let x0 = self.panel_x0(k);
+            self.rect(x0 - 2, y0, 2, ph, BLACK)?;
+            self.rect(x0 + pw, y0, 2, ph, BLACK)?;
+            let at = (self.p(x0 + pw / 2), self.p(y0 + ph + 7));
+            self.text(panel.label.clone(), at, &label)?;
+        }
+        Ok(())
     }
-    let label = chart::font(chart::LABEL_SIZE + 3.0, s).pos(Pos::new(HPos::Center, VPos::Top));
-    for (k, panel) in panels.iter().enumerate() {
-        let x0 = MARGIN + k as i64 * (pw + GAP);
-        root.draw(&rect(x0 - 2, y0, 2, ph, BLACK)).map_err(err)?;
-        root.draw(&rect(x0 + pw, y0, 2, ph, BLACK)).map_err(err)?;
-        root.draw(&Text::new(
-            panel.label.clone(),
-            (p(x0 + pw / 2), p(y0 + ph + 7)),
-            label.clone(),
-        ))
-        .map_err(err)?;
-    }
-    // The activity bar: the grey of each activity from the white to the
-    // black end, ticks under it, its name on the left.
-    let ly = height - LEGEND_H + 18;
-    let lx = MARGIN + 90;
-    let log = scale.kind == GreyScale::Log;
-    let bar_axis = if log {
-        // 1, 3, 10, 30, ... within the ends, and the black end.
+
+    /// The activity bar's axis: 1, 3, 10, 30, ... within the ends and the
+    /// black end on a log scale, five linear ticks otherwise.
+    fn bar_axis(&self) -> Axis {
+        let scale = self.scale;
+        if scale.kind != GreyScale::Log {
+            return Axis::linear(scale.white_at, scale.black_at, 5);
+        }
         let mut a = Axis::log(scale.white_at, scale.black_at);
         let (lo, hi) = (scale.white_at, scale.black_at);
         let mut ticks: Vec<f64> = (-3..=6)
@@ -293,78 +329,111 @@ fn draw<DB: DrawingBackend>(
         a.labels = chart::log_tick_labels(&ticks);
         a.ticks = ticks;
         a
-    } else {
-        Axis::linear(scale.white_at, scale.black_at, 5)
-    };
-    let (b0, b1) = bar_axis.range;
-    let to_u = |v: f64| bar_axis.map(v).map(|m| (m - b0) / (b1 - b0));
-    let steps = 4 * BAR_W;
-    for u in 0..steps {
-        let t = (u as f64 + 0.5) / steps as f64;
-        let a = if log {
-            10f64.powf(b0 + t * (b1 - b0))
-        } else {
-            b0 + t * (b1 - b0)
-        };
-        let g = scale.grey(a);
-        let xa = (lx as f64 + u as f64 * BAR_W as f64 / steps as f64) * s;
-        let xb = (lx as f64 + (u + 1) as f64 * BAR_W as f64 / steps as f64) * s;
-        root.draw(&Rectangle::new(
+    }
+
+    /// The activity bar: the grey of each activity from the white to the
+    /// black end, ticks under it, its name on the left.
+    fn activity_bar(&self, lx: i64, ly: i64) -> Drawn {
+        let log = self.scale.kind == GreyScale::Log;
+        let bar_axis = self.bar_axis();
+        let (b0, b1) = bar_axis.range;
+        let to_u = |v: f64| bar_axis.map(v).map(|m| (m - b0) / (b1 - b0));
+        let steps = 4 * BAR_W;
+        for u in 0..steps {
+            let t = (u as f64 + 0.5) / steps as f64;
+            let a = if log {
+                10f64.powf(b0 + t * (b1 - b0))
+            } else {
+                b0 + t * (b1 - b0)
+            };
+            let g = self.scale.grey(a);
+            let xa = (lx as f64 + u as f64 * BAR_W as f64 / steps as f64) * self.s;
+            let xb = (lx as f64 + (u + 1) as f64 * BAR_W as f64 / steps as f64) * self.s;
+            let strip = Rectangle::new(
+                [
+                    (xa.round() as i32, self.p(ly)),
+                    (xb.round() as i32, self.p(ly + BAR_H)),
+                ],
+                colour([g, g, g]).filled(),
+            );
+            self.root.draw(&strip).map_err(err)?;
+        }
+        let ink = chart::INK.stroke_width(self.p(1).max(1) as u32);
+        let frame = Rectangle::new(
             [
-                (xa.round() as i32, p(ly)),
-                (xb.round() as i32, p(ly + BAR_H)),
+                (self.p(lx), self.p(ly)),
+                (self.p(lx + BAR_W), self.p(ly + BAR_H)),
             ],
-            colour([g, g, g]).filled(),
-        ))
-        .map_err(err)?;
+            ink,
+        );
+        self.root.draw(&frame).map_err(err)?;
+        let tick_font = self.tick_font();
+        for (v, l) in bar_axis.ticks.iter().zip(&bar_axis.labels) {
+            let Some(u) = to_u(*v) else { continue };
+            let x = lx as f64 + u * BAR_W as f64;
+            let tick = PathElement::new(
+                vec![
+                    (self.pf(x), self.p(ly + BAR_H)),
+                    (self.pf(x), self.p(ly + BAR_H + 4)),
+                ],
+                ink,
+            );
+            self.root.draw(&tick).map_err(err)?;
+            self.text(l.clone(), (self.pf(x), self.p(ly + BAR_H + 6)), &tick_font)?;
+        }
+        let name = chart::font(chart::TICK_SIZE, self.s).pos(Pos::new(HPos::Left, VPos::Center));
+        let mid = self.p(ly + BAR_H / 2);
+        self.text("activity".into(), (self.p(MARGIN), mid), &name)?;
+        let what = format!("collisions in the last ms ({} scale)", self.scale.kind);
+        self.text(what, (self.p(lx), self.p(ly - 10)), &name)
     }
-    root.draw(&Rectangle::new(
-        [(p(lx), p(ly)), (p(lx + BAR_W), p(ly + BAR_H))],
-        chart::INK.stroke_width(p(1).max(1) as u32),
-    ))
-    .map_err(err)?;
-    let tick_font = chart::font(chart::TICK_SIZE, s).pos(Pos::new(HPos::Center, VPos::Top));
-    for (v, l) in bar_axis.ticks.iter().zip(&bar_axis.labels) {
-        let Some(u) = to_u(*v) else { continue };
-        let x = lx as f64 + u * BAR_W as f64;
-        root.draw(&PathElement::new(
-            vec![(pf(x), p(ly + BAR_H)), (pf(x), p(ly + BAR_H + 4))],
-            chart::INK.stroke_width(p(1).max(1) as u32),
-        ))
-        .map_err(err)?;
-        root.draw(&Text::new(
-            l.clone(),
-            (pf(x), p(ly + BAR_H + 6)),
-            tick_font.clone(),
-        ))
-        .map_err(err)?;
+
+    fn tick_font(&self) -> TextStyle<'static> {
+        chart::font(chart::TICK_SIZE, self.s).pos(Pos::new(HPos::Center, VPos::Top))
     }
-    let name = chart::font(chart::TICK_SIZE, s).pos(Pos::new(HPos::Left, VPos::Center));
-    root.draw(&Text::new(
-        "activity",
-        (p(MARGIN), p(ly + BAR_H / 2)),
-        name.clone(),
-    ))
-    .map_err(err)?;
-    root.draw(&Text::new(
-        format!("collisions in the last ms ({} scale)", scale.kind),
-        (p(lx), p(ly - 10)),
-        name.clone(),
-    ))
-    .map_err(err)?;
-    // The scale bar, right-aligned under the last panel.
-    let len_mm = scale_bar_mm(pipe.width());
-    let len = (len_mm * 1e-3 * layout.px_per_m).round() as i64;
-    let sx = width - MARGIN - len;
-    let sy = ly + BAR_H / 2 - SCALE_BAR_H / 2;
-    root.draw(&rect(sx, sy, len, SCALE_BAR_H, BLACK))
-        .map_err(err)?;
-    root.draw(&Text::new(
-        format!("{len_mm} mm"),
-        (p(sx + len / 2), p(sy + SCALE_BAR_H + 4)),
-        tick_font,
-    ))
-    .map_err(err)?;
+
+    /// The length scale bar, right-aligned under the last panel, beside
+    /// the activity bar at height `ly`.
+    fn scale_bar(&self, ly: i64) -> Drawn {
+        let len_mm = scale_bar_mm(self.pipe.width());
+        let len = (len_mm * 1e-3 * self.layout.px_per_m).round() as i64;
+        let sx = self.width - MARGIN - len;
+        let sy = ly + BAR_H / 2 - SCALE_BAR_H / 2;
+        self.rect(sx, sy, len, SCALE_BAR_H, BLACK)?;
+        let at = (self.p(sx + len / 2), self.p(sy + SCALE_BAR_H + 4));
+        self.text(format!("{len_mm} mm"), at, &self.tick_font())
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    panels: &[Panel<'_>],
+    pipe: &Pipe,
+    wall_disks: &[WallDisk],
+    layout: &Fig1Layout,
+    scale: &ActivityScale,
+    s: f64,
+) -> Result<(), String> {
+    let (pw, ph, width, height) = geometry(panels.len(), pipe, layout);
+    let sheet = Sheet {
+        root,
+        s,
+        panels,
+        pipe,
+        layout,
+        scale,
+        pw,
+        ph,
+        width,
+        height,
+    };
+    root.fill(&colour(WHITE)).map_err(err)?;
+    sheet.panels(wall_disks)?;
+    sheet.walls_and_labels()?;
+    let ly = height - LEGEND_H + 18;
+    sheet.activity_bar(MARGIN + 90, ly)?;
+    sheet.scale_bar(ly)?;
     root.present().map_err(err)
 }
 
