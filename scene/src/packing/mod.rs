@@ -372,70 +372,114 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
     let radii: Vec<f64> = (0..p.n)
         .map(|_| 0.5 * (p.d0_m - p.w0_m + 2.0 * p.w0_m * rng.random::<f64>()))
         .collect();
-    let (left, right) = side_walls(p);
-    let rows = |y_end: f64| wall_rows(p, y_end);
-    let mut relaxation = None;
-    let mut positions = if p.w0_m == 0.0 {
-        // Against rough walls the lattice fills the pipe between the inner
-        // edges of the rows (the largest wall disk's reach into the pipe),
-        // so its edge disks touch the rows' tips at most.
-        let inset = p
-            .rough
-            .as_ref()
-            .map_or(0.0, |r| r.max_radius() - r.recess_m);
-        if 2.0 * inset + p.d0_m > p.width_m {
-            return Err(param(
-                "width_m",
-                p.width_m,
-                format!(
-                    "width_m >= d0_m + 2 (largest wall-disk radius - recess) = {} for a monodisperse pile between rough walls",
-                    2.0 * inset + p.d0_m
-                ),
-            ));
-        }
-        triangular(p.n, p.d0_m, p.width_m - 2.0 * inset)
-            .into_iter()
-            .map(|q| q + Vec2::new(inset, 0.0))
-            .collect()
+    let (mut positions, relaxation) = if p.w0_m == 0.0 {
+        (lattice_positions(p)?, None)
     } else {
-        // Rows up to an estimate of the pile's height (area over width at a
-        // packing fraction of 0.7, plus a margin), doubled until the
-        // deposit stays below them with room to spare: the deposition must
-        // see every wall disk a disk on top of the pile can reach.
-        let a_max = radii.iter().copied().fold(0.0, f64::max);
-        let r_w = p.rough.as_ref().map_or(0.0, |r| r.max_radius());
-        let area: f64 = radii.iter().map(|a| PI * a * a).sum();
-        let reach = 2.0 * (a_max + r_w) * (1.0 + CONTACT_GAP) + 2.0 * a_max;
-        let mut height = area / (0.7 * p.width_m) + 4.0 * a_max + reach;
-        let (pos, fixed) = loop {
-            let fixed: Vec<WallDisk> = rows(height)?
-                .into_iter()
-                .filter(|w| w.pos.y + w.radius() > -2.0 * a_max)
-                .collect();
-            let pos = deposit(&radii, p.width_m, &fixed)?;
-            let top = pos
-                .iter()
-                .zip(&radii)
-                .map(|(q, a)| q.y + a)
-                .fold(0.0, f64::max);
-            if p.rough.is_none() || top + reach <= height {
-                break (pos, fixed);
-            }
-            height *= 2.0;
-        };
-        let mut pos = pos;
-        relaxation = Some(settle(&radii, &mut pos, p.width_m, p.d0_m, &fixed)?);
-        pos
+        let (pos, relaxation) = deposited_positions(p, &radii)?;
+        (pos, Some(relaxation))
     };
+    let bands = Bands { p, radii: &radii };
+    let (mut relaxed_bulk_fraction, mut dilation) = (None, None);
+    if let Some(phi0) = p.phi0 {
+        let (out, relaxed, factor) = dilated_to(phi0, &positions, &bands)?;
+        positions = out;
+        relaxed_bulk_fraction = Some(relaxed);
+        dilation = Some(factor);
+    }
+    let mut disks = bands.disks_at(&positions);
+    set_velocities(&mut disks, p.v_rms_m_s, &mut rng)?;
+    let (top_m, bulk_band_m, bulk_fraction) = bands.of(&disks);
+    let whole_fraction = band_fraction(&disks, p.width_m, 0.0, top_m);
+    Ok(Packing {
+        scene: pipe_scene(p, disks, top_m)?,
+        top_m,
+        bulk_band_m,
+        bulk_fraction,
+        whole_fraction,
+        relaxation,
+        relaxed_bulk_fraction,
+        dilation,
+    })
+}
 
-    let disks_at = |positions: &[Vec2]| -> Vec<Disk> {
+/// A monodisperse pile: the triangular lattice. Against rough walls it
+/// fills the pipe between the inner edges of the rows (the largest wall
+/// disk's reach into the pipe), so its edge disks touch the rows' tips at
+/// most.
+fn lattice_positions(p: &PipePacking) -> Result<Vec<Vec2>, PackingError> {
+    let inset = p
+        .rough
+        .as_ref()
+        .map_or(0.0, |r| r.max_radius() - r.recess_m);
+    if 2.0 * inset + p.d0_m > p.width_m {
+        return Err(param(
+            "width_m",
+            p.width_m,
+            format!(
+                "width_m >= d0_m + 2 (largest wall-disk radius - recess) = {} for a monodisperse pile between rough walls",
+                2.0 * inset + p.d0_m
+            ),
+        ));
+    }
+    Ok(triangular(p.n, p.d0_m, p.width_m - 2.0 * inset)
+        .into_iter()
+        .map(|q| q + Vec2::new(inset, 0.0))
+        .collect())
+}
+
+/// A polydisperse pile: deposited, then relaxed. The wall rows reach up to
+/// an estimate of the pile's height (area over width at a packing fraction
+/// of 0.7, plus a margin), doubled until the deposit stays below them with
+/// room to spare: the deposition must see every wall disk a disk on top of
+/// the pile can reach.
+fn deposited_positions(
+    p: &PipePacking,
+    radii: &[f64],
+) -> Result<(Vec<Vec2>, Relaxation), PackingError> {
+    let a_max = radii.iter().copied().fold(0.0, f64::max);
+    let r_w = p.rough.as_ref().map_or(0.0, |r| r.max_radius());
+    let area: f64 = radii.iter().map(|a| PI * a * a).sum();
+    let reach = 2.0 * (a_max + r_w) * (1.0 + CONTACT_GAP) + 2.0 * a_max;
+    let mut height = area / (0.7 * p.width_m) + 4.0 * a_max + reach;
+    let (mut pos, fixed) = loop {
+        let fixed: Vec<WallDisk> = wall_rows(p, height)?
+            .into_iter()
+            .filter(|w| w.pos.y + w.radius() > -2.0 * a_max)
+            .collect();
+        let pos = deposit(radii, p.width_m, &fixed)?;
+        let top = pos
+            .iter()
+            .zip(radii)
+            .map(|(q, a)| q.y + a)
+            .fold(0.0, f64::max);
+        if p.rough.is_none() || top + reach <= height {
+            break (pos, fixed);
+        }
+        height *= 2.0;
+    };
+    let relaxation = settle(radii, &mut pos, p.width_m, p.d0_m, &fixed)?;
+    Ok((pos, relaxation))
+}
+
+/// The disks of a pile at given positions and its bulk band.
+struct Bands<'a> {
+    p: &'a PipePacking,
+    radii: &'a [f64],
+}
+
+impl Bands<'_> {
+    fn disks_at(&self, positions: &[Vec2]) -> Vec<Disk> {
         positions
             .iter()
-            .zip(&radii)
-            .map(|(&pos, &a)| Disk::with_density(pos, a, p.density_kg_m3))
+            .zip(self.radii)
+            .map(|(&pos, &a)| Disk::with_density(pos, a, self.p.density_kg_m3))
             .collect()
-    };
-    let bands = |disks: &[Disk]| {
+    }
+
+    /// The pile's top, its bulk band (clear of the bottom and top margins)
+    /// and the band's packing fraction.
+    fn of(&self, disks: &[Disk]) -> (f64, Option<(f64, f64)>, Option<f64>) {
+        let p = self.p;
         let top_m = disks
             .iter()
             .map(|d| d.pos.y + d.radius())
@@ -447,36 +491,41 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
         let band = (y1 > y0).then_some((y0, y1));
         let bulk = band.map(|(y0, y1)| band_fraction(disks, p.width_m, y0, y1));
         (top_m, band, bulk)
-    };
-
-    let (mut relaxed_bulk_fraction, mut dilation) = (None, None);
-    if let Some(phi0) = p.phi0 {
-        let (_, _, relaxed) = bands(&disks_at(&positions));
-        let relaxed = relaxed.ok_or(PackingError::Phi0Unreached {
-            phi0,
-            reached: f64::NAN,
-            iterations: 0,
-            tol: PHI0_TOL,
-        })?;
-        if phi0 > relaxed {
-            return Err(PackingError::Phi0TooDense { phi0, relaxed });
-        }
-        let top = bands(&disks_at(&positions)).0 + 2.0 * p.d0_m;
-        let fixed = rows(1.2 * top * relaxed / PHI0_MIN + 4.0 * p.d0_m)?;
-        let (out, factor, reached) = dilate(&radii, &positions, p, &fixed, phi0, relaxed, |q| {
-            bands(&disks_at(q)).2
-        })?;
-        positions = out;
-        relaxed_bulk_fraction = Some(relaxed);
-        dilation = Some(factor);
-        debug_assert!((reached - phi0).abs() <= PHI0_TOL);
     }
+}
 
-    let mut disks = disks_at(&positions);
-    set_velocities(&mut disks, p.v_rms_m_s, &mut rng)?;
-    let (top_m, bulk_band_m, bulk_fraction) = bands(&disks);
-    let whole_fraction = band_fraction(&disks, p.width_m, 0.0, top_m);
+/// The relaxed pile at `positions` dilated to the bulk fraction `phi0`:
+/// the positions, the relaxed fraction and the dilation factor.
+fn dilated_to(
+    phi0: f64,
+    positions: &[Vec2],
+    bands: &Bands<'_>,
+) -> Result<(Vec<Vec2>, f64, f64), PackingError> {
+    let p = bands.p;
+    let (_, _, relaxed) = bands.of(&bands.disks_at(positions));
+    let relaxed = relaxed.ok_or(PackingError::Phi0Unreached {
+        phi0,
+        reached: f64::NAN,
+        iterations: 0,
+        tol: PHI0_TOL,
+    })?;
+    if phi0 > relaxed {
+        return Err(PackingError::Phi0TooDense { phi0, relaxed });
+    }
+    let top = bands.of(&bands.disks_at(positions)).0 + 2.0 * p.d0_m;
+    let fixed = wall_rows(p, 1.2 * top * relaxed / PHI0_MIN + 4.0 * p.d0_m)?;
+    let (out, factor, reached) = dilate(bands.radii, positions, p, &fixed, phi0, relaxed, |q| {
+        bands.of(&bands.disks_at(q)).2
+    })?;
+    debug_assert!((reached - phi0).abs() <= PHI0_TOL);
+    Ok((out, relaxed, factor))
+}
 
+/// The pipe's scene: the domain from the outflow depth to the headroom
+/// above the pile's top `top_m`, the side walls and the floor, the rough
+/// walls' disks, and `disks`.
+fn pipe_scene(p: &PipePacking, disks: Vec<Disk>, top_m: f64) -> Result<Scene, PackingError> {
+    let (left, right) = side_walls(p);
     let domain = Rect::new(
         Vec2::new(0.0, -p.outflow_depth_m),
         Vec2::new(p.width_m, top_m + p.headroom_m),
@@ -487,20 +536,10 @@ pub fn pipe_packing(p: &PipePacking) -> Result<Packing, PackingError> {
     scene.add_wall(left);
     scene.add_wall(right);
     scene.add_wall(Wall::floor("bottom", 0.0, p.bottom_material));
-    scene.wall_disks = rows(top_m + p.headroom_m)?;
+    scene.wall_disks = wall_rows(p, top_m + p.headroom_m)?;
     scene.disks = disks;
     scene.validate()?;
-
-    Ok(Packing {
-        scene,
-        top_m,
-        bulk_band_m,
-        bulk_fraction,
-        whole_fraction,
-        relaxation,
-        relaxed_bulk_fraction,
-        dilation,
-    })
+    Ok(scene)
 }
 
 /// The side walls of the pipe of `p`: `left` at `x = 0` (wall 0) and
