@@ -107,7 +107,6 @@ fn draw<DB: DrawingBackend>(
     bar: &str,
     s: f64,
 ) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let p = |v: i64| (v as f64 * s).round() as i32;
     root.fill(&WHITE_COLOUR).map_err(err)?;
     root.draw(&Text::new(
@@ -124,12 +123,33 @@ fn draw<DB: DrawingBackend>(
     // Sample k covers [times[k], times[k + 1]); the last one a mean interval.
     let mean_dt = (t1 - t0) / (st.times.len() - 1) as f64;
     let t_end = t1 + mean_dt;
-    let y_top = st.y0 + n_slices as f64 * st.dy;
     let (w, h) = root.dim_in_pixel();
     let (main, side) = root.split_horizontally(w as i32 - p(RIGHT));
+    field(&main, st, style, s, (t0, t_end))?;
+    colour_bar(&side, h, style, bar, s)?;
+    root.present().map_err(err)
+}
+
+fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    e.to_string()
+}
+
+/// The field: one grey rectangle per sample and slice, on time and height
+/// axes, sample `k` covering `[times[k], times[k + 1])` and the last one
+/// a mean interval up to `t_end` (s).
+fn field<DB: DrawingBackend>(
+    main: &DrawingArea<DB, plotters::coord::Shift>,
+    st: &SpaceTime,
+    style: &SpaceTimeStyle,
+    s: f64,
+    (t0, t_end): (f64, f64),
+) -> Result<(), String> {
+    let p = |v: i64| (v as f64 * s).round() as i32;
+    let n_slices = st.values.first().map_or(0, |v| v.len());
+    let y_top = st.y0 + n_slices as f64 * st.dy;
     let xa = stepped_axis(t0 * 1e3, t_end * 1e3, style.t_tick * 1e3);
     let ya = stepped_axis(st.y0 * 1e3, y_top * 1e3, style.y_tick * 1e3);
-    let mut ctx = ChartBuilder::on(&main)
+    let mut ctx = ChartBuilder::on(main)
         .margin_top(p(TOP))
         .margin_bottom(p(BOTTOM) - p(44))
         .margin_left(p(10))
@@ -173,10 +193,22 @@ fn draw<DB: DrawingBackend>(
         chart::INK.stroke_width(p(1).max(1) as u32),
     )))
     .map_err(err)?;
-    // Colour bar: the grey ramp against the value, ticks and the name.
+    Ok(())
+}
+
+/// The colour bar: the grey ramp against the value, ticks and the name
+/// `bar`, in the `side` area of height `h` pixels.
+fn colour_bar<DB: DrawingBackend>(
+    side: &DrawingArea<DB, plotters::coord::Shift>,
+    h: u32,
+    style: &SpaceTimeStyle,
+    bar: &str,
+    s: f64,
+) -> Result<(), String> {
+    let p = |v: i64| (v as f64 * s).round() as i32;
     let bar_h = (h as i32 - p(TOP) - p(BOTTOM)).min(p(240));
     let ba = Axis::linear(style.v_min, style.v_max, 4);
-    let mut bctx = ChartBuilder::on(&side)
+    let mut bctx = ChartBuilder::on(side)
         .margin_top(p(TOP))
         .margin_bottom(h as i32 - p(TOP) - bar_h)
         .margin_left(p(14))
@@ -220,7 +252,7 @@ fn draw<DB: DrawingBackend>(
             )),
     ))
     .map_err(err)?;
-    root.present().map_err(err)
+    Ok(())
 }
 
 const WHITE_COLOUR: RGBColor = RGBColor(255, 255, 255);
