@@ -236,6 +236,16 @@ pub(super) fn checked_setup(
     engine: &super::engine::PileEngine,
     data: &crate::checkpoint::CheckpointData,
 ) -> Result<Setup, String> {
+    let setup = checked_geometry(p, state)?;
+    check_shapes(p, state, engine, &setup)?;
+    check_clock(p, state, engine, data, &setup)?;
+    check_frames(state, data, &setup)?;
+    Ok(setup)
+}
+
+/// The set-up of the checkpoint's pipe geometry: finite, and giving
+/// bounded slices and columns.
+fn checked_geometry(p: &PipeFallParams, state: &RunState) -> Result<Setup, String> {
     let g = &state.geometry;
     let finite = [
         g.x_left,
@@ -259,6 +269,17 @@ pub(super) fn checked_setup(
             setup.slices.n, setup.n_cols
         ));
     }
+    Ok(setup)
+}
+
+/// Every array of the run state has the length its parameters and
+/// geometry give, and the engine's disks are the run's.
+fn check_shapes(
+    p: &PipeFallParams,
+    state: &RunState,
+    engine: &super::engine::PileEngine,
+    setup: &Setup,
+) -> Result<(), String> {
     let ev = &state.events;
     let r = &state.recorders;
     let n = ev.counts.len();
@@ -305,6 +326,19 @@ pub(super) fn checked_setup(
             "its {what} do not fit its parameters and geometry; expected a checkpoint as it was written"
         ));
     }
+    Ok(())
+}
+
+/// The schedule position, the checkpoint's time, the engine's clock and
+/// the activity window agree.
+fn check_clock(
+    p: &PipeFallParams,
+    state: &RunState,
+    engine: &super::engine::PileEngine,
+    data: &crate::checkpoint::CheckpointData,
+    setup: &Setup,
+) -> Result<(), String> {
+    let ev = &state.events;
     let next = state.next;
     let t_ok = match &state.prep {
         Some(prep) => next == 0 && prep.time() * 1e3 == data.t_ms,
@@ -335,6 +369,16 @@ pub(super) fn checked_setup(
             setup.schedule.len()
         ));
     }
+    Ok(())
+}
+
+/// The frames written so far are the samples taken.
+fn check_frames(
+    state: &RunState,
+    data: &crate::checkpoint::CheckpointData,
+    setup: &Setup,
+) -> Result<(), String> {
+    let next = state.next;
     let frames: &[f64] = if data.vtk || data.dump {
         &setup.schedule[..next]
     } else {
@@ -354,5 +398,5 @@ pub(super) fn checked_setup(
             if data.vtk || data.dump { "on" } else { "off" }
         ));
     }
-    Ok(setup)
+    Ok(())
 }
