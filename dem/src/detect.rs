@@ -113,6 +113,113 @@ pub(crate) struct Detector {
     pub broad_pairs: u64,
 }
 
+/// The disks' colliders, scaled by `scale`.
+fn insert_disks(
+    colliders: &mut ColliderSet,
+    layout: &Layout,
+    scale: f64,
+) -> Vec<Option<ColliderHandle>> {
+    let disk_groups = InteractionGroups::new(
+        G_DISK,
+        G_DISK | G_GHOST | G_WALL | G_WALL_DISK,
+        InteractionTestMode::And,
+    );
+    layout
+        .pos
+        .iter()
+        .zip(layout.radius)
+        .enumerate()
+        .map(|(k, (&p, &r))| {
+            Some(
+                colliders.insert(
+                    ColliderBuilder::ball(r * scale)
+                        .translation(p * scale)
+                        .active_collision_types(ActiveCollisionTypes::all())
+                        .collision_groups(disk_groups)
+                        .user_data(tag(KIND_DISK, k))
+                        .build(),
+                ),
+            )
+        })
+        .collect()
+}
+
+/// The walls' colliders, scaled by `scale`.
+fn insert_walls(
+    colliders: &mut ColliderSet,
+    layout: &Layout,
+    scale: f64,
+) -> Vec<Option<ColliderHandle>> {
+    let wall_groups = InteractionGroups::new(G_WALL, G_DISK, InteractionTestMode::And);
+    // parry's half-space has an infinite AABB, which makes rapier's BVH
+    // pair every node with every other (a detection then costs O(N^2)). The
+    // detection only needs the wall's inside near the disks, so it gets a
+    // slab: a box whose face is the wall line, `reach` long either side of
+    // the domain's centre and `reach` thick. The forces use the exact line.
+    let size = layout.size;
+    let reach = 100.0 * (size.x + size.y);
+    let centre = layout.min + size * 0.5;
+    layout
+        .walls
+        .iter()
+        .enumerate()
+        .map(|(k, &(point, n))| {
+            // The foot of the domain's centre on the wall line.
+            let foot = centre - n * n.dot(centre - point);
+            let angle = (-n.x).atan2(n.y);
+            let pose = Pose::new((foot - n * (0.5 * reach)) * scale, angle);
+            Some(
+                colliders.insert(
+                    ColliderBuilder::new(SharedShape::cuboid(reach * scale, 0.5 * reach * scale))
+                        .position(pose)
+                        .active_collision_types(ActiveCollisionTypes::all())
+                        .collision_groups(wall_groups)
+                        .user_data(tag(KIND_WALL, k))
+                        .build(),
+                ),
+            )
+        })
+        .collect()
+}
+
+/// The wall disks' colliders, scaled by `scale`.
+fn insert_wall_disks(
+    colliders: &mut ColliderSet,
+    layout: &Layout,
+    scale: f64,
+) -> Vec<Option<ColliderHandle>> {
+    // Wall disks sit at their place in the periodic cell, so that the
+    // ghosts of the disks near the opposite boundary meet them.
+    let wrap = |mut p: Vec2| {
+        for axis in 0..2 {
+            if layout.periodic[axis] {
+                p[axis] =
+                    layout.min[axis] + (p[axis] - layout.min[axis]).rem_euclid(layout.size[axis]);
+            }
+        }
+        p
+    };
+    let wall_disk_groups =
+        InteractionGroups::new(G_WALL_DISK, G_DISK | G_GHOST, InteractionTestMode::And);
+    layout
+        .wall_disks
+        .iter()
+        .enumerate()
+        .map(|(k, &(p, r))| {
+            Some(
+                colliders.insert(
+                    ColliderBuilder::ball(r * scale)
+                        .translation(wrap(p) * scale)
+                        .active_collision_types(ActiveCollisionTypes::all())
+                        .collision_groups(wall_disk_groups)
+                        .user_data(tag(KIND_WALL_DISK, k))
+                        .build(),
+                ),
+            )
+        })
+        .collect()
+}
+
 impl Detector {
     /// Colliders for every disk and wall of `layout`; `skin` is the
     /// prediction distance, m.
@@ -120,92 +227,9 @@ impl Detector {
         let a_max = layout.radius.iter().copied().fold(0.0, f64::max);
         let scale = if a_max > 0.0 { 0.5 / a_max } else { 1.0 };
         let mut colliders = ColliderSet::with_capacity(layout.pos.len() + layout.walls.len());
-        let disk_groups = InteractionGroups::new(
-            G_DISK,
-            G_DISK | G_GHOST | G_WALL | G_WALL_DISK,
-            InteractionTestMode::And,
-        );
-        let wall_groups = InteractionGroups::new(G_WALL, G_DISK, InteractionTestMode::And);
-        let disks = layout
-            .pos
-            .iter()
-            .zip(layout.radius)
-            .enumerate()
-            .map(|(k, (&p, &r))| {
-                Some(
-                    colliders.insert(
-                        ColliderBuilder::ball(r * scale)
-                            .translation(p * scale)
-                            .active_collision_types(ActiveCollisionTypes::all())
-                            .collision_groups(disk_groups)
-                            .user_data(tag(KIND_DISK, k))
-                            .build(),
-                    ),
-                )
-            })
-            .collect();
-        // parry's half-space has an infinite AABB, which makes rapier's BVH
-        // pair every node with every other (a detection then costs O(N^2)). The
-        // detection only needs the wall's inside near the disks, so it gets a
-        // slab: a box whose face is the wall line, `reach` long either side of
-        // the domain's centre and `reach` thick. The forces use the exact line.
-        let size = layout.size;
-        let reach = 100.0 * (size.x + size.y);
-        let centre = layout.min + size * 0.5;
-        let walls = layout
-            .walls
-            .iter()
-            .enumerate()
-            .map(|(k, &(point, n))| {
-                // The foot of the domain's centre on the wall line.
-                let foot = centre - n * n.dot(centre - point);
-                let angle = (-n.x).atan2(n.y);
-                let pose = Pose::new((foot - n * (0.5 * reach)) * scale, angle);
-                Some(
-                    colliders.insert(
-                        ColliderBuilder::new(SharedShape::cuboid(
-                            reach * scale,
-                            0.5 * reach * scale,
-                        ))
-                        .position(pose)
-                        .active_collision_types(ActiveCollisionTypes::all())
-                        .collision_groups(wall_groups)
-                        .user_data(tag(KIND_WALL, k))
-                        .build(),
-                    ),
-                )
-            })
-            .collect();
-        // Wall disks sit at their place in the periodic cell, so that the
-        // ghosts of the disks near the opposite boundary meet them.
-        let wrap = |mut p: Vec2| {
-            for axis in 0..2 {
-                if layout.periodic[axis] {
-                    p[axis] =
-                        layout.min[axis] + (p[axis] - layout.min[axis]).rem_euclid(size[axis]);
-                }
-            }
-            p
-        };
-        let wall_disk_groups =
-            InteractionGroups::new(G_WALL_DISK, G_DISK | G_GHOST, InteractionTestMode::And);
-        let wall_disks = layout
-            .wall_disks
-            .iter()
-            .enumerate()
-            .map(|(k, &(p, r))| {
-                Some(
-                    colliders.insert(
-                        ColliderBuilder::ball(r * scale)
-                            .translation(wrap(p) * scale)
-                            .active_collision_types(ActiveCollisionTypes::all())
-                            .collision_groups(wall_disk_groups)
-                            .user_data(tag(KIND_WALL_DISK, k))
-                            .build(),
-                    ),
-                )
-            })
-            .collect();
+        let disks = insert_disks(&mut colliders, layout, scale);
+        let walls = insert_walls(&mut colliders, layout, scale);
+        let wall_disks = insert_wall_disks(&mut colliders, layout, scale);
         let aw_max = layout.wall_disks.iter().map(|w| w.1).fold(0.0, f64::max);
         let n = layout.pos.len();
         Self {
