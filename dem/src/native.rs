@@ -103,6 +103,104 @@ pub(crate) struct Native {
 /// disk `k`.
 type Key = (usize, u8, usize);
 
+/// rapier's integration parameters for the DEM time step of `params`: the
+/// length unit the mean diameter, the contact softness of the native mode.
+fn integration_parameters(scene: &Scene, params: &DemParams) -> IntegrationParameters {
+    let dt = params.dt();
+    let mut ip = IntegrationParameters {
+        dt,
+        ..Default::default()
+    };
+    let mean_d = if scene.disks.is_empty() {
+        1.0
+    } else {
+        2.0 * scene.disks.iter().map(|d| d.radius()).sum::<f64>() / scene.disks.len() as f64
+    };
+    ip.length_unit = mean_d;
+    let soft =
+        SpringCoefficients::new(params.native_frequency_dt / dt, params.native_damping_ratio);
+    ip.contact_softness = soft;
+    ip.static_contact_softness = soft;
+    ip
+}
+
+/// One dynamic body and ball collider per disk, in scene order.
+fn insert_disks(
+    scene: &Scene,
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+) -> Vec<Option<RigidBodyHandle>> {
+    let mut disk_bodies = Vec::with_capacity(scene.disks.len());
+    for (k, d) in scene.disks.iter().enumerate() {
+        let h = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(d.pos)
+                .linvel(d.vel)
+                .angvel(d.spin)
+                .can_sleep(false)
+                .build(),
+        );
+        colliders.insert_with_parent(
+            ColliderBuilder::ball(d.radius())
+                .mass(d.mass)
+                .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
+                .user_data(k as u128)
+                .build(),
+            h,
+            bodies,
+        );
+        disk_bodies.push(Some(h));
+    }
+    disk_bodies
+}
+
+/// One collider per wall, in scene order.
+fn insert_walls(scene: &Scene, colliders: &mut ColliderSet) -> Vec<Option<ColliderHandle>> {
+    scene
+        .walls
+        .iter()
+        .enumerate()
+        .map(|(k, w)| {
+            Some(
+                colliders.insert(
+                    ColliderBuilder::new(SharedShape::new(w.shape))
+                        .position(w.pose)
+                        .active_collision_types(ActiveCollisionTypes::default())
+                        .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
+                        .user_data(WALL_BIT | k as u128)
+                        .build(),
+                ),
+            )
+        })
+        .collect()
+}
+
+/// One fixed body and ball collider per wall disk: its handle, centre and
+/// radius.
+fn insert_wall_disks(
+    scene: &Scene,
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+) -> Vec<(Option<RigidBodyHandle>, Vec2, f64)> {
+    scene
+        .wall_disks
+        .iter()
+        .enumerate()
+        .map(|(k, w)| {
+            let h = bodies.insert(RigidBodyBuilder::fixed().translation(w.pos).build());
+            colliders.insert_with_parent(
+                ColliderBuilder::ball(w.radius())
+                    .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
+                    .user_data(WALL_DISK_BIT | k as u128)
+                    .build(),
+                h,
+                bodies,
+            );
+            (Some(h), w.pos, w.radius())
+        })
+        .collect()
+}
+
 impl Native {
     /// Takes body `h` out of the world with its collider and joints.
     fn remove_body(&mut self, h: RigidBodyHandle) {
@@ -123,78 +221,12 @@ impl Native {
                 feature: "periodic boundaries",
             });
         }
-        let dt = params.dt();
-        let mut ip = IntegrationParameters {
-            dt,
-            ..Default::default()
-        };
-        let mean_d = if scene.disks.is_empty() {
-            1.0
-        } else {
-            2.0 * scene.disks.iter().map(|d| d.radius()).sum::<f64>() / scene.disks.len() as f64
-        };
-        ip.length_unit = mean_d;
-        let soft =
-            SpringCoefficients::new(params.native_frequency_dt / dt, params.native_damping_ratio);
-        ip.contact_softness = soft;
-        ip.static_contact_softness = soft;
+        let ip = integration_parameters(scene, params);
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
-        let mut disk_bodies = Vec::with_capacity(scene.disks.len());
-        for (k, d) in scene.disks.iter().enumerate() {
-            let h = bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .translation(d.pos)
-                    .linvel(d.vel)
-                    .angvel(d.spin)
-                    .can_sleep(false)
-                    .build(),
-            );
-            colliders.insert_with_parent(
-                ColliderBuilder::ball(d.radius())
-                    .mass(d.mass)
-                    .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
-                    .user_data(k as u128)
-                    .build(),
-                h,
-                &mut bodies,
-            );
-            disk_bodies.push(Some(h));
-        }
-        let wall_colliders = scene
-            .walls
-            .iter()
-            .enumerate()
-            .map(|(k, w)| {
-                Some(
-                    colliders.insert(
-                        ColliderBuilder::new(SharedShape::new(w.shape))
-                            .position(w.pose)
-                            .active_collision_types(ActiveCollisionTypes::default())
-                            .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
-                            .user_data(WALL_BIT | k as u128)
-                            .build(),
-                    ),
-                )
-            })
-            .collect();
-        let wall_disks = scene
-            .wall_disks
-            .iter()
-            .enumerate()
-            .map(|(k, w)| {
-                let h = bodies.insert(RigidBodyBuilder::fixed().translation(w.pos).build());
-                colliders.insert_with_parent(
-                    ColliderBuilder::ball(w.radius())
-                        .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
-                        .user_data(WALL_DISK_BIT | k as u128)
-                        .build(),
-                    h,
-                    &mut bodies,
-                );
-                (Some(h), w.pos, w.radius())
-            })
-            .collect();
+        let disk_bodies = insert_disks(scene, &mut bodies, &mut colliders);
+        let wall_colliders = insert_walls(scene, &mut colliders);
+        let wall_disks = insert_wall_disks(scene, &mut bodies, &mut colliders);
         let mut s = Self {
             pipeline: PhysicsPipeline::new(),
             ip,
