@@ -309,16 +309,17 @@ impl Convergence {
         lines
     }
 
-    /// One JSON object: scenario, key, `t_c`, the orders, and each run's
-    /// own object.
+    /// One JSON object: the provenance (`schema_version`,
+    /// `source_revision`), scenario, key, `t_c`, the orders, and each
+    /// run's own object.
     pub fn to_json(&self) -> serde_json::Value {
-        serde_json::json!({
+        crate::output::provenance::json_fields(serde_json::json!({
             "scenario": self.scenario,
             "key": self.key,
             "t_c": self.t_c,
             "orders": self.orders,
             "runs": self.runs.iter().map(Comparison::to_json).collect::<Vec<_>>(),
-        })
+        }))
     }
 }
 

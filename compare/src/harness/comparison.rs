@@ -6,8 +6,12 @@
 //! JSON layout (`compare run ... --json`, one object on stdout):
 //!
 //! ```text
-//! { "scenario": "binary-collision",
+//! { "schema_version": 1, "source_revision": "<commit>" | "unknown",
+//!   "scenario": "binary-collision",
 //!   "parameters": { ...the params TOML as an object... },
+//!   "units": { key: unit, ... },   (each parameter's unit, "1" for a
+//!                                   dimensionless number, "" for a word
+//!                                   or true/false, null if undocumented)
 //!   "seed": 1 | null,
 //!   "versions": { "suite": "0.1.0", "rapier2d-f64": "0.35.0", "parry2d-f64": "0.30.2" },
 //!   "metrics": [ { "series", "observable", "unit", "source", "reference",
@@ -17,13 +21,15 @@
 //!   "wall_s": 1.23 }
 //! ```
 //!
-//! Non-finite numbers (a metric nobody could compute) are `null`.
+//! Non-finite numbers (a metric nobody could compute) are `null`. The
+//! provenance keys are [`crate::output::provenance`]'s
+//! (docs/output-formats.md, "Provenance").
 
 use super::metrics::{compare_curves, Metric, MetricKind};
 use super::series::{Series, Source};
 use super::{plot, table};
 use crate::error::CompareError;
-use crate::output::{num, write_text, CsvOut};
+use crate::output::{num, provenance, write_text, CsvOut};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -228,7 +234,7 @@ impl Comparison {
         let mut files = Vec::new();
         let params = self.scenario_file();
         let p = dir.join("params.toml");
-        write_text(&p, &params)?;
+        write_text(&p, &provenance::with_table(&params))?;
         files.push(p);
         for s in &self.series {
             files.push(s.write_csv(dir, &params)?);
@@ -322,17 +328,47 @@ impl Comparison {
             .iter()
             .map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone())))
             .collect();
-        serde_json::json!({
+        let units = param_units(&self.scenario, &params);
+        provenance::json_fields(serde_json::json!({
             "scenario": self.scenario,
             "parameters": params,
+            "units": units,
             "seed": self.seed,
             "versions": self.versions,
             "metrics": self.metrics,
             "final_values": self.finals(),
             "fields": fields,
             "wall_s": self.wall_s,
-        })
+        }))
     }
+}
+
+/// The unit of each parameter of `params` (a JSON object of the params
+/// TOML) from `scenario`'s parameter table: its unit, `"1"` for a
+/// dimensionless number, `""` for a word or true/false, `null` for a key
+/// the scenario does not document (or an unknown scenario).
+fn param_units(scenario: &str, params: &serde_json::Value) -> serde_json::Value {
+    let Some(object) = params.as_object() else {
+        return serde_json::Value::Null;
+    };
+    let s = crate::scenario::find(scenario).ok();
+    let infos = s.as_ref().map(|s| s.params()).unwrap_or_default();
+    let unit = |key: &str, value: &serde_json::Value| -> serde_json::Value {
+        if !value.is_number() {
+            return "".into();
+        }
+        let set_key = s.as_ref().and_then(|s| s.param_key(key));
+        match infos.iter().find(|i| Some(i.key) == set_key) {
+            Some(i) if i.unit.is_empty() => "1".into(),
+            Some(i) => i.unit.into(),
+            None => serde_json::Value::Null,
+        }
+    };
+    object
+        .iter()
+        .map(|(k, v)| (k.clone(), unit(k, v)))
+        .collect::<serde_json::Map<_, _>>()
+        .into()
 }
 
 #[cfg(test)]
@@ -374,6 +410,10 @@ mod tests {
         assert_eq!(j["metrics"][0]["kind"], "max_rel_err");
         assert_eq!(j["final_values"][1]["value"], 0.899);
         assert_eq!(j["versions"]["suite"], env!("CARGO_PKG_VERSION"));
+        assert_eq!(j["schema_version"], provenance::OUTPUT_SCHEMA);
+        assert_eq!(j["source_revision"], provenance::SOURCE_REVISION);
+        // "demo" is no scenario: its parameters have no documented unit.
+        assert_eq!(j["units"]["eps"], serde_json::Value::Null);
         let t = c.table(None).join("\n");
         assert!(t.contains("eps_eff") && t.contains("DEM vs ED"), "{t}");
         // The summary names each final value and metric.
@@ -408,5 +448,10 @@ mod tests {
         assert_eq!(t.rows.len(), MetricKind::ALL.len());
         let p = std::fs::read_to_string(dir.path().join("params.toml")).unwrap();
         assert!(p.contains("eps = 0.9"));
+        assert!(p.ends_with(&provenance::toml_table()), "{p}");
+        assert_eq!(
+            t.provenance,
+            Some((provenance::OUTPUT_SCHEMA, provenance::SOURCE_REVISION.into()))
+        );
     }
 }

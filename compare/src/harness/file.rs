@@ -11,10 +11,13 @@
 //! given with `--set` (numbers written the shortest way that reads back,
 //! booleans as `true`/`false`, strings as they are), so the scenario's own
 //! table validates them: an unknown key is refused with the list of known
-//! ones. Arrays and tables are refused. The `params.toml` a comparison run
-//! writes is such a file.
+//! ones. Arrays and tables are refused, but for the `[provenance]` table
+//! that ends the `params.toml` a run writes (the schema version and source
+//! revision that wrote it, docs/output-formats.md, "Provenance"), which is
+//! ignored: a `params.toml` is such a file and reruns its run.
 
 use crate::error::CompareError;
+use crate::output::provenance;
 use std::path::Path;
 
 /// A scenario file read: the scenario's name and its settings, in file
@@ -57,7 +60,7 @@ impl ScenarioFile {
         };
         let mut settings = Vec::new();
         for (k, v) in &table {
-            if k == "scenario" {
+            if k == "scenario" || (k == provenance::TABLE && v.is_table()) {
                 continue;
             }
             let text = match v {
@@ -120,6 +123,16 @@ mod tests {
                 ("tiny", "1e-7")
             ]
         );
+    }
+
+    #[test]
+    fn the_provenance_table_is_ignored() {
+        let text = provenance::with_table("scenario = \"x\"\neps = 0.9");
+        let f = ScenarioFile::parse(&text, Path::new("params.toml")).unwrap();
+        assert_eq!(f.settings, [("eps".to_string(), "0.9".to_string())]);
+        // A key of that name that is no table is a setting like any other.
+        let f = ScenarioFile::parse("scenario = \"x\"\nprovenance = 1", Path::new("a")).unwrap();
+        assert_eq!(f.settings, [("provenance".to_string(), "1".to_string())]);
     }
 
     #[test]

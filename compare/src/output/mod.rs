@@ -11,17 +11,20 @@
 //! Every file the `compare` command writes (CSV, TOML, PNG, VTK, XYZ,
 //! summaries, checkpoints) goes through it.
 //!
-//! CSV convention (documented in `docs/pipe-fall.md`): every output folder
-//! has a `params.toml` holding every parameter of the run, the seed
-//! included, and every CSV file starts with the same TOML document as
-//! comment lines, each prefixed by `# `, followed by one header row and the
-//! data rows. A CSV therefore stands on its own: strip the `# ` lines to
-//! get the parameters back ([`read_csv`] does), and any CSV reader that
-//! skips `#` comments (the `csv` crate with `comment(Some(b'#'))`, pandas
-//! with `comment='#'`) reads the table. A [`CsvOut`] keeps its rows in
-//! memory and writes the whole file atomically whenever it is saved (at a
-//! checkpoint, and when it is finished), so a CSV on disk is always a
-//! complete table of the rows up to some sample.
+//! CSV convention (documented in `docs/pipe-fall.md` and
+//! `docs/output-formats.md`): every output folder has a `params.toml`
+//! holding every parameter of the run, the seed included, and ending with
+//! the `[provenance]` table ([`provenance`]); every CSV file starts with
+//! the same TOML document as comment lines, each prefixed by `# `,
+//! followed by one header row and the data rows. A CSV therefore stands on
+//! its own: strip the `# ` lines to get the parameters back ([`read_csv`]
+//! does), and any CSV reader that skips `#` comments (the `csv` crate with
+//! `comment(Some(b'#'))`, pandas with `comment='#'`) reads the table.
+//! Column names carry their units ([`provenance::unit_suffix`]). A
+//! [`CsvOut`] keeps its rows in memory and writes the whole file
+//! atomically whenever it is saved (at a checkpoint, and when it is
+//! finished), so a CSV on disk is always a complete table of the rows up
+//! to some sample.
 
 use crate::error::CompareError;
 use std::io::{BufWriter, Write};
@@ -30,6 +33,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
 mod lock;
+pub mod provenance;
 
 /// The prefix of the temporary files of the process `pid`:
 /// `.compare-PID-`.
@@ -173,6 +177,43 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CompareError> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
 
+/// Columns of the tables a pipe-fall checkpoint carries whose name there
+/// is the one of output schema 0 (before the units, docs/checkpoints.md):
+/// `(file, name in the checkpoint, name in the file)`. A [`CsvOut`] keeps
+/// a table in memory, and so in a checkpoint, under the first name and
+/// writes the second; so the checkpoint's bytes stay those of its format,
+/// and a checkpoint written before the renaming resumes into files with
+/// the new names.
+pub const CHECKPOINT_NAMES: [(&str, &str, &str); 9] = [
+    ("centre.csv", "y_cm_mm", "y_com_mm"),
+    ("centre.csv", "vy_cm", "vy_com_m_s"),
+    ("centre.csv", "vy_free", "vy_free_m_s"),
+    ("centre.csv", "vy_wall", "vy_wall_m_s"),
+    ("centre.csv", "vy_centre", "vy_centre_m_s"),
+    ("velocity.csv", "vy", "vy_m_s"),
+    ("snapshots.csv", "vx", "vx_m_s"),
+    ("snapshots.csv", "vy", "vy_m_s"),
+    ("snapshots.csv", "spin", "spin_rad_s"),
+];
+
+/// The name the column `name` of the file `file` has in memory and in a
+/// checkpoint ([`CHECKPOINT_NAMES`]).
+fn stored_name<'a>(file: &str, name: &'a str) -> &'a str {
+    CHECKPOINT_NAMES
+        .iter()
+        .find(|(f, _, new)| *f == file && *new == name)
+        .map_or(name, |(_, old, _)| old)
+}
+
+/// The name the column kept as `name` of the table `file` has in the
+/// file ([`CHECKPOINT_NAMES`]).
+fn file_name_of<'a>(file: &str, name: &'a str) -> &'a str {
+    CHECKPOINT_NAMES
+        .iter()
+        .find(|(f, old, _)| *f == file && *old == name)
+        .map_or(name, |(_, _, new)| new)
+}
+
 /// A CSV file being written: the parameter comment lines, the header and
 /// the rows so far, kept in memory and written atomically by
 /// [`CsvOut::save`] and [`CsvOut::finish`].
@@ -198,7 +239,7 @@ impl CsvOut {
         }
         let mut writer = csv::Writer::from_writer(buf);
         writer
-            .write_record(header)
+            .write_record(header.iter().map(|h| stored_name(name, h)))
             .map_err(|e| CompareError::csv(&path, e))?;
         Ok(Self { path, writer })
     }
@@ -223,7 +264,9 @@ impl CsvOut {
             .map_err(|e| CompareError::csv(&self.path, e))
     }
 
-    /// The complete text so far (comments, header and rows).
+    /// The complete text so far (comments, header and rows) as kept in
+    /// memory and in a checkpoint: without the provenance, and with the
+    /// column names of [`CHECKPOINT_NAMES`] in their stored form.
     pub fn bytes(&mut self) -> Result<&[u8], CompareError> {
         self.writer
             .flush()
@@ -231,16 +274,56 @@ impl CsvOut {
         Ok(self.writer.get_ref())
     }
 
-    /// Writes the table so far to its file, atomically.
+    /// Writes the table so far to its file, atomically: the comment lines,
+    /// the provenance table as comment lines too
+    /// ([`provenance::toml_table`]), the header with each column's name in
+    /// the file, and the rows.
     pub fn save(&mut self) -> Result<(), CompareError> {
         let path = self.path.clone();
-        write_atomic(&path, self.bytes()?)
+        let file = path
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        let text = self.bytes()?;
+        let (comments, rest) = text.split_at(comment_block_len(text));
+        let header_end = rest
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(rest.len(), |k| k + 1);
+        let (header, rows) = rest.split_at(header_end);
+        let header = String::from_utf8_lossy(header);
+        let header: Vec<&str> = header
+            .trim_end_matches('\n')
+            .split(',')
+            .map(|h| file_name_of(&file, h))
+            .collect();
+        write_atomic_with(&path, |w| {
+            w.write_all(comments)?;
+            for line in provenance::toml_table().lines() {
+                writeln!(w, "# {line}")?;
+            }
+            writeln!(w, "{}", header.join(","))?;
+            w.write_all(rows)
+        })
     }
 
     /// Writes the complete table to its file, atomically.
     pub fn finish(mut self) -> Result<(), CompareError> {
         self.save()
     }
+}
+
+/// The length of the leading `#` lines of a table's text.
+fn comment_block_len(text: &[u8]) -> usize {
+    let mut k = 0;
+    while text.get(k) == Some(&b'#') {
+        k = text[k..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(text.len(), |e| k + e + 1);
+    }
+    k
 }
 
 /// Formats a number for a CSV field: the shortest representation that
@@ -257,12 +340,16 @@ pub fn num(x: f64) -> String {
     }
 }
 
-/// A CSV file read back: the TOML text of its `# ` lines, its header and
-/// its rows.
+/// A CSV file read back: the TOML text of its `# ` lines, its
+/// provenance, its header and its rows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CsvTable {
-    /// The comment lines with `# ` removed, joined by newlines.
+    /// The comment lines with `# ` removed, joined by newlines, up to the
+    /// provenance table.
     pub params: String,
+    /// The `schema_version` and `source_revision` of the comment lines'
+    /// provenance table, if they have one ([`provenance::read_table`]).
+    pub provenance: Option<(u32, String)>,
     /// Column names.
     pub header: Vec<String>,
     /// Data rows.
@@ -285,11 +372,18 @@ impl CsvTable {
 /// Reads a CSV written by [`CsvOut`].
 pub fn read_csv(path: &Path) -> Result<CsvTable, CompareError> {
     let text = std::fs::read_to_string(path).map_err(|e| CompareError::io(path, e))?;
-    let params: Vec<&str> = text
+    let comments: Vec<&str> = text
         .lines()
         .take_while(|l| l.starts_with('#'))
         .map(|l| l.strip_prefix("# ").unwrap_or(l.trim_start_matches('#')))
         .collect();
+    let table = format!("[{}]", provenance::TABLE);
+    let split = comments
+        .iter()
+        .position(|l| *l == table)
+        .unwrap_or(comments.len());
+    let provenance = provenance::read_table(&comments.join("\n"));
+    let params = &comments[..split];
     let mut rdr = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
         .from_reader(text.as_bytes());
@@ -310,6 +404,7 @@ pub fn read_csv(path: &Path) -> Result<CsvTable, CompareError> {
     }
     Ok(CsvTable {
         params: params.join("\n"),
+        provenance,
         header,
         rows,
     })
@@ -339,6 +434,10 @@ pub(crate) mod tests {
         w.finish().unwrap();
         let t = read_csv(&dir.path().join("a.csv")).unwrap();
         assert_eq!(t.params, params);
+        assert_eq!(
+            t.provenance,
+            Some((provenance::OUTPUT_SCHEMA, provenance::SOURCE_REVISION.into()))
+        );
         assert_eq!(t.header, vec!["t_ms", "x"]);
         assert_eq!(t.rows, vec![vec!["1.5", "NaN"], vec!["2", "3"]]);
         assert_eq!(t.numbers("t_ms").unwrap(), vec![1.5, 2.0]);
@@ -456,8 +555,16 @@ pub(crate) mod tests {
         w.row(["0", "1"]).unwrap();
         assert!(names(dir.path()).is_empty(), "nothing on disk before save");
         w.save().unwrap();
-        let first = std::fs::read(dir.path().join("a.csv")).unwrap();
+        let first = w.bytes().unwrap().to_vec();
         assert_eq!(first, b"# seed = 1\nt,x\n0,1\n");
+        // The file has the provenance between the parameters and the
+        // header; what is kept (and checkpointed) has not.
+        let file = std::fs::read_to_string(dir.path().join("a.csv")).unwrap();
+        let prov: String = provenance::toml_table()
+            .lines()
+            .map(|l| format!("# {l}\n"))
+            .collect();
+        assert_eq!(file, format!("# seed = 1\n{prov}t,x\n0,1\n"));
         // A resumed table goes on where the saved one stopped.
         let mut r = CsvOut::resume(dir.path(), "a.csv", first);
         r.row(["1", "2,5"]).unwrap();
@@ -465,6 +572,31 @@ pub(crate) mod tests {
         let t = read_csv(&dir.path().join("a.csv")).unwrap();
         assert_eq!(t.rows, vec![vec!["0", "1"], vec!["1", "2,5"]]);
         assert_eq!(names(dir.path()), vec!["a.csv"]);
+    }
+
+    #[test]
+    fn checkpointed_tables_keep_their_former_names_in_memory_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut w =
+            CsvOut::create(dir.path(), "centre.csv", "n = 1", &["t_ms", "vy_com_m_s"]).unwrap();
+        w.row(["0", "1"]).unwrap();
+        let kept = w.bytes().unwrap().to_vec();
+        assert_eq!(kept, b"# n = 1\nt_ms,vy_cm\n0,1\n");
+        w.save().unwrap();
+        let path = dir.path().join("centre.csv");
+        assert_eq!(read_csv(&path).unwrap().header, ["t_ms", "vy_com_m_s"]);
+        // Resumed from the kept bytes (a checkpoint), the file has the
+        // current names again.
+        let mut r = CsvOut::resume(dir.path(), "centre.csv", kept);
+        r.row(["1", "2"]).unwrap();
+        r.finish().unwrap();
+        let t = read_csv(&path).unwrap();
+        assert_eq!(t.header, ["t_ms", "vy_com_m_s"]);
+        assert_eq!(t.rows.len(), 2);
+        assert_eq!(t.params, "n = 1");
+        // Another table of the same column names is written as named.
+        let mut o = CsvOut::create(dir.path(), "other.csv", "", &["vy_com_m_s"]).unwrap();
+        assert!(o.bytes().unwrap().starts_with(b"vy_com_m_s\n"));
     }
 
     #[test]

@@ -9,7 +9,7 @@ use super::recorders::{centre, cracks, energy, packing, panels, pile, spin, velo
 use super::summary::PipeFallResult;
 use super::{contrast, prep};
 use crate::error::CompareError;
-use crate::output::{write_text, CsvOut};
+use crate::output::{provenance, write_text, CsvOut};
 use std::path::Path;
 
 /// The per-sample tables.
@@ -138,11 +138,12 @@ pub fn header(toml: &str) -> Vec<u8> {
 }
 
 /// Writes the run's `params.toml`: the parameters' TOML under
-/// `scenario = "pipe-fall"`, a scenario file that reruns the run.
+/// `scenario = "pipe-fall"`, a scenario file that reruns the run, then
+/// the provenance table.
 pub fn write_params(out: &Path, toml: &str) -> Result<(), CompareError> {
     write_text(
         &out.join("params.toml"),
-        &format!("scenario = \"pipe-fall\"\n{toml}"),
+        &provenance::with_table(&format!("scenario = \"pipe-fall\"\n{toml}")),
     )
 }
 
