@@ -114,7 +114,7 @@ fn ed_and_dem_agree_on_the_falling_pile() {
     // so it is the noisiest). Bounds: 6 % for the bulk velocities, 12 %
     // for the slip, about three times the measured values (the seeds'
     // spread of a velocity at one sample is a few per cent of it).
-    for obs in ["vy_cm", "vy_centre", "vy_wall"] {
+    for obs in ["vy_com", "vy_centre", "vy_wall"] {
         let e = m(obs, MetricKind::MaxRelErr);
         assert!(e < 0.06, "{obs}: {e}");
     }

@@ -50,7 +50,7 @@ put chung-ooi/spin_pair_beta.png validation_chung_ooi_spin_pair_beta.png
 
 # docs/validation-fall-cooling.md
 run short-fall short-fall
-put short-fall/time_vy_cm.png validation_short_fall_vy_cm.png
+put short-fall/time_vy_com.png validation_short_fall_vy_cm.png
 put short-fall/time_lag.png validation_short_fall_lag.png
 put short-fall/time_E_diss.png validation_short_fall_e_diss.png
 put short-fall/time_slip.png validation_short_fall_slip.png

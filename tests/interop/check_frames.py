@@ -83,9 +83,9 @@ def snapshots(out):
 def expected(rows, ids):
     """Positions (x, y, 0), radii, velocities and spins in SI, in the order of ids."""
     pos = [[float(rows[i]["x_mm"]) * 1e-3, float(rows[i]["y_mm"]) * 1e-3, 0.0] for i in ids]
-    vel = [[float(rows[i]["vx"]), float(rows[i]["vy"]), 0.0] for i in ids]
+    vel = [[float(rows[i]["vx_m_s"]), float(rows[i]["vy_m_s"]), 0.0] for i in ids]
     rad = [float(rows[i]["radius_mm"]) * 1e-3 for i in ids]
-    spin = [float(rows[i]["spin"]) for i in ids]
+    spin = [float(rows[i]["spin_rad_s"]) for i in ids]
     return np.array(pos), np.array(rad), np.array(vel), np.array(spin)
 
 

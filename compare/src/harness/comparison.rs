@@ -285,25 +285,35 @@ impl Comparison {
     }
 
     /// The run's summary: the fields given plus every final value
-    /// (`series.observable.source`) and every metric
-    /// (`series.observable.source_vs_reference.kind`); text: the table.
+    /// (`series.observable.source` and the observable's unit suffix,
+    /// `time.vy_com.DEM_m_s`) and every metric
+    /// (`series.observable.source_vs_reference.kind`, with the unit suffix
+    /// for the kinds in the observable's unit: `max_abs_err`, `l2`,
+    /// `final_abs_err`); text: the table.
     pub fn summary(&self) -> Summary {
         let mut fields = self.fields.clone();
         for f in self.finals() {
             fields.push((
-                format!("{}.{}.{}", f.series, f.observable, f.source),
+                format!(
+                    "{}.{}.{}{}",
+                    f.series,
+                    f.observable,
+                    f.source,
+                    provenance::unit_suffix(&f.unit)
+                ),
                 num(f.value),
             ));
         }
         for m in &self.metrics {
             fields.push((
                 format!(
-                    "{}.{}.{}_vs_{}.{}",
+                    "{}.{}.{}_vs_{}.{}{}",
                     m.series,
                     m.observable,
                     m.source,
                     m.reference,
-                    m.kind.name()
+                    m.kind.name(),
+                    provenance::unit_suffix(m.kind.unit(&m.unit))
                 ),
                 num(m.value),
             ));
@@ -451,7 +461,10 @@ mod tests {
         assert!(p.ends_with(&provenance::toml_table()), "{p}");
         assert_eq!(
             t.provenance,
-            Some((provenance::OUTPUT_SCHEMA, provenance::SOURCE_REVISION.into()))
+            Some((
+                provenance::OUTPUT_SCHEMA,
+                provenance::SOURCE_REVISION.into()
+            ))
         );
     }
 }

@@ -47,6 +47,15 @@ impl MetricKind {
         MetricKind::FinalAbsErr,
     ];
 
+    /// The unit of a metric of this kind for an observable in `unit`:
+    /// none for the relative errors, the observable's for the others.
+    pub fn unit(self, unit: &str) -> &str {
+        match self {
+            MetricKind::MaxRelErr | MetricKind::FinalRelErr => "",
+            MetricKind::MaxAbsErr | MetricKind::L2 | MetricKind::FinalAbsErr => unit,
+        }
+    }
+
     /// The name in tables, CSV and JSON.
     pub fn name(self) -> &'static str {
         match self {

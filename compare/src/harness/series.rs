@@ -10,11 +10,12 @@
 //!
 //! CSV layout ([`Series::write_csv`]): the run's parameters as `# ` lines
 //! ([`crate::output::CsvOut`]), then one column for x (`psi_deg`) and one
-//! per observable and source (`eps_eff_ED`, `eps_eff_DEM`, ...), one row
+//! per observable and source, named observable, source and unit suffix
+//! ([`Observable::column`]: `eps_eff_ED`, `spin1_DEM_rad_s`, ...), one row
 //! per distinct x of any curve, `NaN` where a curve has no value at that x.
 
 use crate::error::CompareError;
-use crate::output::{num, CsvOut};
+use crate::output::{num, provenance, CsvOut};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -167,6 +168,18 @@ impl Observable {
         }
     }
 
+    /// The name of `source`'s column in a series' CSV and of its final
+    /// value in a summary: the observable's name, the source's and the
+    /// unit suffix (`spin1_DEM_rad_s`; `eps_ED` for a dimensionless one).
+    pub fn column(&self, source: Source) -> String {
+        format!(
+            "{}_{}{}",
+            self.name,
+            source.name(),
+            provenance::unit_suffix(&self.unit)
+        )
+    }
+
     /// The same observable with the relative-error floor `scale`.
     pub fn with_scale(mut self, scale: f64) -> Self {
         self.scale = scale;
@@ -279,13 +292,11 @@ impl Series {
         self.observables.iter_mut().find(|o| o.name == name)
     }
 
-    /// The x column's header: `psi_deg`, or `x_name` without a unit.
+    /// The x column's header: the name and its unit suffix (`psi_deg`,
+    /// `v_n_m_s`), or `x_name` alone without a unit
+    /// ([`provenance::unit_suffix`]).
     pub fn x_header(&self) -> String {
-        if self.x_unit.is_empty() {
-            self.x_name.clone()
-        } else {
-            format!("{}_{}", self.x_name, self.x_unit.replace('/', "_per_"))
-        }
+        format!("{}{}", self.x_name, provenance::unit_suffix(&self.x_unit))
     }
 
     /// The x axis label: `psi [deg]`.
@@ -319,7 +330,7 @@ impl Series {
         for o in &self.observables {
             for s in Source::ALL {
                 if let Some(c) = o.curve(s) {
-                    header.push(format!("{}_{}", o.name, s.name()));
+                    header.push(o.column(s));
                     cols.push(c);
                 }
             }
@@ -381,7 +392,7 @@ mod tests {
         let path = s.write_csv(dir.path(), "seed = 3").unwrap();
         let t = read_csv(&path).unwrap();
         assert_eq!(t.params, "seed = 3");
-        assert_eq!(t.header, vec!["t_ms", "e_ED", "e_DEM"]);
+        assert_eq!(t.header, vec!["t_ms", "e_ED_J", "e_DEM_J"]);
         assert_eq!(
             t.rows,
             vec![

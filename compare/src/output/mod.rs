@@ -436,7 +436,10 @@ pub(crate) mod tests {
         assert_eq!(t.params, params);
         assert_eq!(
             t.provenance,
-            Some((provenance::OUTPUT_SCHEMA, provenance::SOURCE_REVISION.into()))
+            Some((
+                provenance::OUTPUT_SCHEMA,
+                provenance::SOURCE_REVISION.into()
+            ))
         );
         assert_eq!(t.header, vec!["t_ms", "x"]);
         assert_eq!(t.rows, vec![vec!["1.5", "NaN"], vec!["2", "3"]]);

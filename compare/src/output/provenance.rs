@@ -33,7 +33,9 @@ pub const TABLE: &str = "provenance";
 
 /// The `[provenance]` TOML table: `schema_version` and `source_revision`.
 pub fn toml_table() -> String {
-    format!("[{TABLE}]\nschema_version = {OUTPUT_SCHEMA}\nsource_revision = \"{SOURCE_REVISION}\"\n")
+    format!(
+        "[{TABLE}]\nschema_version = {OUTPUT_SCHEMA}\nsource_revision = \"{SOURCE_REVISION}\"\n"
+    )
 }
 
 /// `toml` (a document of top-level keys) followed by the provenance

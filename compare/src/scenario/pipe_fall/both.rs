@@ -24,14 +24,14 @@ const OBSERVABLES: [(&str, &str, &str, &str, &str); 8] = [
     ),
     (
         "centre.csv",
-        "vy_wall",
+        "vy_wall_m_s",
         "vy_wall",
         "m/s",
         "mean v_y of the wall layer",
     ),
     (
         "centre.csv",
-        "vy_centre",
+        "vy_centre_m_s",
         "vy_centre",
         "m/s",
         "mean v_y of the centre layer",

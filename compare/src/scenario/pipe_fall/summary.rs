@@ -107,8 +107,8 @@ impl PanelStats {
             ),
             (format!("e_diss_J_m_{t}ms"), num(self.e_diss)),
             (format!("com_lag_mm_{t}ms"), num(self.lag_mm)),
-            (format!("vy_wall_{t}ms"), num(self.vy_wall)),
-            (format!("vy_centre_{t}ms"), num(self.vy_centre)),
+            (format!("vy_wall_m_s_{t}ms"), num(self.vy_wall)),
+            (format!("vy_centre_m_s_{t}ms"), num(self.vy_centre)),
             (format!("phi_core_{t}ms"), num(self.phi_core)),
             (format!("cracks_{t}ms"), self.cracks.to_string()),
             (format!("spin_neighbour_{t}ms"), opt(self.spin_neighbour)),
@@ -181,12 +181,12 @@ impl PipeFallResult {
             ("widest_crack_t_ms".into(), crack(|c| c.2)),
             ("widest_crack_lifetime_ms".into(), crack(|c| c.3)),
             ("shear_left_mm".into(), opt(left.map(|s| s.from_wall * 1e3))),
-            ("shear_left_jump".into(), opt(left.map(|s| s.jump))),
+            ("shear_left_jump_m_s".into(), opt(left.map(|s| s.jump))),
             (
                 "shear_right_mm".into(),
                 opt(right.map(|s| s.from_wall * 1e3)),
             ),
-            ("shear_right_jump".into(), opt(right.map(|s| s.jump))),
+            ("shear_right_jump_m_s".into(), opt(right.map(|s| s.jump))),
         ]);
         fields.extend(self.contrast.0.iter().cloned());
         fields

@@ -63,7 +63,7 @@ impl ShortFallRun {
         // against the energy in play at the end.
         let v_end = (self.g_y * p.t_end_ms * 1e-3).abs();
         add(
-            Observable::new("y_cm", "mm", "centre-of-mass height (analytic: free fall)")
+            Observable::new("y_com", "mm", "centre-of-mass height (analytic: free fall)")
                 .with_scale(p.d0_mm),
             &|s| s.y_cm * 1e3,
             Some(free.iter().map(|f| f.0 * 1e3).collect()),
@@ -76,7 +76,7 @@ impl ShortFallRun {
         );
         add(
             Observable::new(
-                "vy_cm",
+                "vy_com",
                 "m/s",
                 "centre-of-mass vertical velocity (analytic: free fall)",
             )

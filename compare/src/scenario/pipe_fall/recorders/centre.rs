@@ -10,13 +10,13 @@ use crate::scenario::pipe_fall::outputs::Tables;
 /// The columns of `centre.csv`.
 pub const COLUMNS: [&str; 8] = [
     "t_ms",
-    "y_cm_mm",
+    "y_com_mm",
     "y_free_mm",
     "lag_mm",
-    "vy_cm",
-    "vy_free",
-    "vy_wall",
-    "vy_centre",
+    "vy_com_m_s",
+    "vy_free_m_s",
+    "vy_wall_m_s",
+    "vy_centre_m_s",
 ];
 
 #[derive(Debug, Clone, Default)]

@@ -18,9 +18,9 @@ pub const COLUMNS: [&str; 9] = [
     "id",
     "x_mm",
     "y_mm",
-    "vx",
-    "vy",
-    "spin",
+    "vx_m_s",
+    "vy_m_s",
+    "spin_rad_s",
     "radius_mm",
     "activity",
 ];

@@ -10,7 +10,7 @@ use crate::scenario::pipe_fall::outputs::Tables;
 use crate::scenario::pipe_fall::summary::PipeFallResult;
 
 /// The columns of `velocity.csv`.
-pub const COLUMNS: [&str; 4] = ["t_ms", "x_mm", "vy", "n"];
+pub const COLUMNS: [&str; 4] = ["t_ms", "x_mm", "vy_m_s", "n"];
 
 #[derive(Debug, Clone)]
 pub struct VelocityRecorder {
