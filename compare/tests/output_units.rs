@@ -20,7 +20,7 @@ const UNIT_SUFFIXES: [&str; 15] = [
 /// The dimensionless columns (no unit suffix), as docs/output-formats.md
 /// lists them: counts, fractions, ratios, identifiers, words, and the
 /// long-format `value`, whose unit is in its row's `unit` column.
-const DIMENSIONLESS: [&str; 62] = [
+const DIMENSIONLESS: [&str; 81] = [
     // fractions, coefficients, ratios, correlations
     "phi",
     "phi_bulk",
@@ -73,6 +73,26 @@ const DIMENSIONLESS: [&str; 62] = [
     "arch_samples",
     "points",
     "front_reached",
+    "runs",
+    "ed_events",
+    "dem_steps",
+    "ed_exits",
+    "dem_exits",
+    // summary values of the ensembles: ratios, collision factors
+    "ed_balance_rel",
+    "ed_max_overlap_rel",
+    "e_diss_end_dem_over_ed",
+    "e_diss_end_dem_over_ed_sem",
+    "t_tr_end_dem_over_ed",
+    "t_tr_end_dem_over_ed_sem",
+    "collisions_end_dem_over_ed",
+    "collisions_end_dem_over_ed_sem",
+    "z_enskog",
+    "z_mean_ed",
+    "z_mean_ed_sem",
+    "z_mean_dem",
+    "z_mean_dem_minus_ed",
+    "z_mean_dem_minus_ed_sem",
     // words and the long format of metrics.csv
     "phase",
     "series",
@@ -225,6 +245,51 @@ fn every_scenario_writes_units_and_provenance_and_reruns_from_params_toml() {
                 unit == ""
             };
             assert!(ok, "{}: parameter {k} has unit {unit}", s.name());
+        }
+        // Its summary fields (the columns of a sweep's summary.csv): the
+        // final values and metrics with their units, the others by the
+        // rule.
+        let fields: std::collections::BTreeMap<String, String> =
+            c.summary().fields.into_iter().collect();
+        let suffix = |u: &serde_json::Value| match u.as_str().unwrap() {
+            "" => String::new(),
+            u => format!("_{}", u.replace('/', "_")),
+        };
+        for f in j["final_values"].as_array().unwrap() {
+            let name = format!(
+                "{}.{}.{}{}",
+                f["series"].as_str().unwrap(),
+                f["observable"].as_str().unwrap(),
+                f["source"].as_str().unwrap(),
+                suffix(&f["unit"])
+            );
+            if !fields.contains_key(&name) {
+                wrong.push(format!("{}: no field {name}", s.name()));
+            }
+        }
+        for m in j["metrics"].as_array().unwrap() {
+            let kind = m["kind"].as_str().unwrap();
+            let unit = if kind.contains("rel") {
+                String::new()
+            } else {
+                suffix(&m["unit"])
+            };
+            let name = format!(
+                "{}.{}.{}_vs_{}.{kind}{unit}",
+                m["series"].as_str().unwrap(),
+                m["observable"].as_str().unwrap(),
+                m["source"].as_str().unwrap(),
+                m["reference"].as_str().unwrap(),
+            );
+            if !fields.contains_key(&name) {
+                wrong.push(format!("{}: no field {name}", s.name()));
+            }
+        }
+        for k in fields
+            .keys()
+            .filter(|k| !k.contains('.') && !follows_rule(k))
+        {
+            wrong.push(format!("{}: summary field {k}", s.name()));
         }
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));

@@ -679,7 +679,7 @@ impl CoolingRun {
         c.fields = vec![
             ("runs".into(), rs.len().to_string()),
             ("box_side_mm".into(), f(p.side_m() * 1e3)),
-            ("enskog_frequency_hz".into(), f(self.f0)),
+            ("enskog_frequency_Hz".into(), f(self.f0)),
             ("haff_t0_ms".into(), f(haff_t0 * 1e3)),
             ("z_enskog".into(), f(factor)),
             ("z_mean_ed".into(), f(self.ed.z_mean)),
