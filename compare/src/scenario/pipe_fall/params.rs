@@ -9,6 +9,7 @@
 //! (`t_end=0.045s`, `t_c=10us`).
 
 use crate::error::CompareError;
+use crate::output::provenance;
 use crate::params::groups::{self, material_fields, packing_fields, DemRole, EPS_ED, MU_BOUNDED};
 use crate::params::{param, Access, Param, Range, Unit};
 use crate::render::fig1::GreyScale;
@@ -597,12 +598,19 @@ impl PipeFallParams {
     }
 
     /// Parameters from a TOML document written by [`Self::to_toml`], or
-    /// a run's `params.toml` (the same with `scenario = "pipe-fall"`).
+    /// a run's `params.toml` (the same with `scenario = "pipe-fall"` and
+    /// the `[provenance]` table, docs/output-formats.md, "Provenance").
     pub fn from_toml(text: &str) -> Result<Self, CompareError> {
         let err = |e: toml::de::Error| CompareError::Toml(e.to_string());
         let mut table: toml::Table = text.parse().map_err(err)?;
         if table.get("scenario").and_then(|v| v.as_str()) == Some("pipe-fall") {
             table.remove("scenario");
+        }
+        if table
+            .get(provenance::TABLE)
+            .is_some_and(toml::Value::is_table)
+        {
+            table.remove(provenance::TABLE);
         }
         table.try_into().map_err(err)
     }
