@@ -63,7 +63,7 @@ impl ShortFallRun {
         // against the energy in play at the end.
         let v_end = (self.g_y * p.t_end_ms * 1e-3).abs();
         add(
-            Observable::new("y_cm", "mm", "centre-of-mass height (analytic: free fall)")
+            Observable::new("y_com", "mm", "centre-of-mass height (analytic: free fall)")
                 .with_scale(p.d0_mm),
             &|s| s.y_cm * 1e3,
             Some(free.iter().map(|f| f.0 * 1e3).collect()),
@@ -76,7 +76,7 @@ impl ShortFallRun {
         );
         add(
             Observable::new(
-                "vy_cm",
+                "vy_com",
                 "m/s",
                 "centre-of-mass vertical velocity (analytic: free fall)",
             )
@@ -258,16 +258,16 @@ impl ShortFallRun {
             ("dem_exits".into(), dem.exits.to_string()),
             ("ed_balance_rel".into(), num(balance)),
             ("ed_max_overlap_rel".into(), num(overlap)),
-            ("lag_end_mm_ed".into(), num(lag_ed.0)),
-            ("lag_end_mm_ed_sem".into(), num(lag_ed.1)),
-            ("lag_end_mm_dem".into(), num(lag_dem.0)),
-            ("lag_end_mm_dem_sem".into(), num(lag_dem.1)),
-            ("e_diss_end_ed".into(), num(diss_ed.0)),
-            ("e_diss_end_ed_sem".into(), num(diss_ed.1)),
-            ("e_diss_end_dem".into(), num(diss_dem.0)),
-            ("e_diss_end_dem_sem".into(), num(diss_dem.1)),
-            ("lag_end_mm_dem_minus_ed".into(), num(lag_diff.0)),
-            ("lag_end_mm_dem_minus_ed_sem".into(), num(lag_diff.1)),
+            ("lag_end_ed_mm".into(), num(lag_ed.0)),
+            ("lag_end_ed_sem_mm".into(), num(lag_ed.1)),
+            ("lag_end_dem_mm".into(), num(lag_dem.0)),
+            ("lag_end_dem_sem_mm".into(), num(lag_dem.1)),
+            ("e_diss_end_ed_J_m".into(), num(diss_ed.0)),
+            ("e_diss_end_ed_sem_J_m".into(), num(diss_ed.1)),
+            ("e_diss_end_dem_J_m".into(), num(diss_dem.0)),
+            ("e_diss_end_dem_sem_J_m".into(), num(diss_dem.1)),
+            ("lag_end_dem_minus_ed_mm".into(), num(lag_diff.0)),
+            ("lag_end_dem_minus_ed_sem_mm".into(), num(lag_diff.1)),
             ("e_diss_end_dem_over_ed".into(), num(diss_ratio.0)),
             ("e_diss_end_dem_over_ed_sem".into(), num(diss_ratio.1)),
         ];
