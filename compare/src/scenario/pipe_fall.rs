@@ -45,7 +45,7 @@
 //! saves, `setup` the run's fixed frame.
 
 pub mod both;
-mod contrast;
+mod columns;
 mod driver;
 pub mod engine;
 mod figures;

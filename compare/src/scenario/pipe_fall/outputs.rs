@@ -5,9 +5,8 @@
 //! `summary.csv` and `timing.toml`. The recorders write the tables' rows
 //! ([`super::recorders`]); each table's columns are its recorder's.
 
-use super::recorders::{centre, cracks, energy, packing, panels, pile, spin, velocity};
+use super::columns;
 use super::summary::PipeFallResult;
-use super::{contrast, prep};
 use crate::error::CompareError;
 use crate::output::{provenance, write_text, CsvOut};
 use std::path::Path;
@@ -48,17 +47,17 @@ impl Tables {
     pub fn create(out: &Path, toml: &str) -> Result<Self, CompareError> {
         let t = |k: usize, columns: &[&str]| CsvOut::create(out, Self::NAMES[k], toml, columns);
         Ok(Self {
-            energy: t(0, &energy::COLUMNS)?,
-            centre: t(1, &centre::COLUMNS)?,
-            velocity: t(2, &velocity::COLUMNS)?,
-            packing: t(3, &packing::COLUMNS)?,
-            cracks: t(4, &cracks::COLUMNS)?,
-            spin: t(5, &spin::COLUMNS)?,
-            snapshots: t(6, &panels::COLUMNS)?,
-            stress: t(7, &prep::STRESS_COLUMNS)?,
-            bands: t(8, &contrast::BAND_COLUMNS)?,
-            arch: t(9, &contrast::ARCH_COLUMNS)?,
-            pile: t(10, &pile::COLUMNS)?,
+            energy: t(0, &columns::ENERGY)?,
+            centre: t(1, &columns::CENTRE)?,
+            velocity: t(2, &columns::VELOCITY)?,
+            packing: t(3, &columns::PACKING)?,
+            cracks: t(4, &columns::CRACKS)?,
+            spin: t(5, &columns::SPIN)?,
+            snapshots: t(6, &columns::SNAPSHOTS)?,
+            stress: t(7, &columns::STRESS)?,
+            bands: t(8, &columns::BANDS)?,
+            arch: t(9, &columns::ARCH)?,
+            pile: t(10, &columns::PILE)?,
         })
     }
 

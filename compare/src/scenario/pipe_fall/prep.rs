@@ -345,7 +345,7 @@ fn fluctuation_v2(snap: &Snapshot) -> f64 {
         / snap.len() as f64
 }
 
-/// One row of `stress.csv` (its header is [`STRESS_COLUMNS`]).
+/// One row of `stress.csv` (its header is [`super::columns::STRESS`]).
 pub fn stress_row(
     phase: &str,
     t_ms: f64,
@@ -367,21 +367,6 @@ pub fn stress_row(
         u8::from(counted).to_string(),
     ]
 }
-
-/// The columns of `stress.csv`.
-pub const STRESS_COLUMNS: [&str; 11] = [
-    "phase",
-    "t_ms",
-    "y_mm",
-    "sigma_xx_Pa",
-    "sigma_yy_Pa",
-    "sigma_xy_Pa",
-    "sigma_yy_kinetic_Pa",
-    "sigma_yy_err_Pa",
-    "weight_above_Pa",
-    "collisions",
-    "counted",
-];
 
 /// `chi2` per counted slice of an earlier window's `sigma_yy` profile `a`
 /// against the new one `b`, in `b`'s errors; infinite when no slice counts

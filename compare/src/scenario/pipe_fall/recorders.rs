@@ -16,6 +16,7 @@
 //! recorder's accumulator and the spin recorder's pair counter.
 
 pub mod centre;
+pub mod contrast;
 pub mod cracks;
 pub mod energy;
 pub mod packing;
@@ -25,7 +26,6 @@ pub mod spin;
 pub mod stress;
 pub mod velocity;
 
-use super::contrast::Contrast;
 use super::outputs::Tables;
 use super::prep::PrepReport;
 use super::setup::Setup;
@@ -36,6 +36,7 @@ use crate::observables::activity::ActivityCounter;
 use crate::observables::cracks::CrackTracker;
 use crate::observables::spin::PairCounter;
 use crate::observables::stress::StressProfile;
+use contrast::Contrast;
 use scene::{CollisionRecord, Snapshot};
 use std::path::Path;
 

@@ -14,8 +14,8 @@
 //! stress series and the contrast measures. A change of what is saved goes
 //! with a new [`crate::checkpoint::FORMAT_VERSION`].
 
-use super::contrast::Contrast;
 use super::prep::{Prep, PrepReport};
+use super::recorders::contrast::Contrast;
 use super::recorders::panels::{PanelRecorder, SavedSnapshot};
 use super::recorders::{
     centre::CentreRecorder, cracks::CrackRecorder, energy::EnergyRecorder,

@@ -7,18 +7,6 @@ use crate::observables::velocity::{centre_of_mass, free_fall, layer_velocities};
 use crate::output::num;
 use crate::scenario::pipe_fall::outputs::Tables;
 
-/// The columns of `centre.csv`.
-pub const COLUMNS: [&str; 8] = [
-    "t_ms",
-    "y_com_mm",
-    "y_free_mm",
-    "lag_mm",
-    "vy_com_m_s",
-    "vy_free_m_s",
-    "vy_wall_m_s",
-    "vy_centre_m_s",
-];
-
 #[derive(Debug, Clone, Default)]
 pub struct CentreRecorder {
     /// Centre-of-mass height, m, and velocity, m/s, at t = 0: the start of

@@ -9,31 +9,6 @@ use crate::output::{num, CsvOut};
 use crate::scenario::pipe_fall::outputs::Tables;
 use crate::scenario::pipe_fall::summary::PipeFallResult;
 
-/// The columns of `cracks.csv`.
-pub const COLUMNS: [&str; 9] = [
-    "t_ms",
-    "track",
-    "y_mm",
-    "y_lo_mm",
-    "y_hi_mm",
-    "width_mm",
-    "min_width_mm",
-    "disks_above",
-    "disks_below",
-];
-
-/// The columns of `crack_tracks.csv`.
-pub const TRACK_COLUMNS: [&str; 8] = [
-    "track",
-    "t_first_ms",
-    "t_last_ms",
-    "lifetime_ms",
-    "y_first_mm",
-    "y_last_mm",
-    "max_width_mm",
-    "samples",
-];
-
 #[derive(Debug, Clone)]
 pub struct CrackRecorder {
     pub tracker: CrackTracker,
@@ -67,7 +42,12 @@ impl Recorder for CrackRecorder {
 
     fn finish(&self, end: &End<'_>, result: &mut PipeFallResult) -> Result<(), CompareError> {
         let tracks = self.tracker.tracks();
-        let mut csv = CsvOut::create(end.out, "crack_tracks.csv", &end.setup.toml, &TRACK_COLUMNS)?;
+        let mut csv = CsvOut::create(
+            end.out,
+            "crack_tracks.csv",
+            &end.setup.toml,
+            &crate::scenario::pipe_fall::columns::CRACK_TRACKS,
+        )?;
         for tr in tracks {
             csv.row([
                 tr.id.to_string(),

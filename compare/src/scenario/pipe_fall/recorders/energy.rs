@@ -11,23 +11,6 @@ use crate::output::num;
 use crate::scenario::pipe_fall::outputs::Tables;
 use crate::scenario::pipe_fall::summary::PipeFallResult;
 
-/// The columns of `energy.csv`.
-pub const COLUMNS: [&str; 13] = [
-    "t_ms",
-    "e_trans_J_m",
-    "e_rot_J_m",
-    "e_pot_J_m",
-    "e_diss_J_m",
-    "e_total_J_m",
-    "balance_J_m",
-    "balance_rel",
-    "n_present",
-    "collisions",
-    "collisions_window",
-    "activity_mean",
-    "activity_max",
-];
-
 #[derive(Debug, Clone, Default)]
 pub struct EnergyRecorder {
     /// `(E(0), E_kin(0))`, J/m.

@@ -11,9 +11,6 @@ use crate::scenario::pipe_fall::figures;
 use crate::scenario::pipe_fall::outputs::Tables;
 use crate::scenario::pipe_fall::summary::PipeFallResult;
 
-/// The columns of `packing.csv`.
-pub const COLUMNS: [&str; 3] = ["t_ms", "y_mm", "phi"];
-
 /// The space-time series of the profiles.
 #[derive(Debug, Clone, Default)]
 pub struct PackingRecorder {

@@ -12,19 +12,6 @@ use crate::scenario::pipe_fall::summary::{PanelStats, PipeFallResult};
 use scene::Snapshot;
 use serde::{Deserialize, Serialize};
 
-/// The columns of `snapshots.csv`.
-pub const COLUMNS: [&str; 9] = [
-    "t_ms",
-    "id",
-    "x_mm",
-    "y_mm",
-    "vx_m_s",
-    "vy_m_s",
-    "spin_rad_s",
-    "radius_mm",
-    "activity",
-];
-
 #[derive(Debug, Clone, Default)]
 pub struct PanelRecorder {
     /// The statistics of the panels taken so far.

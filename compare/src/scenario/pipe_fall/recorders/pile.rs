@@ -9,9 +9,6 @@ use crate::error::CompareError;
 use crate::output::num;
 use crate::scenario::pipe_fall::outputs::Tables;
 
-/// The columns of `pile.csv`.
-pub const COLUMNS: [&str; 5] = ["t_ms", "phi_core", "cracks", "bands", "arch"];
-
 #[derive(Debug, Clone, Copy)]
 pub struct PileRecorder;
 

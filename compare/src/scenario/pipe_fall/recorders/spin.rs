@@ -11,9 +11,6 @@ use crate::output::num;
 use crate::scenario::pipe_fall::outputs::Tables;
 use crate::scenario::pipe_fall::summary::opt;
 
-/// The columns of `spin.csv`.
-pub const COLUMNS: [&str; 4] = ["t_ms", "c_neighbour", "c_active", "active_pairs"];
-
 #[derive(Debug, Clone, Default)]
 pub struct SpinRecorder {
     /// The collisions of each pair since the last sample (the engine's

@@ -9,9 +9,6 @@ use crate::output::num;
 use crate::scenario::pipe_fall::outputs::Tables;
 use crate::scenario::pipe_fall::summary::PipeFallResult;
 
-/// The columns of `velocity.csv`.
-pub const COLUMNS: [&str; 4] = ["t_ms", "x_mm", "vy_m_s", "n"];
-
 #[derive(Debug, Clone)]
 pub struct VelocityRecorder {
     /// Sums and sample counts of each column's mean `v_y` over `t > 0`.

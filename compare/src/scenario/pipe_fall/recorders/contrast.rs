@@ -2,11 +2,9 @@
 //! pipe-fall run ([`crate::observables::arch`]): dilution bands and their
 //! tracks, the dynamic arch, the activity front; their tables (`bands.csv`,
 //! `arch.csv`) and summary fields. The recorder of these measures
-//! ([`super::recorders`]).
+//! ([`super`]).
 
-use super::outputs::Tables;
-use super::recorders::{End, Measured, Recorder, Sample};
-use super::summary::PipeFallResult;
+use super::{End, Measured, Recorder, Sample};
 use crate::error::CompareError;
 use crate::observables::arch::{
     dilution_bands, find_arch, ActivityFront, Arch, ArchParams, BandParams,
@@ -14,30 +12,9 @@ use crate::observables::arch::{
 use crate::observables::cracks::CrackTracker;
 use crate::observables::profile::Slices;
 use crate::output::{num, CsvOut};
+use crate::scenario::pipe_fall::outputs::Tables;
+use crate::scenario::pipe_fall::summary::PipeFallResult;
 use serde::{Deserialize, Serialize};
-
-/// The columns of `bands.csv`.
-pub const BAND_COLUMNS: [&str; 6] = [
-    "t_ms",
-    "track",
-    "y_mm",
-    "opening_mm",
-    "disks_above",
-    "disks_below",
-];
-
-/// The columns of `arch.csv`.
-pub const ARCH_COLUMNS: [&str; 9] = [
-    "t_ms",
-    "arch",
-    "y_lo_mm",
-    "y_hi_mm",
-    "activity_mean",
-    "sigma_yy_Pa",
-    "vy_arch_m_s",
-    "vy_below_m_s",
-    "spin_neighbour",
-];
 
 /// What the contrast measures accumulate over a run (serializable: part of
 /// a checkpoint).
