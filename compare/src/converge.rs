@@ -28,7 +28,7 @@ use crate::error::CompareError;
 use crate::harness::table::cell;
 use crate::harness::{Comparison, MetricKind, Source};
 use crate::output::{create_dir, num, CsvOut};
-use crate::scenario::{Progress, Scenario};
+use crate::scenario::{Progress, RunOptions, Scenario};
 use serde::Serialize;
 use std::path::Path;
 
@@ -179,9 +179,9 @@ impl Convergence {
                     .cloned(),
             );
             s.push((key.to_string(), format!("{tc:e}")));
-            scenario.check(&s)?;
+            let cfg = scenario.configure(&s)?;
             let dir = out.join(format!("tc_{tc:e}"));
-            runs.push(scenario.run_comparison(&s, &dir, progress)?);
+            runs.push(cfg.run(&dir, progress, &RunOptions::default())?);
         }
         let mut orders: Vec<Order> = Vec::new();
         for m in runs[0]

@@ -24,7 +24,7 @@
 use crate::error::CompareError;
 use crate::output::{create_dir, write_atomic, CsvOut, OutputLock};
 use crate::params::split_assignment;
-use crate::scenario::{Scenario, Summary};
+use crate::scenario::{RunOptions, Scenario, Summary};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -378,12 +378,15 @@ pub fn run_sweep(
     check_keys(base, axes)?;
     let total = count(axes)?;
     let chosen = select.indices(total)?;
-    // Validate every point before running any: a typo fails at once.
-    for &k in &chosen {
-        let mut s = base.to_vec();
-        s.extend(point(axes, k));
-        scenario.check(&s)?;
-    }
+    // Configure every point before running any: a typo fails at once.
+    let configured = chosen
+        .iter()
+        .map(|&k| {
+            let mut s = base.to_vec();
+            s.extend(point(axes, k));
+            scenario.configure(&s)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     create_dir(out)?;
     let spec = SweepSpec::new(scenario, base, axes);
     spec.write_or_check(out)?;
@@ -397,10 +400,9 @@ pub fn run_sweep(
     let records: Vec<Result<(PointRecord, f64), CompareError>> = pool.install(|| {
         chosen
             .par_iter()
-            .map(|&k| {
+            .zip(&configured)
+            .map(|(&k, cfg)| {
                 let p = point(axes, k);
-                let mut s = base.to_vec();
-                s.extend(p.iter().cloned());
                 let folder = out.join(folder_name(k, &p));
                 // One run per folder: two jobs given the same point (a
                 // requeue overlapping its first attempt) do not interleave.
@@ -414,7 +416,8 @@ pub fn run_sweep(
                 // A panic inside one point's run (a failed assertion) is that
                 // point's failure; the other points go on.
                 let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    scenario.run(&s, &folder, &())
+                    cfg.run(&folder, &(), &RunOptions::default())
+                        .map(|c| c.summary())
                 }))
                 .unwrap_or_else(|payload| Err(CompareError::panicked(payload.as_ref())));
                 let wall = r.as_ref().map_or(0.0, |s| s.wall_s);
@@ -524,7 +527,7 @@ fn write_summary(
     grid_doc.insert("grid".into(), toml::Value::Table(grid));
     let base_toml = format!(
         "{}\n{}",
-        scenario.resolved(&spec.set)?,
+        scenario.configure(&spec.set)?.to_toml()?,
         toml::to_string(&grid_doc).map_err(|e| CompareError::Toml(e.to_string()))?
     );
     let path = out.join("summary.csv");

@@ -2,13 +2,38 @@
 //! failure, listed in the summary with the panic's message, and the
 //! sweep's other points run to their end.
 
-use compare::scenario::{self, ParamInfo, Progress, Scenario, Summary};
+use compare::harness::Comparison;
+use compare::scenario::{self, Configured, ParamInfo, Progress, RunOptions, Scenario};
 use compare::sweep::{parse_axis, run_sweep, Selection};
 use compare::CompareError;
 use std::path::Path;
 
 /// binary-collision, except that a run with `v_n = 2` panics.
 struct Panicky(Box<dyn Scenario>);
+
+/// A configured point of [`Panicky`]: binary-collision's, and whether its
+/// run panics.
+struct PanickyRun {
+    inner: Box<dyn Configured>,
+    panics: bool,
+}
+
+impl Configured for PanickyRun {
+    fn to_toml(&self) -> Result<String, CompareError> {
+        self.inner.to_toml()
+    }
+    fn run(
+        &self,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        if self.panics {
+            panic!("assertion failed in the test's scenario");
+        }
+        self.inner.run(out, progress, opts)
+    }
+}
 
 impl Scenario for Panicky {
     fn name(&self) -> &'static str {
@@ -20,25 +45,17 @@ impl Scenario for Panicky {
     fn params(&self) -> Vec<ParamInfo> {
         self.0.params()
     }
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        self.0.check(settings)
-    }
     fn param_key(&self, key: &str) -> Option<&'static str> {
         self.0.param_key(key)
     }
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        self.0.resolved(settings)
-    }
-    fn run(
+    fn configure(
         &self,
         settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        if settings.iter().any(|(k, v)| k == "v_n" && v == "2") {
-            panic!("assertion failed in the test's scenario");
-        }
-        self.0.run(settings, out, progress)
+    ) -> Result<Box<dyn Configured>, CompareError> {
+        Ok(Box::new(PanickyRun {
+            inner: self.0.configure(settings)?,
+            panics: settings.iter().any(|(k, v)| k == "v_n" && v == "2"),
+        }))
     }
 }
 

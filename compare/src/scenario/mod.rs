@@ -1,7 +1,10 @@
 //! Scenarios: named, parameterised experiments that the `compare` command
 //! runs. Each implements [`Scenario`]: a name, a one-line description, a
-//! `--set` parameter table and a run that writes its outputs into a folder
-//! and returns a [`Summary`]. [`all`] lists them; adding one is adding a
+//! `--set` parameter table, and [`Scenario::configure`], which parses and
+//! validates the settings once into a [`Configured`] value (the typed
+//! parameters) whose run writes the outputs into a folder and returns a
+//! [`Comparison`]; a scenario that writes checkpoints also resumes from
+//! them ([`Scenario::resume`]). [`all`] lists them; adding one is adding a
 //! type and a line there.
 //!
 //! The ED/DEM comparison scenarios implement [`ComparisonScenario`]
@@ -17,15 +20,18 @@ pub mod cooling;
 pub mod ensemble;
 pub mod free_fall;
 pub mod pipe_fall;
+pub mod run;
 pub mod short_fall;
 pub mod stack;
 pub mod wall_friction;
 
+use crate::checkpoint::CheckpointData;
 use crate::error::CompareError;
 use crate::harness::Comparison;
 pub use crate::harness::Summary;
 pub use crate::params::ParamInfo;
 use crate::params::ScenarioParams;
+pub use run::{refuse_resume, Configured, RunOptions};
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -91,37 +97,54 @@ pub trait Scenario: Sync {
     fn about(&self) -> &'static str;
     /// The parameters `--set` accepts, with defaults.
     fn params(&self) -> Vec<ParamInfo>;
-    /// Checks `key=value` settings without running anything.
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError>;
     /// The `--set` key of the parameter a setting's key names (by its key,
     /// a former spelling or its name in `params.toml`); `None` for a key
     /// the scenario does not know.
     fn param_key(&self, key: &str) -> Option<&'static str>;
-    /// The complete parameters that `settings` give, as a TOML document.
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError>;
-    /// Runs with `settings` applied over the defaults, writing outputs into
-    /// `out` (created if needed).
-    fn run(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError>;
+    /// Parses and validates `key=value` settings over the defaults, once:
+    /// the typed parameters, ready to run (or refused, on the first bad
+    /// setting).
+    fn configure(&self, settings: &[(String, String)])
+        -> Result<Box<dyn Configured>, CompareError>;
 
-    /// Runs like [`Scenario::run`] and returns the whole comparison
-    /// (series, metrics, final values) for tables and `--json`. Comparison
-    /// scenarios override it (and implement `run` as its
-    /// [`Comparison::summary`]); the default wraps `run`'s summary in a
-    /// comparison without series.
+    /// Checks `key=value` settings without running anything:
+    /// [`Scenario::configure`], its result dropped.
+    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
+        self.configure(settings).map(|_| ())
+    }
+
+    /// The complete parameters that `settings` give, as a TOML document:
+    /// [`Configured::to_toml`] of [`Scenario::configure`].
+    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
+        self.configure(settings)?.to_toml()
+    }
+
+    /// Runs with `settings` applied over the defaults, without frames or
+    /// checkpoints, writing outputs into `out`: [`Configured::run`] of
+    /// [`Scenario::configure`].
     fn run_comparison(
         &self,
         settings: &[(String, String)],
         out: &Path,
         progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
-        let params = self.resolved(settings)?;
-        let summary = self.run(settings, out, progress)?;
-        Ok(Comparison::from_summary(self.name(), params, summary))
+        self.configure(settings)?
+            .run(out, progress, &RunOptions::default())
+    }
+
+    /// Goes on with the run whose checkpoint `data` was read from `out`,
+    /// with the early stops of `opts`, to its end (`compare resume`;
+    /// `docs/checkpoints.md`). Default: refused, for a scenario that writes
+    /// no checkpoints.
+    fn resume(
+        &self,
+        data: CheckpointData,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        let _ = (progress, opts);
+        Err(refuse_resume(&data, out))
     }
 
     /// The `--set` key of the DEM contact duration `t_c` (in s) that
@@ -148,9 +171,9 @@ pub trait Scenario: Sync {
 /// A scenario that compares engines and returns a [`Comparison`]; the
 /// blanket implementation below makes it a [`Scenario`] (parameters from
 /// [`ScenarioParams`], outputs from [`Comparison::write_outputs`]).
-pub trait ComparisonScenario: Sync {
+pub trait ComparisonScenario: Sync + 'static {
     /// The parameters; their field names are the `--set` keys.
-    type Params: ScenarioParams;
+    type Params: ScenarioParams + Send + Sync;
     /// Name on the command line, e.g. "free-fall".
     const NAME: &'static str;
     /// One line saying what it does.
@@ -189,35 +212,15 @@ impl<T: ComparisonScenario> Scenario for T {
         T::Params::infos()
     }
 
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        T::Params::from_settings(T::NAME, settings).map(|_| ())
-    }
-
     fn param_key(&self, key: &str) -> Option<&'static str> {
         crate::params::lookup(&T::Params::table(), key).map(|q| q.key)
     }
 
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        T::Params::from_settings(T::NAME, settings)?.to_toml()
-    }
-
-    fn run(
+    fn configure(
         &self,
         settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        Ok(self.run_comparison(settings, out, progress)?.summary())
-    }
-
-    fn run_comparison(
-        &self,
-        settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Comparison, CompareError> {
-        let p = T::Params::from_settings(T::NAME, settings)?;
-        T::compute_into(&p, out, progress)
+    ) -> Result<Box<dyn Configured>, CompareError> {
+        Ok(Box::new(run::Compared::<T>::from_settings(settings)?))
     }
 
     fn dem_t_c_key(&self) -> Option<&'static str> {

@@ -60,15 +60,17 @@ mod summary;
 #[cfg(test)]
 mod golden;
 
-pub use driver::{RunEnd, RunOptions};
+pub use super::run::RunOptions;
+pub use driver::RunEnd;
 pub use params::PipeFallParams;
 pub use state::RunState;
 pub use summary::{PanelStats, PipeFallResult};
 
-use super::{ParamInfo, Progress, Scenario, Summary};
+use super::{Configured, ParamInfo, Progress, Scenario};
 use crate::checkpoint::CheckpointData;
 use crate::error::CompareError;
 use crate::export::Exporter;
+use crate::harness::Comparison;
 use crate::params::{apply_all, Access};
 use driver::{FrameSeries, Run};
 use std::path::Path;
@@ -147,50 +149,28 @@ impl Scenario for PipeFall {
             .collect()
     }
 
-    fn check(&self, settings: &[(String, String)]) -> Result<(), CompareError> {
-        Self::params_from(settings).map(|_| ())
-    }
-
     fn param_key(&self, key: &str) -> Option<&'static str> {
         params::param_key(&params::table(), key)
     }
 
-    fn resolved(&self, settings: &[(String, String)]) -> Result<String, CompareError> {
-        Self::params_from(settings)?.to_toml()
-    }
-
-    fn run(
+    fn configure(
         &self,
         settings: &[(String, String)],
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Summary, CompareError> {
-        let p = Self::params_from(settings)?;
-        if p.engine == params::EngineKind::Both {
-            return Ok(both::run_both(&p, out, progress)?.summary());
-        }
-        let r = run(&p, out, progress)?;
-        Ok(r.summary())
+    ) -> Result<Box<dyn Configured>, CompareError> {
+        Ok(Box::new(Set(Self::params_from(settings)?)))
     }
 
-    /// With `engine = both`, the comparison of the two engines (series
-    /// and metrics); otherwise the plain run's summary.
-    fn run_comparison(
+    /// Goes on from the checkpoint ([`resume_from`]); the comparison is
+    /// the plain run's summary.
+    fn resume(
         &self,
-        settings: &[(String, String)],
+        data: CheckpointData,
         out: &Path,
         progress: &dyn Progress,
-    ) -> Result<crate::harness::Comparison, CompareError> {
-        let p = Self::params_from(settings)?;
-        if p.engine == params::EngineKind::Both {
-            return both::run_both(&p, out, progress);
-        }
-        let r = run(&p, out, progress)?;
-        Ok(crate::harness::Comparison::from_summary(
-            self.name(),
-            p.to_toml()?,
-            r.summary(),
-        ))
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        let (p, end) = resume_from(&data, out, progress, opts)?;
+        comparison_of(&p, end, out)
     }
 
     /// `compare converge pipe-fall --tc ...` varies the DEM's contact
@@ -202,6 +182,74 @@ impl Scenario for PipeFall {
 
     fn converge_settings(&self) -> Vec<(String, String)> {
         vec![("engine".into(), "both".into())]
+    }
+}
+
+/// Pipe-fall's parameters, parsed and validated.
+struct Set(PipeFallParams);
+
+impl Configured for Set {
+    fn to_toml(&self) -> Result<String, CompareError> {
+        self.0.to_toml()
+    }
+
+    /// `engine = both` writes no frames and no checkpoints.
+    fn check_options(&self, opts: &RunOptions<'_>) -> Result<(), CompareError> {
+        if self.0.engine == params::EngineKind::Both && opts.asks_frames_or_checkpoints() {
+            return Err(CompareError::Inconsistent(
+                "engine = both writes no frames and no checkpoints (--vtk, --dump, --checkpoint-every); run engine = ed or dem for those".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A run of one engine stops on request with a checkpoint; both
+    /// engines together write none.
+    fn stops_on_request(&self) -> bool {
+        self.0.engine != params::EngineKind::Both
+    }
+
+    /// With `engine = both`, the comparison of the two engines (series
+    /// and metrics); otherwise the plain run's summary ([`run_with`]).
+    fn run(
+        &self,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        self.check_options(opts)?;
+        if self.0.engine == params::EngineKind::Both {
+            return both::run_both(&self.0, out, progress);
+        }
+        let end = run_with(&self.0, out, progress, opts)?;
+        comparison_of(&self.0, end, out)
+    }
+}
+
+/// What a run or resume of parameters `p` into `dir` ended with: its
+/// comparison (the plain run's summary), or [`CompareError::Interrupted`]
+/// for an early stop.
+fn comparison_of(p: &PipeFallParams, end: RunEnd, dir: &Path) -> Result<Comparison, CompareError> {
+    match end {
+        RunEnd::Done(r) => Ok(Comparison::from_summary(
+            PipeFall.name(),
+            p.to_toml()?,
+            r.summary(),
+        )),
+        RunEnd::Stopped {
+            t_ms,
+            checkpoint,
+            in_prep,
+        } => Err(CompareError::Interrupted {
+            t_ms,
+            phase: if in_prep {
+                " of the pile's preparation"
+            } else {
+                ""
+            },
+            checkpoint,
+            dir: dir.to_path_buf(),
+        }),
     }
 }
 
@@ -255,8 +303,18 @@ pub fn resume(
     progress: &dyn Progress,
     opts: &RunOptions<'_>,
 ) -> Result<(PipeFallParams, RunEnd), CompareError> {
-    let data = CheckpointData::read(out)?;
-    let run = Run::resume(&data, out)?;
+    resume_from(&CheckpointData::read(out)?, out, progress, opts)
+}
+
+/// Goes on like [`resume`] from `data`, the checkpoint already read from
+/// `out`.
+pub fn resume_from(
+    data: &CheckpointData,
+    out: &Path,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<(PipeFallParams, RunEnd), CompareError> {
+    let run = Run::resume(data, out)?;
     let opts = RunOptions {
         vtk: data.vtk,
         dump: data.dump,

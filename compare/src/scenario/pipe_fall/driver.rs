@@ -16,30 +16,11 @@ use crate::error::CompareError;
 use crate::export::{vtk::VtkSeries, xyz::XyzSeries, Boundary, Exporter, Frame};
 use crate::observables::Pipe;
 use crate::output::create_dir;
-use crate::scenario::{Progress, Scenario};
+use crate::scenario::{Progress, RunOptions, Scenario};
 use scene::{Snapshot, WallRole};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
-
-/// How a run is driven beyond its parameters: frames, checkpoints and
-/// stopping (`compare run pipe-fall --vtk --dump --checkpoint-every T`,
-/// Ctrl-C). `Default`: no frames, no checkpoint, never stops early.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct RunOptions<'a> {
-    /// Write VTK frames into `OUT/vtk` (`--vtk`).
-    pub vtk: bool,
-    /// Write extended-XYZ frames into `OUT/xyz` (`--dump`).
-    pub dump: bool,
-    /// Write a checkpoint at the first sample at or after every multiple of
-    /// this simulated time, ms (`--checkpoint-every`; `None`: none).
-    pub checkpoint_every_ms: Option<f64>,
-    /// Once set (by a Ctrl-C handler), the run stops at the next sample with
-    /// a final checkpoint.
-    pub stop: Option<&'a AtomicBool>,
-    /// Stop after writing this many checkpoints (tests of resume).
-    pub stop_after_checkpoints: Option<usize>,
-}
 
 /// How a checkpointed run ended.
 #[derive(Debug, Clone, PartialEq)]
