@@ -270,6 +270,26 @@ fn missing_truncated_and_foreign_checkpoints_are_refused() {
     let e = refused(&dir);
     assert!(e.contains("damaged"), "{e}");
 
+    // Intact, but of a scenario that writes no checkpoints, or of none
+    // that compare knows: the scenario named in it is asked to resume,
+    // and refuses (naming the scenarios whose runs resume).
+    std::fs::write(&ckpt, &good).unwrap();
+    let intact = compare::checkpoint::CheckpointData::read(&dir).unwrap();
+    for name in ["free-fall", "no-such-scenario"] {
+        let mut foreign = intact.clone();
+        foreign.scenario = name.into();
+        // to_bytes recomputes the checksum: the change is not "damage".
+        std::fs::write(&ckpt, foreign.to_bytes().unwrap()).unwrap();
+        let e = refused(&dir);
+        assert!(
+            e.contains(&format!(
+                "it is a checkpoint of scenario '{name}'; only pipe-fall"
+            )),
+            "{e}"
+        );
+        assert!(e.trim_end().ends_with("runs resume"), "{e}");
+    }
+
     // The intact checkpoint still resumes.
     std::fs::write(&ckpt, &good).unwrap();
     ok(&compare()
