@@ -12,7 +12,8 @@
 //! (defaults, `--set` table, checks, TOML), a name, a description, the
 //! `--set` key of the DEM contact duration and a computation that returns
 //! a [`Comparison`]; one blanket implementation makes each of them a
-//! [`Scenario`] that writes the comparison's outputs.
+//! [`Scenario`] that writes the comparison's outputs (and, if its
+//! capabilities say so, frames and checkpoints, and resumes).
 
 pub mod binary_collision;
 pub mod chung_ooi;
@@ -82,6 +83,12 @@ pub struct Capabilities {
 }
 
 impl Capabilities {
+    /// Neither frames nor checkpoints (the default).
+    pub const NONE: Capabilities = Capabilities {
+        frames: false,
+        checkpoints: false,
+    };
+
     /// Frames and checkpoints.
     pub const ALL: Capabilities = Capabilities {
         frames: true,
@@ -181,6 +188,12 @@ pub trait ComparisonScenario: Sync + 'static {
     /// The `--set` key of the DEM contact duration `t_c` (in s) that
     /// `compare converge` varies.
     const DEM_T_C_KEY: &'static str;
+    /// What the run can do besides writing its outputs
+    /// ([`Scenario::capabilities`]); nothing by default. A scenario that
+    /// writes frames or checkpoints says so here and does it in
+    /// [`ComparisonScenario::compute_with`] and
+    /// [`ComparisonScenario::resume_from`].
+    const CAPABILITIES: Capabilities = Capabilities::NONE;
 
     /// The run, without writing anything.
     fn compute(p: &Self::Params, progress: &dyn Progress) -> Result<Comparison, CompareError>;
@@ -196,6 +209,33 @@ pub trait ComparisonScenario: Sync + 'static {
         let c = Self::compute(p, progress)?;
         c.write_outputs(out)?;
         Ok(c)
+    }
+
+    /// The run with the frames, checkpoints and early stops of `opts` that
+    /// [`ComparisonScenario::CAPABILITIES`] allow, its outputs written into
+    /// `out`; an early stop is [`CompareError::Interrupted`]. Default:
+    /// [`ComparisonScenario::compute_into`] (no frames, no checkpoints).
+    fn compute_with(
+        p: &Self::Params,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        let _ = opts;
+        Self::compute_into(p, out, progress)
+    }
+
+    /// Goes on from the checkpoint `data` read from `out`
+    /// ([`Scenario::resume`]). Default: refused, for a scenario that writes
+    /// no checkpoints.
+    fn resume_from(
+        data: CheckpointData,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        let _ = (progress, opts);
+        Err(refuse_resume(&data, out))
     }
 }
 
@@ -223,8 +263,22 @@ impl<T: ComparisonScenario> Scenario for T {
         Ok(Box::new(run::Compared::<T>::from_settings(settings)?))
     }
 
+    fn resume(
+        &self,
+        data: CheckpointData,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        T::resume_from(data, out, progress, opts)
+    }
+
     fn dem_t_c_key(&self) -> Option<&'static str> {
         Some(T::DEM_T_C_KEY)
+    }
+
+    fn capabilities(&self) -> Capabilities {
+        T::CAPABILITIES
     }
 }
 

@@ -103,13 +103,17 @@ impl<T: ComparisonScenario> Configured for Compared<T> {
         self.p.to_toml()
     }
 
+    fn stops_on_request(&self) -> bool {
+        T::CAPABILITIES.checkpoints
+    }
+
     fn run(
         &self,
         out: &Path,
         progress: &dyn Progress,
-        _opts: &RunOptions<'_>,
+        opts: &RunOptions<'_>,
     ) -> Result<Comparison, CompareError> {
-        T::compute_into(&self.p, out, progress)
+        T::compute_with(&self.p, out, progress, opts)
     }
 }
 
