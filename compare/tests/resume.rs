@@ -314,4 +314,23 @@ fn checkpoint_flags_are_checked() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert_eq!(String::from_utf8_lossy(&o.stderr).trim_end(), msg);
     }
+    // Allowed for the scenario, refused by its parameters: before anything
+    // is written, so the output folder is not even created.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("both");
+    for flag in ["--vtk", "--dump", "--checkpoint-every=1"] {
+        let o = compare()
+            .args(["run", "pipe-fall", "--set", "engine=both", flag, "--quiet"])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{flag}");
+        assert_eq!(
+            String::from_utf8_lossy(&o.stderr).trim_end(),
+            "error: inconsistent parameters: engine = both writes no frames and no checkpoints (--vtk, --dump, --checkpoint-every); run engine = ed or dem for those",
+            "{flag}"
+        );
+        assert!(!out.exists(), "{flag}: {} created", out.display());
+    }
 }
