@@ -270,6 +270,26 @@ fn missing_truncated_and_foreign_checkpoints_are_refused() {
     let e = refused(&dir);
     assert!(e.contains("damaged"), "{e}");
 
+    // Intact, but of a scenario that writes no checkpoints, or of none
+    // that compare knows: the scenario named in it is asked to resume,
+    // and refuses (naming the scenarios whose runs resume).
+    std::fs::write(&ckpt, &good).unwrap();
+    let intact = compare::checkpoint::CheckpointData::read(&dir).unwrap();
+    for name in ["free-fall", "no-such-scenario"] {
+        let mut foreign = intact.clone();
+        foreign.scenario = name.into();
+        // to_bytes recomputes the checksum: the change is not "damage".
+        std::fs::write(&ckpt, foreign.to_bytes().unwrap()).unwrap();
+        let e = refused(&dir);
+        assert!(
+            e.contains(&format!(
+                "it is a checkpoint of scenario '{name}'; only pipe-fall"
+            )),
+            "{e}"
+        );
+        assert!(e.trim_end().ends_with("runs resume"), "{e}");
+    }
+
     // The intact checkpoint still resumes.
     std::fs::write(&ckpt, &good).unwrap();
     ok(&compare()
@@ -293,5 +313,24 @@ fn checkpoint_flags_are_checked() {
         let o = compare().args(&args).arg("--quiet").output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert_eq!(String::from_utf8_lossy(&o.stderr).trim_end(), msg);
+    }
+    // Allowed for the scenario, refused by its parameters: before anything
+    // is written, so the output folder is not even created.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("both");
+    for flag in ["--vtk", "--dump", "--checkpoint-every=1"] {
+        let o = compare()
+            .args(["run", "pipe-fall", "--set", "engine=both", flag, "--quiet"])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{flag}");
+        assert_eq!(
+            String::from_utf8_lossy(&o.stderr).trim_end(),
+            "error: inconsistent parameters: engine = both writes no frames and no checkpoints (--vtk, --dump, --checkpoint-every); run engine = ed or dem for those",
+            "{flag}"
+        );
+        assert!(!out.exists(), "{flag}: {} created", out.display());
     }
 }
