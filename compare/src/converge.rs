@@ -181,7 +181,8 @@ impl Convergence {
             s.push((key.to_string(), format!("{tc:e}")));
             let cfg = scenario.configure(&s)?;
             let dir = out.join(format!("tc_{tc:e}"));
-            runs.push(cfg.run(&dir, progress, &RunOptions::default())?);
+            let c = cfg.run(&dir, progress, &RunOptions::default())?;
+            runs.push(crate::scenario::with_units(scenario, c));
         }
         let mut orders: Vec<Order> = Vec::new();
         for m in runs[0]

@@ -185,6 +185,7 @@ pub(super) fn run(
         let _lock = OutputLock::acquire(&dir)?;
         let _listening = cfg.stops_on_request().then(Listening::start);
         cfg.run(&dir, &bar, &opts)
+            .map(|c| scenario::with_units(r.scenario.as_ref(), c))
     });
     bar.bar.finish_and_clear();
     print_comparison(&result?, show, &dir, out)
@@ -200,7 +201,9 @@ fn resume_in(
 ) -> Result<Comparison, CompareError> {
     let data = CheckpointData::read(dir)?;
     match scenario::find(&data.scenario) {
-        Ok(s) => s.resume(data, dir, progress, opts),
+        Ok(s) => s
+            .resume(data, dir, progress, opts)
+            .map(|c| scenario::with_units(s.as_ref(), c)),
         Err(_) => Err(scenario::refuse_resume(&data, dir)),
     }
 }

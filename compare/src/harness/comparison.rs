@@ -31,6 +31,7 @@ use super::{plot, table};
 use crate::error::CompareError;
 use crate::output::{num, provenance, write_text, CsvOut};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// What a run reports at the end: named values (one row of a sweep's
@@ -109,6 +110,10 @@ pub struct Comparison {
     pub text: Vec<String>,
     /// Wall time of the run, s.
     pub wall_s: f64,
+    /// The unit of each parameter of `params_toml` that the scenario's
+    /// table documents, by its key there (`"1"` for a dimensionless
+    /// number); empty until [`Comparison::set_param_units`].
+    pub param_units: BTreeMap<String, String>,
 }
 
 impl Comparison {
@@ -130,6 +135,7 @@ impl Comparison {
             metrics: Vec::new(),
             fields: Vec::new(),
             text: Vec::new(),
+            param_units: BTreeMap::new(),
             wall_s: 0.0,
         }
     }
@@ -145,6 +151,26 @@ impl Comparison {
         c.text = summary.text;
         c.wall_s = summary.wall_s;
         c
+    }
+
+    /// Records the unit of each parameter of [`Comparison::params_toml`]
+    /// from a scenario's parameter table `infos`; `key_of` gives the table
+    /// key of a params.toml key (`d0_mm` is `d0`).
+    pub fn set_param_units(
+        &mut self,
+        infos: &[crate::params::ParamInfo],
+        key_of: impl Fn(&str) -> Option<&'static str>,
+    ) {
+        let Ok(table) = self.params_toml.parse::<toml::Table>() else {
+            return;
+        };
+        for key in table.keys() {
+            let set_key = key_of(key);
+            if let Some(i) = infos.iter().find(|i| Some(i.key) == set_key) {
+                let unit = if i.unit.is_empty() { "1" } else { i.unit };
+                self.param_units.insert(key.clone(), unit.to_string());
+            }
+        }
     }
 
     /// Adds a series and returns it.
@@ -338,7 +364,7 @@ impl Comparison {
             .iter()
             .map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone())))
             .collect();
-        let units = param_units(&self.scenario, &params);
+        let units = param_units(&self.param_units, &params);
         provenance::json_fields(serde_json::json!({
             "scenario": self.scenario,
             "parameters": params,
@@ -354,25 +380,20 @@ impl Comparison {
 }
 
 /// The unit of each parameter of `params` (a JSON object of the params
-/// TOML) from `scenario`'s parameter table: its unit, `"1"` for a
-/// dimensionless number, `""` for a word or true/false, `null` for a key
-/// the scenario does not document (or an unknown scenario).
-fn param_units(scenario: &str, params: &serde_json::Value) -> serde_json::Value {
+/// TOML) from `units` ([`Comparison::param_units`]): its unit, `"1"` for
+/// a dimensionless number, `""` for a word or true/false, `null` for a
+/// key the scenario does not document.
+fn param_units(units: &BTreeMap<String, String>, params: &serde_json::Value) -> serde_json::Value {
     let Some(object) = params.as_object() else {
         return serde_json::Value::Null;
     };
-    let s = crate::scenario::find(scenario).ok();
-    let infos = s.as_ref().map(|s| s.params()).unwrap_or_default();
     let unit = |key: &str, value: &serde_json::Value| -> serde_json::Value {
         if !value.is_number() {
             return "".into();
         }
-        let set_key = s.as_ref().and_then(|s| s.param_key(key));
-        match infos.iter().find(|i| Some(i.key) == set_key) {
-            Some(i) if i.unit.is_empty() => "1".into(),
-            Some(i) => i.unit.into(),
-            None => serde_json::Value::Null,
-        }
+        units
+            .get(key)
+            .map_or(serde_json::Value::Null, |u| u.as_str().into())
     };
     object
         .iter()

@@ -135,8 +135,10 @@ pub trait Scenario: Sync {
         out: &Path,
         progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
-        self.configure(settings)?
-            .run(out, progress, &RunOptions::default())
+        let c = self
+            .configure(settings)?
+            .run(out, progress, &RunOptions::default())?;
+        Ok(with_units(self, c))
     }
 
     /// Goes on with the run whose checkpoint `data` was read from `out`,
@@ -280,6 +282,12 @@ impl<T: ComparisonScenario> Scenario for T {
     fn capabilities(&self) -> Capabilities {
         T::CAPABILITIES
     }
+}
+
+/// `c` with the units of its parameters from `s`'s table (for its JSON).
+pub fn with_units<S: Scenario + ?Sized>(s: &S, mut c: Comparison) -> Comparison {
+    c.set_param_units(&s.params(), |k| s.param_key(k));
+    c
 }
 
 /// Every scenario.
