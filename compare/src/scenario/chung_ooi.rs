@@ -294,81 +294,130 @@ fn normal_series(
 pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
     let started = Instant::now();
     let mut c = Comparison::new("chung-ooi", p.to_toml()?);
-    let dem_p = p.dem();
-    let a = p.radius();
-    c.add_series(normal_series(
+    let tests = [normal_tests(p)?, oblique_tests(p)?, spin_tests(p)?];
+    for s in tests.into_iter().flatten() {
+        c.add_series(s);
+    }
+    c.add_series(size_test(p)?);
+    standard_metrics(&mut c);
+    c.compare(Source::Dem, Source::Analytic);
+    keep_dem_vs_analytic_where_no_ed(&mut c);
+    let tan_stick = Material::new(p.eps, p.mu, p.beta0).stick_tan_psi();
+    c.text.push(format!(
+        "Walton: sticking up to psi = {:.2} deg (tan psi = {:.4}); DEM t_c = {:e} s",
+        tan_stick.atan().to_degrees(),
+        tan_stick,
+        p.dem_t_c_s
+    ));
+    c.wall_s = started.elapsed().as_secs_f64();
+    Ok(c)
+}
+
+/// A series of impacts `impact(x)` over `xs` in every engine, with the
+/// DEM settings of `p`.
+fn sweep(
+    p: &ChungOoiParams,
+    (name, about): (&str, &str),
+    (x_name, x_unit): (&str, &str),
+    xs: &[f64],
+    impact: impl Fn(f64) -> Impact,
+) -> Result<Series, CompareError> {
+    impact_series(
+        name,
+        about,
+        x_name,
+        x_unit,
+        xs,
+        impact,
+        p.dem(),
+        p.gap_steps,
+        p.native,
+    )
+}
+
+/// Tests 1 to 3: normal impacts of two disks and on a wall, and on a wall
+/// at several restitution coefficients.
+fn normal_tests(p: &ChungOoiParams) -> Result<Vec<Series>, CompareError> {
+    let pair = normal_series(
         p,
         "normal_pair",
         "1: normal impact of two equal disks",
         p.equal(),
-    )?);
-    c.add_series(normal_series(
+    )?;
+    let wall = normal_series(
         p,
         "normal_wall",
         "2: normal impact on a wall",
         Partner::Wall,
-    )?);
+    )?;
     // 3: restitution coefficients (DEM refuses eps = 0: infinite dashpot).
-    let mut s = impact_series(
-        "restitution",
-        "3: normal impact on a wall at several restitution coefficients",
-        "eps_in",
-        "",
+    let mut eps = sweep(
+        p,
+        (
+            "restitution",
+            "3: normal impact on a wall at several restitution coefficients",
+        ),
+        ("eps_in", ""),
         &p.span(0.1, 1.0),
         |e| Impact {
             material: Material::new(e, p.mu, p.beta0),
             ..p.impact(Partner::Wall, p.v, 0.0)
         },
-        dem_p,
-        p.gap_steps,
-        p.native,
     )?;
-    s.observables.retain(|o| o.name == "eps");
-    c.add_series(s);
-    c.add_series(impact_series(
-        "oblique_speed",
-        "4: oblique impact on a wall at constant speed",
-        "psi",
-        "deg",
+    eps.observables.retain(|o| o.name == "eps");
+    Ok(vec![pair, wall, eps])
+}
+
+/// Tests 4 and 5: oblique impacts on a wall at constant speed and at
+/// constant normal speed.
+fn oblique_tests(p: &ChungOoiParams) -> Result<Vec<Series>, CompareError> {
+    let speed = sweep(
+        p,
+        (
+            "oblique_speed",
+            "4: oblique impact on a wall at constant speed",
+        ),
+        ("psi", "deg"),
         &p.span(0.0, 85.0),
         |psi: f64| {
             let r = psi.to_radians();
             p.impact(Partner::Wall, p.v * r.cos(), p.v * r.sin())
         },
-        dem_p,
-        p.gap_steps,
-        p.native,
-    )?);
-    c.add_series(impact_series(
-        "oblique_tangential",
-        "5: oblique impact on a wall at constant normal speed",
-        "v_t",
-        "m/s",
+    )?;
+    let tangential = sweep(
+        p,
+        (
+            "oblique_tangential",
+            "5: oblique impact on a wall at constant normal speed",
+        ),
+        ("v_t", "m/s"),
         &p.span(0.0, 10.0 * p.v),
         |v_t| p.impact(Partner::Wall, p.v, v_t),
-        dem_p,
-        p.gap_steps,
-        p.native,
-    )?);
-    c.add_series(impact_series(
-        "spin_wall",
-        "6: normal impact on a wall with initial spin",
-        "w0",
-        "rad/s",
+    )?;
+    Ok(vec![speed, tangential])
+}
+
+/// Tests 6 and 7: normal impacts with initial spin, on a wall and of two
+/// equal disks head-on spinning alike.
+fn spin_tests(p: &ChungOoiParams) -> Result<Vec<Series>, CompareError> {
+    let a = p.radius();
+    let wall = sweep(
+        p,
+        ("spin_wall", "6: normal impact on a wall with initial spin"),
+        ("w0", "rad/s"),
         &p.span(-p.w_max, p.w_max),
         |w0| Impact {
             spin: w0,
             ..p.impact(Partner::Wall, p.v, -a * w0)
         },
-        dem_p,
-        p.gap_steps,
-        p.native,
-    )?);
-    c.add_series(impact_series(
-        "spin_pair",
-        "7: two equal disks head-on, both spinning at w0",
-        "w0",
-        "rad/s",
+    )?;
+    let pair = sweep(
+        p,
+        (
+            "spin_pair",
+            "7: two equal disks head-on, both spinning at w0",
+        ),
+        ("w0", "rad/s"),
         &p.span(-p.w_max, p.w_max),
         |w0| Impact {
             spin: w0,
@@ -378,16 +427,21 @@ pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
             },
             ..p.impact(p.equal(), p.v, -2.0 * a * w0)
         },
-        dem_p,
-        p.gap_steps,
-        p.native,
-    )?);
+    )?;
+    Ok(vec![wall, pair])
+}
+
+/// Test 8: two disks of different size at the impact angle `psi_pair`.
+fn size_test(p: &ChungOoiParams) -> Result<Series, CompareError> {
+    let a = p.radius();
     let tan_pair = p.psi_pair.to_radians().tan();
-    c.add_series(impact_series(
-        "size_pair",
-        &format!("8: two disks of different size at psi = {} deg", p.psi_pair),
-        "size_ratio",
-        "",
+    sweep(
+        p,
+        (
+            "size_pair",
+            &format!("8: two disks of different size at psi = {} deg", p.psi_pair),
+        ),
+        ("size_ratio", ""),
         &p.log_span(0.25, 8.0),
         |ratio| {
             p.impact(
@@ -399,14 +453,12 @@ pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
                 p.v * tan_pair,
             )
         },
-        dem_p,
-        p.gap_steps,
-        p.native,
-    )?);
-    standard_metrics(&mut c);
-    c.compare(Source::Dem, Source::Analytic);
-    // DEM against the closed form only where ED has no curve (durations,
-    // overlaps): drop the duplicates of DEM vs ED.
+    )
+}
+
+/// DEM against the closed form only where ED has no curve (durations,
+/// overlaps): drops the duplicates of DEM vs ED.
+fn keep_dem_vs_analytic_where_no_ed(c: &mut Comparison) {
     let has_ed: Vec<(String, String)> = c
         .series
         .iter()
@@ -422,15 +474,6 @@ pub fn compute(p: &ChungOoiParams) -> Result<Comparison, CompareError> {
             && m.reference == Source::Analytic
             && has_ed.contains(&(m.series.clone(), m.observable.clone())))
     });
-    let tan_stick = Material::new(p.eps, p.mu, p.beta0).stick_tan_psi();
-    c.text.push(format!(
-        "Walton: sticking up to psi = {:.2} deg (tan psi = {:.4}); DEM t_c = {:e} s",
-        tan_stick.atan().to_degrees(),
-        tan_stick,
-        p.dem_t_c_s
-    ));
-    c.wall_s = started.elapsed().as_secs_f64();
-    Ok(c)
 }
 
 /// The Chung & Ooi benchmarks.
