@@ -50,11 +50,11 @@ put chung-ooi/spin_pair_beta.png validation_chung_ooi_spin_pair_beta.png
 
 # docs/validation-fall-cooling.md
 run short-fall short-fall
-put short-fall/time_vy_com.png validation_short_fall_vy_cm.png
+put short-fall/time_vy_com.png validation_short_fall_vy_com.png
 put short-fall/time_lag.png validation_short_fall_lag.png
 put short-fall/time_E_diss.png validation_short_fall_e_diss.png
 put short-fall/time_slip.png validation_short_fall_slip.png
-run short-fall-tc short-fall --set t_c=1e-5
+run short-fall-tc short-fall --set dem_t_c=1e-5
 put short-fall-tc/time_E_diss.png validation_short_fall_tc_e_diss.png
 run cooling cooling
 put cooling/time_T_tr.png validation_cooling_t_tr.png
