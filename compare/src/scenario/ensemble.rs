@@ -3,12 +3,24 @@
 //! each realization run in parallel, the DEM steps of all of them counted
 //! for progress, each engine advanced sample by sample the same way, and
 //! the mean with its standard error over the realizations.
+//!
+//! The realizations advance in step, one sample of every realization at a
+//! time ([`drive`]); between samples a run can stop and write a checkpoint
+//! of every realization's engines and records (docs/checkpoints.md,
+//! "Ensemble runs"), from which [`resumed`] and the scenario's `resume` go
+//! on to the same bytes as an uninterrupted run.
 
+use super::pipe_fall::RunOptions;
 use super::{Progress, Steps};
+use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
+use crate::harness::{Comparison, ScenarioFile};
+use crate::params::ScenarioParams;
 use rayon::prelude::*;
 use scene::CollisionRecord;
-use std::sync::atomic::AtomicU64;
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The seeds of `runs` realizations from `seed` on (wrapping).
 pub fn seeds(seed: u64, runs: usize) -> Vec<u64> {
@@ -102,4 +114,306 @@ pub fn mean_sem(x: &[f64]) -> (f64, f64) {
     }
     let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
     (mean, (var / n).sqrt())
+}
+
+/// A realization in progress: its engines, sampled at the run's times.
+pub(crate) trait Member: Send {
+    /// What a checkpoint keeps of it.
+    type Saved: Serialize + DeserializeOwned;
+    /// Advances its engines to the sample time `t` s and samples them.
+    fn sample(&mut self, t: f64, steps: &Steps<'_>) -> Result<(), CompareError>;
+    /// Its state at the sample just taken, for a checkpoint.
+    fn save(&self) -> Result<Self::Saved, CompareError>;
+    /// DEM steps taken so far (for the progress counter of a resumed run).
+    fn dem_steps(&self) -> u64;
+}
+
+/// The run state of an ensemble checkpoint (the `state` of its
+/// [`CheckpointData`]): the samples taken and every realization's state,
+/// in seed order.
+#[derive(Debug, Serialize, Deserialize)]
+pub(crate) struct EnsembleState<S> {
+    /// Samples taken by every realization.
+    pub next: usize,
+    /// The realizations' states.
+    pub members: Vec<S>,
+}
+
+/// Where and for what an ensemble run writes its checkpoints.
+pub(crate) struct Checkpoints<'a> {
+    /// The output folder.
+    pub out: &'a Path,
+    /// The scenario's name.
+    pub scenario: &'static str,
+    /// The parameters as TOML (what `params.toml` holds after its first
+    /// line).
+    pub params_toml: String,
+    /// The seed of the first realization.
+    pub seed: u64,
+}
+
+impl Checkpoints<'_> {
+    /// Writes `params.toml`, as the finished run writes it.
+    pub fn write_params(&self) -> Result<(), CompareError> {
+        crate::output::create_dir(self.out)?;
+        let file = Comparison::new(self.scenario, self.params_toml.clone()).scenario_file();
+        crate::output::write_text(&self.out.join("params.toml"), &file)
+    }
+
+    /// Writes the checkpoint of `members` after `next` samples, the last at
+    /// `t_ms`.
+    fn write<M: Member>(
+        &self,
+        members: &[M],
+        next: usize,
+        t_ms: f64,
+        every_ms: Option<f64>,
+    ) -> Result<PathBuf, CompareError> {
+        let state = EnsembleState {
+            next,
+            members: members.iter().map(M::save).collect::<Result<Vec<_>, _>>()?,
+        };
+        CheckpointData {
+            scenario: self.scenario.into(),
+            compare_version: env!("CARGO_PKG_VERSION").into(),
+            params_toml: self.params_toml.clone(),
+            seed: self.seed,
+            t_ms,
+            checkpoint_every_ms: every_ms,
+            vtk: false,
+            dump: false,
+            engine: Vec::new(),
+            state: checkpoint::encode(&state)?,
+        }
+        .write(self.out)
+    }
+}
+
+/// Removes the checkpoint of `out`, if there is one: a complete run does
+/// not need it, and a new run must not leave an older run's checkpoint
+/// beside its outputs.
+pub(crate) fn remove_checkpoint(out: &Path) -> Result<(), CompareError> {
+    let path = checkpoint::path_in(out);
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(CompareError::io(&path, e)),
+        _ => Ok(()),
+    }
+}
+
+/// The first multiple of the checkpoint interval `every` (ms) after `tm`
+/// (ms; times within a picosecond of a multiple count as on it); `None`
+/// without an interval.
+fn next_after(every: Option<f64>, tm: f64) -> Option<f64> {
+    every.map(|dt| ((tm + 1e-9) / dt).floor() * dt + dt)
+}
+
+/// The progress counter of a run whose `members` have taken DEM steps
+/// already (a resumed run): `steps` with those counted.
+pub(crate) fn count_done<'a, M: Member>(steps: Steps<'a>, members: &[M]) -> Steps<'a> {
+    steps
+        .done
+        .store(members.iter().map(M::dem_steps).sum(), Ordering::Relaxed);
+    steps
+}
+
+/// Takes the samples at `times[*next..]`, every realization in parallel
+/// for each sample, with the checkpoints and early stops of `opts` when
+/// `ck` is given (a checkpoint at the first sample at or after every
+/// `checkpoint_every_ms`, and one before the first sample of a `fresh` run
+/// that may stop or checkpoint, not counted in `stop_after_checkpoints`).
+/// `opts.stop` is polled after every sample. `None` once the last sample
+/// is taken; else the time (ms) and the checkpoint of the early stop.
+pub(crate) fn drive<M: Member>(
+    members: &mut [M],
+    times: &[f64],
+    next: &mut usize,
+    steps: &Steps<'_>,
+    ck: Option<(&Checkpoints<'_>, &RunOptions<'_>, bool)>,
+) -> Result<Option<(f64, PathBuf)>, CompareError> {
+    let every = ck.and_then(|(_, o, _)| o.checkpoint_every_ms);
+    if let Some((c, o, true)) = ck {
+        if o.stop.is_some() || every.is_some() {
+            c.write(members, *next, 0.0, every)?;
+        }
+    }
+    let mut next_checkpoint = match *next {
+        0 => every,
+        k => next_after(every, times[k - 1] * 1e3),
+    };
+    let mut written = 0;
+    while *next < times.len() {
+        let t = times[*next];
+        members
+            .par_iter_mut()
+            .map(|m| m.sample(t, steps))
+            .collect::<Result<Vec<()>, _>>()?;
+        *next += 1;
+        let Some((c, o, _)) = ck.filter(|_| *next < times.len()) else {
+            continue;
+        };
+        let tm = t * 1e3;
+        let stop = o.stop.is_some_and(|s| s.load(Ordering::SeqCst));
+        if !(stop || next_checkpoint.is_some_and(|tc| tm + 1e-9 >= tc)) {
+            continue;
+        }
+        let path = c.write(members, *next, tm, every)?;
+        written += 1;
+        next_checkpoint = next_after(every, tm);
+        if stop || o.stop_after_checkpoints.is_some_and(|n| written >= n) {
+            return Ok(Some((tm, path)));
+        }
+    }
+    Ok(None)
+}
+
+/// The error of a run stopped early at `t_ms` with the checkpoint `path`
+/// in `out` (what `compare run` reports for pipe-fall's).
+pub(crate) fn interrupted(t_ms: f64, path: PathBuf, out: &Path) -> CompareError {
+    CompareError::Interrupted {
+        t_ms,
+        phase: "",
+        checkpoint: path,
+        dir: out.to_path_buf(),
+    }
+}
+
+/// The parameters of a checkpoint's TOML `text`, through the checks of a
+/// fresh run of scenario `name`: read as the scenario file `params.toml`
+/// is (its ranges, then the combinations), and written back to the same
+/// text.
+fn checked_params<P: ScenarioParams>(name: &str, text: &str) -> Result<P, CompareError> {
+    let file = format!("scenario = \"{name}\"\n{text}");
+    let f = ScenarioFile::parse(&file, Path::new("params.toml"))?;
+    if f.scenario != name {
+        return Err(CompareError::Inconsistent(format!(
+            "they name scenario '{}'",
+            f.scenario
+        )));
+    }
+    let p = P::from_settings(name, &f.settings)?;
+    if p.to_toml()? != text {
+        return Err(CompareError::Inconsistent(
+            "they are not written as compare writes them".into(),
+        ));
+    }
+    Ok(p)
+}
+
+/// What a resume of an ensemble scenario checks before its realizations:
+/// the parameters of the checkpoint `data` (of `out`) through the checks of
+/// a fresh run of scenario `name` (`seed` and `runs` read from them), its
+/// seed, its checkpoint interval, and a run state that decodes, has `runs`
+/// realizations and took the samples of `times` (s) up to the checkpoint's
+/// time. The error of a refused one names the checkpoint.
+pub(crate) fn resumed<P: ScenarioParams, S: DeserializeOwned>(
+    data: &CheckpointData,
+    out: &Path,
+    name: &str,
+    seed_runs: fn(&P) -> (u64, usize),
+    times: fn(&P) -> Vec<f64>,
+) -> Result<(P, EnsembleState<S>), CompareError> {
+    let path = checkpoint::path_in(out);
+    let bad = |message: String| CompareError::Checkpoint {
+        path: path.clone(),
+        message,
+    };
+    if data.scenario != name {
+        return Err(bad(format!(
+            "it is a checkpoint of scenario '{}', not of {name}",
+            data.scenario
+        )));
+    }
+    let p: P = checked_params(name, &data.params_toml).map_err(|e| {
+        bad(format!(
+            "its parameters are refused ({e}); expected those of a run that compare starts"
+        ))
+    })?;
+    let (seed, runs) = seed_runs(&p);
+    if seed != data.seed {
+        return Err(bad(format!(
+            "its parameters have seed {seed} but it was written for seed {}",
+            data.seed
+        )));
+    }
+    if let Some(dt) = data.checkpoint_every_ms {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(bad(format!(
+                "its checkpoint interval is {dt} ms; expected a simulated time > 0 ms"
+            )));
+        }
+    }
+    if data.vtk || data.dump || !data.engine.is_empty() {
+        return Err(bad(format!(
+            "it says it has frames or one engine's state, which {name} checkpoints do not; expected a checkpoint as it was written"
+        )));
+    }
+    let state: EnsembleState<S> = checkpoint::decode(&data.state, &path)?;
+    let times = times(&p);
+    let t_ok = match state.next.checked_sub(1) {
+        None => data.t_ms == 0.0,
+        Some(k) => k + 1 < times.len() && times[k] * 1e3 == data.t_ms,
+    };
+    if !t_ok || state.members.len() != runs {
+        return Err(bad(format!(
+            "its run state ({} realizations after {} samples) does not fit its parameters ({runs} realizations, {} samples) and its time {} ms; expected a checkpoint as it was written",
+            state.members.len(),
+            state.next,
+            times.len(),
+            data.t_ms
+        )));
+    }
+    Ok((p, state))
+}
+
+/// The event-driven engine of checkpoint bytes, holding the run's `n`
+/// disks (those in the pipe and those that left) at time `t` s with
+/// contact duration `t_c` s; the message says what is wrong.
+pub(crate) fn ed_from(bytes: &[u8], n: usize, t: f64, t_c: f64) -> Result<ed::Engine, String> {
+    let cp = ed::Checkpoint::from_bytes(bytes)
+        .map_err(|e| format!("its engine state does not decode ({e})"))?;
+    let e = ed::Engine::from_checkpoint(&cp)
+        .map_err(|e| format!("its engine state is refused ({e})"))?;
+    let disks = e.snapshot().len() as u64 + e.stats().exits;
+    // The engine stops exactly at a sample time; a microsecond is far
+    // beyond round-off and far below a sample interval.
+    if disks != n as u64 || e.params().t_c != t_c || (e.time() - t).abs() > 1e-6 {
+        return Err(format!(
+            "its engine state ({disks} disks at t = {} s, t_c = {} s) is not the run's ({n} disks at t = {t} s, t_c = {t_c} s); expected a checkpoint as it was written",
+            e.time(),
+            e.params().t_c
+        ));
+    }
+    Ok(e)
+}
+
+/// The DEM engine of checkpoint bytes, holding the run's `n` disks at
+/// the step nearest `t` s with the run's contact duration and steps per
+/// contact (`params`); the message says what is wrong.
+pub(crate) fn dem_from(
+    bytes: &[u8],
+    n: usize,
+    t: f64,
+    params: &dem::DemParams,
+) -> Result<dem::Engine, String> {
+    let cp = dem::Checkpoint::from_bytes(bytes)
+        .map_err(|e| format!("its DEM state does not decode ({e})"))?;
+    let e = dem::Engine::from_checkpoint(&cp)
+        .map_err(|e| format!("its DEM state is refused ({e})"))?;
+    let q = e.params();
+    let disks = e.snapshot().len() as u64 + e.stats().exits;
+    // `dem_to` stops within half a step of the sample time (the picosecond:
+    // round-off of the engine's clock).
+    let at_sample = (e.time() - t).abs() <= 0.5 * e.dt() + 1e-12;
+    if disks != n as u64 || q.t_c != params.t_c || q.dt_fraction != params.dt_fraction || !at_sample
+    {
+        return Err(format!(
+            "its DEM state ({disks} disks at t = {} s, t_c = {} s, dt_fraction = {}) is not the run's ({n} disks at t = {t} s, t_c = {} s, dt_fraction = {}); expected a checkpoint as it was written",
+            e.time(),
+            q.t_c,
+            q.dt_fraction,
+            params.t_c,
+            params.dt_fraction
+        ));
+    }
+    Ok(e)
 }
