@@ -44,24 +44,26 @@
 //!   occupies.
 
 mod comparison;
+mod member;
 pub mod params;
 
 pub use params::ShortFallParams;
 
 pub use super::ensemble::mean_sem;
-use super::ensemble::{self, Dissipated};
+use super::ensemble::{self, Checkpoints, EnsembleState};
+use super::pipe_fall::RunOptions;
 use super::{ComparisonScenario, Progress, Steps};
+use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
-use crate::harness::{Comparison, Curve, Observable, Series, Source};
-use crate::observables::energy::Energies;
-use crate::observables::profile::{core_fraction, packing_profile, Slices};
-use crate::observables::velocity::{centre_of_mass, free_fall, layer_velocities};
+use crate::harness::Comparison;
+use crate::observables::profile::Slices;
 use crate::observables::Pipe;
-use crate::output::{num, CsvOut};
 use crate::params::ScenarioParams;
-use scene::{CollisionRecord, Snapshot, WallRole};
+use member::{Frame, InProgress, Pile};
+use scene::packing::Packing;
+use scene::Snapshot;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
-use std::time::Instant;
 
 /// The short-fall scenario.
 #[derive(Debug, Clone, Copy, Default)]
@@ -84,16 +86,12 @@ impl ComparisonScenario for ShortFall {
         out: &Path,
         progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
-        let r = run(p, progress)?;
-        let c = r.comparison()?;
-        c.write_outputs(out)?;
-        r.write_profiles(out, &c.scenario_file())?;
-        Ok(c)
+        run_with(p, out, progress, &RunOptions::default())
     }
 }
 
 /// The observables of one snapshot.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// Time, s.
     pub t: f64,
@@ -147,42 +145,8 @@ pub fn wall_slip(snap: &Snapshot, pipe: &Pipe, gap: f64) -> (f64, usize) {
     (if n > 0 { sum / n as f64 } else { f64::NAN }, n)
 }
 
-/// What both engines' runs share: the frame of the profiles and the pipe.
-struct Frame {
-    pipe: Pipe,
-    slices: Slices,
-    d0: f64,
-    gap: f64,
-    g: scene::Vec2,
-}
-
-impl Frame {
-    fn sample(&self, snap: &Snapshot, e_diss: f64, collisions: u64, n: f64) -> Sample {
-        let (y_cm, vy_cm) = centre_of_mass(snap);
-        let e = Energies::of(snap, self.g);
-        let (slip, n_wall) = wall_slip(snap, &self.pipe, self.gap);
-        let (vy_wall, vy_centre) = layer_velocities(snap, &self.pipe, self.d0);
-        Sample {
-            t: snap.time,
-            y_cm,
-            vy_cm,
-            e_tr: e.translational,
-            e_rot: e.rotational,
-            e_pot: e.potential,
-            e_diss,
-            slip,
-            n_wall: n_wall as f64,
-            vy_wall,
-            vy_centre,
-            phi_core: core_fraction(snap, &self.pipe),
-            profile: packing_profile(snap, &self.pipe, &self.slices),
-            collisions: 2.0 * collisions as f64 / n,
-        }
-    }
-}
-
 /// One engine's samples.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EngineRun {
     /// The samples, in time order.
     pub samples: Vec<Sample>,
@@ -297,18 +261,6 @@ pub struct ShortFallRun {
     pub realizations: Vec<Realization>,
 }
 
-struct EdTally {
-    dissipated: f64,
-    collisions: u64,
-}
-
-impl ed::Observer for EdTally {
-    fn on_collision(&mut self, rec: &CollisionRecord) {
-        self.dissipated += rec.energy_lost;
-        self.collisions += 1;
-    }
-}
-
 /// Sample times, s: every `sample` from 0 to `t_end` (included).
 pub fn schedule(p: &ShortFallParams) -> Vec<f64> {
     let n = (p.t_end_ms / p.sample_ms + 1e-9).floor() as usize;
@@ -319,103 +271,12 @@ pub fn schedule(p: &ShortFallParams) -> Vec<f64> {
     t
 }
 
-/// Runs both engines on one packing (protocol steps 2 and 3).
-fn run_realization(
-    p: &ShortFallParams,
-    seed: u64,
-    packing: &scene::packing::Packing,
-    frame: &Frame,
-    steps: &Steps<'_>,
-) -> Result<Realization, CompareError> {
-    let scene = &packing.scene;
-    let bottom = scene
-        .wall_with_role(WallRole::Bottom)
-        .ok_or_else(|| CompareError::Inconsistent("the packing has no bottom wall".into()))?;
-    let times = schedule(p);
-    let walls = scene.materials_with_sides(p.wall_material());
-    let n = scene.disks.len() as f64;
-
-    // Event-driven run.
-    let started = Instant::now();
-    let mut ed_engine = ed::Engine::new(
-        scene,
-        ed::EdParams {
-            t_c: p.ed_t_c_s,
-            ..ed::EdParams::default()
-        },
-    )?;
-    ed_engine.remove_wall(bottom)?;
-    ed_engine.set_materials(p.disk_material(), &walls)?;
-    let mut tally = EdTally {
-        dissipated: 0.0,
-        collisions: 0,
-    };
-    let mut ed_run = EngineRun::default();
-    let mut max_overlap: f64 = 0.0;
-    let mut balance: f64 = 0.0;
-    let mut e0 = None;
-    for &t in &times {
-        let overlap = ensemble::ed_to(&mut ed_engine, t, &mut tally, p.ed_t_c_s, p.dem_t_c_s)?;
-        max_overlap = max_overlap.max(overlap);
-        let s = frame.sample(&ed_engine.snapshot(), tally.dissipated, tally.collisions, n);
-        let e = s.e_tr + s.e_rot + s.e_pot + s.e_diss;
-        let (e_start, k0) = *e0.get_or_insert((e, s.e_tr + s.e_rot));
-        if ed_engine.stats().exits > 0 {
-            balance = f64::NAN;
-        } else if !balance.is_nan() {
-            balance = balance.max((e - e_start).abs() / (k0 + s.e_diss).max(f64::MIN_POSITIVE));
-        }
-        ed_run.samples.push(s);
-    }
-    ed_run.events = ed_engine.stats().events;
-    ed_run.exits = ed_engine.stats().exits;
-    ed_run.wall_s = started.elapsed().as_secs_f64();
-
-    // DEM run.
-    let started = Instant::now();
-    let mut dem_engine = dem::Engine::new(
-        scene,
-        dem::DemParams {
-            t_c: p.dem_t_c_s,
-            dt_fraction: p.dem_dt_fraction,
-            ..dem::DemParams::default()
-        },
-    )?;
-    dem_engine.remove_wall(bottom)?;
-    dem_engine.set_materials(p.disk_material(), &walls)?;
-    let mut dtally = Dissipated::default();
-    let mut dem_run = EngineRun::default();
-    for &t in &times {
-        ensemble::dem_to(&mut dem_engine, t, &mut dtally, steps, |_| ())?;
-        let s = frame.sample(
-            &dem_engine.snapshot(),
-            dtally.0,
-            dem_engine.stats().contacts_begun,
-            n,
-        );
-        dem_run.samples.push(s);
-    }
-    dem_run.events = dem_engine.stats().steps;
-    dem_run.exits = dem_engine.stats().exits;
-    dem_run.wall_s = started.elapsed().as_secs_f64();
-
-    Ok(Realization {
-        seed,
-        ed: ed_run,
-        dem: dem_run,
-        mass: scene.disks.iter().map(|d| d.mass).sum(),
-        phi_bulk: packing.bulk_fraction,
-        ed_balance_rel: balance,
-        ed_max_overlap_rel: max_overlap,
-    })
-}
-
-/// Runs the protocol (module docs) for the seeds `seed .. seed + runs`, in
-/// parallel, and averages.
-pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun, CompareError> {
-    p.validate()?;
-    let seeds = ensemble::seeds(p.seed, p.runs);
-    let packings = seeds
+/// The realizations' packings (protocol step 1, the seeds `seed .. seed +
+/// runs`) and the frame their samples share: the pipe, and slices from
+/// below the deepest free fall (plus the initial spread of velocities) to
+/// above the highest pile.
+fn setup(p: &ShortFallParams) -> Result<(Vec<Packing>, Frame), CompareError> {
+    let packings = ensemble::seeds(p.seed, p.runs)
         .iter()
         .map(|&seed| scene::packing::pipe_packing(&ShortFallParams { seed, ..p.clone() }.packing()))
         .collect::<Result<Vec<_>, _>>()?;
@@ -423,12 +284,9 @@ pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun,
     let pipe = Pipe::from_scene(scene).ok_or_else(|| {
         CompareError::Inconsistent("the packing has no pair of side walls".into())
     })?;
-    let times = schedule(p);
-    let t_end = *times.last().expect("at least t = 0");
+    let t_end = *schedule(p).last().expect("at least t = 0");
     let d0 = p.d0_mm * 1e-3;
     let g = scene.gravity;
-    // Profiles from below the deepest free fall (plus the initial spread of
-    // velocities) to above the highest pile.
     let slice = p.slice_mm * 1e-3;
     let fall = 0.5 * g.length() * t_end * t_end + 3.0 * p.v_rms_m_s * t_end;
     let y_lo = ((-fall - 2.0 * d0) / slice).floor() * slice;
@@ -449,22 +307,153 @@ pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun,
         gap: p.wall_gap_mm * 1e-3,
         g,
     };
-    let steps = ensemble::dem_steps(t_end, p.dem_dt_fraction, p.dem_t_c_s, p.runs, progress);
-    let items: Vec<_> = seeds.iter().zip(&packings).collect();
-    let realizations = ensemble::realize(&items, |&(&seed, packing)| {
-        run_realization(p, seed, packing, &frame, &steps)
-    })?;
+    Ok((packings, frame))
+}
+
+/// Both engines of every realization at `t = 0` (protocol step 2), in
+/// parallel.
+fn start(
+    p: &ShortFallParams,
+    packings: &[Packing],
+    frame: &Frame,
+) -> Result<Vec<InProgress>, CompareError> {
+    let seeds = ensemble::seeds(p.seed, p.runs);
+    let items: Vec<_> = seeds.iter().zip(packings).collect();
+    ensemble::realize(&items, |&(&seed, packing)| {
+        InProgress::new(p, seed, packing, frame)
+    })
+}
+
+/// The progress counter of the DEM runs of `p`.
+fn steps<'a>(p: &ShortFallParams, progress: &'a dyn Progress) -> Steps<'a> {
+    let t_end = *schedule(p).last().expect("at least t = 0");
+    ensemble::dem_steps(t_end, p.dem_dt_fraction, p.dem_t_c_s, p.runs, progress)
+}
+
+/// The ensemble means of the finished realizations.
+fn finish(p: &ShortFallParams, frame: &Frame, members: Vec<InProgress>) -> ShortFallRun {
+    let realizations: Vec<Realization> = members.into_iter().map(InProgress::finish).collect();
     let ed = EngineRun::mean(&realizations.iter().map(|r| &r.ed).collect::<Vec<_>>());
     let dem = EngineRun::mean(&realizations.iter().map(|r| &r.dem).collect::<Vec<_>>());
-    Ok(ShortFallRun {
+    ShortFallRun {
         params: p.clone(),
-        slices,
+        slices: frame.slices,
         mass: realizations.iter().map(|r| r.mass).sum::<f64>() / realizations.len() as f64,
-        g_y: g.y,
+        g_y: frame.g.y,
         ed,
         dem,
         realizations,
+    }
+}
+
+/// Runs the protocol (module docs) for the seeds `seed .. seed + runs`, in
+/// parallel, and averages.
+pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun, CompareError> {
+    p.validate()?;
+    let (packings, frame) = setup(p)?;
+    let mut members = start(p, &packings, &frame)?;
+    let times = schedule(p);
+    ensemble::drive(&mut members, &times, &mut 0, &steps(p, progress), None)?;
+    Ok(finish(p, &frame, members))
+}
+
+/// Where a run of `p` into `out` writes its checkpoints.
+fn checkpoints<'a>(p: &ShortFallParams, out: &'a Path) -> Result<Checkpoints<'a>, CompareError> {
+    Ok(Checkpoints {
+        out,
+        scenario: ShortFall::NAME,
+        params_toml: p.to_toml()?,
+        seed: p.seed,
     })
+}
+
+/// Runs like [`run`] and writes the comparison's outputs and the packing
+/// profiles into `out`, with the checkpoints and early stops of `opts`
+/// (docs/checkpoints.md, "Ensemble runs"): a checkpoint
+/// `out/checkpoint.bin` at the first sample at or after every
+/// `checkpoint_every_ms`; a stop with a final checkpoint at the next sample
+/// once `opts.stop` is set, or after `opts.stop_after_checkpoints`
+/// checkpoints, is [`CompareError::Interrupted`]. [`resume`] goes on from
+/// the checkpoint.
+pub fn run_with(
+    p: &ShortFallParams,
+    out: &Path,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<Comparison, CompareError> {
+    p.validate()?;
+    let ck = checkpoints(p, out)?;
+    ck.write_params()?;
+    ensemble::remove_checkpoint(out)?;
+    let (packings, frame) = setup(p)?;
+    let members = start(p, &packings, &frame)?;
+    go(p, &frame, members, 0, true, &ck, progress, opts)
+}
+
+/// Goes on with the run whose checkpoint `data` was read from `out`, with
+/// its checkpoint interval, to `t_end` or the next early stop of `opts`
+/// (its `stop` and `stop_after_checkpoints`); the outputs are those of the
+/// uninterrupted run, byte for byte. The checkpoint's parameters go through
+/// the checks of a fresh run, and its run state must fit them and the
+/// packings they give (docs/checkpoints.md, "Ensemble runs"); nothing is
+/// written before.
+pub fn resume(
+    data: &CheckpointData,
+    out: &Path,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<Comparison, CompareError> {
+    let (p, state): (ShortFallParams, EnsembleState<member::Saved>) =
+        ensemble::resumed(data, out, ShortFall::NAME, |p| (p.seed, p.runs), schedule)?;
+    let (packings, frame) = setup(&p)?;
+    let times = schedule(&p);
+    let t = state.next.checked_sub(1).map_or(0.0, |k| times[k]);
+    let members = (0..)
+        .zip(state.members.into_iter().zip(&packings))
+        .map(|(k, (s, packing))| {
+            let of = (p.seed.wrapping_add(k), Pile::of(packing), &frame);
+            InProgress::restore(&p, s, of, state.next, t)
+                .map_err(|m| format!("its realization {k}: {m}"))
+        })
+        .collect::<Result<Vec<_>, String>>()
+        .map_err(|message| CompareError::Checkpoint {
+            path: checkpoint::path_in(out),
+            message,
+        })?;
+    let opts = RunOptions {
+        checkpoint_every_ms: data.checkpoint_every_ms,
+        ..*opts
+    };
+    let ck = checkpoints(&p, out)?;
+    ck.write_params()?;
+    go(&p, &frame, members, state.next, false, &ck, progress, &opts)
+}
+
+/// Takes the samples from `next` on (a `fresh` run: from the start), then
+/// writes the outputs and removes the checkpoint.
+#[allow(clippy::too_many_arguments)]
+fn go(
+    p: &ShortFallParams,
+    frame: &Frame,
+    mut members: Vec<InProgress>,
+    mut next: usize,
+    fresh: bool,
+    ck: &Checkpoints<'_>,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<Comparison, CompareError> {
+    let times = schedule(p);
+    let steps = ensemble::count_done(steps(p, progress), &members);
+    let ends = ensemble::drive(&mut members, &times, &mut next, &steps, Some((ck, opts, fresh)))?;
+    if let Some((t_ms, path)) = ends {
+        return Err(ensemble::interrupted(t_ms, path, ck.out));
+    }
+    let r = finish(p, frame, members);
+    let c = r.comparison()?;
+    c.write_outputs(ck.out)?;
+    r.write_profiles(ck.out, &c.scenario_file())?;
+    ensemble::remove_checkpoint(ck.out)?;
+    Ok(c)
 }
 
 #[cfg(test)]

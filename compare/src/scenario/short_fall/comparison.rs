@@ -4,6 +4,9 @@
 //! table (docs/validation-fall-cooling.md, "short-fall").
 
 use super::*;
+use crate::harness::{Curve, Observable, Series, Source};
+use crate::observables::velocity::free_fall;
+use crate::output::{num, CsvOut};
 
 impl ShortFallRun {
     /// The slices the pile occupies in either engine at sample `k`: those
