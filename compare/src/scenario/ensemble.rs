@@ -129,10 +129,13 @@ pub(crate) trait Member: Send {
 }
 
 /// The run state of an ensemble checkpoint (the `state` of its
-/// [`CheckpointData`]): the samples taken and every realization's state,
-/// in seed order.
+/// [`CheckpointData`]): the parameters it was written with, the samples
+/// taken and every realization's state, in seed order.
 #[derive(Debug, Serialize, Deserialize)]
 pub(crate) struct EnsembleState<S> {
+    /// The parameters as TOML, as the checkpoint's `params_toml` (which a
+    /// resume must find unchanged: the state is of the run they give).
+    pub params_toml: String,
     /// Samples taken by every realization.
     pub next: usize,
     /// The realizations' states.
@@ -170,6 +173,7 @@ impl Checkpoints<'_> {
         every_ms: Option<f64>,
     ) -> Result<PathBuf, CompareError> {
         let state = EnsembleState {
+            params_toml: self.params_toml.clone(),
             next,
             members: members.iter().map(M::save).collect::<Result<Vec<_>, _>>()?,
         };
@@ -348,6 +352,11 @@ pub(crate) fn resumed<P: ScenarioParams, S: DeserializeOwned>(
         )));
     }
     let state: EnsembleState<S> = checkpoint::decode(&data.state, &path)?;
+    if state.params_toml != data.params_toml {
+        return Err(bad(
+            "its run state was written with other parameters than those it holds; expected a checkpoint as it was written".into(),
+        ));
+    }
     let times = times(&p);
     let t_ok = match state.next.checked_sub(1) {
         None => data.t_ms == 0.0,
