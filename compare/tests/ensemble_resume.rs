@@ -145,12 +145,19 @@ fn resumes_to_the_same_bytes<E: Ensemble>(middle: usize) {
             want.keys().collect::<Vec<_>>()
         );
         for (name, bytes) in &want {
-            assert!(got[name] == *bytes, "{} differs after k = {k}", name.display());
+            assert!(
+                got[name] == *bytes,
+                "{} differs after k = {k}",
+                name.display()
+            );
         }
     }
     // The first checkpoint is at the first sample at or after EVERY_MS,
     // the middle one later.
-    assert!(times[0] >= EVERY_MS - 1e-9 && times[1] > times[0], "{times:?}");
+    assert!(
+        times[0] >= EVERY_MS - 1e-9 && times[1] > times[0],
+        "{times:?}"
+    );
 }
 
 #[test]
@@ -173,7 +180,7 @@ fn cooling_resumes_to_the_same_bytes() {
 }
 
 #[test]
-#[ignore = "the default cooling run: some 15 s in release"]
+#[ignore = "the default cooling run: some 20 s in release"]
 fn default_cooling_resumes_to_the_same_bytes() {
     // 60 ms: checkpoints at 1, 2, ..., 59 ms; the 30th is the middle.
     resumes_to_the_same_bytes::<DefaultGas>(30);
@@ -273,7 +280,10 @@ fn tiny_checkpoint(dir: &Path) -> CheckpointData {
     };
     let e = short_fall::run_with(&p, dir, &(), &opts).unwrap_err();
     assert!(matches!(e, CompareError::Interrupted { .. }), "{e}");
-    assert_eq!(p.to_toml().unwrap(), CheckpointData::read(dir).unwrap().params_toml);
+    assert_eq!(
+        p.to_toml().unwrap(),
+        CheckpointData::read(dir).unwrap().params_toml
+    );
     CheckpointData::read(dir).unwrap()
 }
 
@@ -286,7 +296,9 @@ fn damaged_run_states_are_refused_or_resume_and_never_panic() {
     let (mut refused, mut resumed) = (0, 0);
     // Bytes overwritten at 40 places spread over the run state (its
     // counts, lengths, engine states and samples), and the state cut short.
-    let cuts = (0..40).map(|k| (k * n / 40, Some(0xa5u8))).chain([(n / 2, None), (1, None)]);
+    let cuts = (0..40)
+        .map(|k| (k * n / 40, Some(0xa5u8)))
+        .chain([(n / 2, None), (1, None)]);
     for (at, byte) in cuts {
         let mut bad = good.clone();
         match byte {

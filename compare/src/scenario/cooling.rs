@@ -276,7 +276,13 @@ pub fn run(p: &CoolingParams, progress: &dyn Progress) -> Result<CoolingRun, Com
     p.validate()?;
     let times = schedule(p);
     let mut members = start(p)?;
-    ensemble::drive(&mut members, &times, &mut 0, &steps(p, &times, progress), None)?;
+    ensemble::drive(
+        &mut members,
+        &times,
+        &mut 0,
+        &steps(p, &times, progress),
+        None,
+    )?;
     Ok(finish(p, members))
 }
 
@@ -359,7 +365,13 @@ fn go(
 ) -> Result<Comparison, CompareError> {
     let times = schedule(p);
     let steps = ensemble::count_done(steps(p, &times, progress), &members);
-    let ends = ensemble::drive(&mut members, &times, &mut next, &steps, Some((ck, opts, fresh)))?;
+    let ends = ensemble::drive(
+        &mut members,
+        &times,
+        &mut next,
+        &steps,
+        Some((ck, opts, fresh)),
+    )?;
     if let Some((t_ms, path)) = ends {
         return Err(ensemble::interrupted(t_ms, path, ck.out));
     }

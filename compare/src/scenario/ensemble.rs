@@ -406,8 +406,8 @@ pub(crate) fn dem_from(
 ) -> Result<dem::Engine, String> {
     let cp = dem::Checkpoint::from_bytes(bytes)
         .map_err(|e| format!("its DEM state does not decode ({e})"))?;
-    let e = dem::Engine::from_checkpoint(&cp)
-        .map_err(|e| format!("its DEM state is refused ({e})"))?;
+    let e =
+        dem::Engine::from_checkpoint(&cp).map_err(|e| format!("its DEM state is refused ({e})"))?;
     let q = e.params();
     let disks = e.snapshot().len() as u64 + e.stats().exits;
     // `dem_to` stops within half a step of the sample time (the picosecond:

@@ -444,7 +444,13 @@ fn go(
 ) -> Result<Comparison, CompareError> {
     let times = schedule(p);
     let steps = ensemble::count_done(steps(p, progress), &members);
-    let ends = ensemble::drive(&mut members, &times, &mut next, &steps, Some((ck, opts, fresh)))?;
+    let ends = ensemble::drive(
+        &mut members,
+        &times,
+        &mut next,
+        &steps,
+        Some((ck, opts, fresh)),
+    )?;
     if let Some((t_ms, path)) = ends {
         return Err(ensemble::interrupted(t_ms, path, ck.out));
     }

@@ -143,11 +143,7 @@ impl CoolingRun {
                 curves: [
                     curve(Source::Ed, &ed.t, ed.tau.clone()),
                     curve(Source::Dem, &dem.t, dem.tau.clone()),
-                    curve(
-                        Source::Analytic,
-                        &ed.t,
-                        th.iter().map(|s| s[2]).collect(),
-                    ),
+                    curve(Source::Analytic, &ed.t, th.iter().map(|s| s[2]).collect()),
                 ],
             },
         ]

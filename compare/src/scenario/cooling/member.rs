@@ -117,7 +117,8 @@ impl EdPart {
         r.t.push(t);
         r.t_tr.push(t_tr);
         r.t_rot.push(t_rot);
-        r.tau.push(2.0 * self.counts.collisions as f64 / self.space.n);
+        r.tau
+            .push(2.0 * self.counts.collisions as f64 / self.space.n);
         r.e_diss.push(self.counts.dissipated);
         if t > 0.0 {
             self.w.push(self.counts.virial);

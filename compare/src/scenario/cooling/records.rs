@@ -136,4 +136,3 @@ pub(super) fn pressures(r: &mut EngineRun, w: &[f64], n_density: f64, area: f64)
     }
     r.set_z(n_density);
 }
-
