@@ -22,6 +22,12 @@
 //!    paired over the realizations (mean and standard error of the per-seed
 //!    difference).
 //!
+//!    The realizations advance in step, sample by sample (`member`: one
+//!    realization in progress); [`run_with`] writes checkpoints between
+//!    samples and stops early as its options say, and [`resume`] goes on
+//!    from a checkpoint to the uninterrupted run's bytes
+//!    (docs/checkpoints.md, "Ensemble runs").
+//!
 //! Observables (`T_tr = E_tr / N = m <v^2> / 2`, `T_rot = 2 E_rot / N =
 //! I <w^2>`, both divided by `T_tr(0)` in the outputs):
 //!

@@ -5,9 +5,9 @@
 //! the mean with its standard error over the realizations.
 //!
 //! The realizations advance in step, one sample of every realization at a
-//! time ([`drive`]); between samples a run can stop and write a checkpoint
+//! time (`drive`); between samples a run can stop and write a checkpoint
 //! of every realization's engines and records (docs/checkpoints.md,
-//! "Ensemble runs"), from which [`resumed`] and the scenario's `resume` go
+//! "Ensemble runs"), from which the scenario's `resume` goes
 //! on to the same bytes as an uninterrupted run.
 
 use super::pipe_fall::RunOptions;
@@ -352,26 +352,39 @@ pub(crate) fn resumed<P: ScenarioParams, S: DeserializeOwned>(
         )));
     }
     let state: EnsembleState<S> = checkpoint::decode(&data.state, &path)?;
+    check_state(&state, data, &times(&p), runs).map_err(bad)?;
+    Ok((p, state))
+}
+
+/// Whether the run `state` of the checkpoint `data` was written with the
+/// checkpoint's parameters, has `runs` realizations and took the samples
+/// at `times` (s) up to the checkpoint's time, before the last; else what
+/// is wrong.
+fn check_state<S>(
+    state: &EnsembleState<S>,
+    data: &CheckpointData,
+    times: &[f64],
+    runs: usize,
+) -> Result<(), String> {
     if state.params_toml != data.params_toml {
-        return Err(bad(
+        return Err(
             "its run state was written with other parameters than those it holds; expected a checkpoint as it was written".into(),
-        ));
+        );
     }
-    let times = times(&p);
     let t_ok = match state.next.checked_sub(1) {
         None => data.t_ms == 0.0,
         Some(k) => k + 1 < times.len() && times[k] * 1e3 == data.t_ms,
     };
     if !t_ok || state.members.len() != runs {
-        return Err(bad(format!(
+        return Err(format!(
             "its run state ({} realizations after {} samples) does not fit its parameters ({runs} realizations, {} samples) and its time {} ms; expected a checkpoint as it was written",
             state.members.len(),
             state.next,
             times.len(),
             data.t_ms
-        )));
+        ));
     }
-    Ok((p, state))
+    Ok(())
 }
 
 /// The event-driven engine of checkpoint bytes, holding the run's `n`

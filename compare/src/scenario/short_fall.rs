@@ -19,6 +19,12 @@
 //!    paired, as the mean and standard error over the realizations of the
 //!    per-seed difference, which scatters far less than either engine.
 //!
+//! The realizations advance in step, sample by sample (`member`: one
+//! realization in progress); [`run_with`] writes checkpoints between
+//! samples and stops early as its options say, and [`resume`] goes on from
+//! a checkpoint to the uninterrupted run's bytes (docs/checkpoints.md,
+//! "Ensemble runs").
+//!
 //! Observables at each sample (engine-independent, on the snapshots):
 //!
 //! - centre of mass `y_cm = sum m y / sum m` and its velocity, against the
