@@ -93,6 +93,45 @@ impl Ensemble for DefaultGas {
     }
 }
 
+/// A short-fall of more realizations than run at once (18, in batches of
+/// 16): 20 disks, 1 ms in 5 samples.
+struct ManyFalls;
+
+impl Ensemble for ManyFalls {
+    fn run_with(out: &Path, opts: &RunOptions<'_>) -> Result<Comparison, CompareError> {
+        let p = ShortFallParams {
+            n: 20,
+            runs: 18,
+            t_end_ms: 1.0,
+            ..ShortFallParams::default()
+        };
+        short_fall::run_with(&p, out, &(), opts)
+    }
+    fn resume(data: &CheckpointData, out: &Path) -> Result<Comparison, CompareError> {
+        short_fall::resume(data, out, &(), &RunOptions::default())
+    }
+}
+
+/// A cooling of more realizations than run at once (17, in batches of
+/// 16): 20 disks, 2 ms in 3 samples.
+struct ManyGases;
+
+impl Ensemble for ManyGases {
+    fn run_with(out: &Path, opts: &RunOptions<'_>) -> Result<Comparison, CompareError> {
+        let p = CoolingParams {
+            n: 20,
+            phi: 0.2,
+            runs: 17,
+            t_end_ms: 2.0,
+            ..CoolingParams::default()
+        };
+        cooling::run_with(&p, out, &(), opts)
+    }
+    fn resume(data: &CheckpointData, out: &Path) -> Result<Comparison, CompareError> {
+        cooling::resume(data, out, &(), &RunOptions::default())
+    }
+}
+
 /// The runs' checkpoint interval, ms: a checkpoint at every other sample
 /// of the short falls (0.25 ms apart), at every sample of the cooling runs
 /// (1 ms apart).
@@ -152,10 +191,12 @@ fn resumes_to_the_same_bytes<E: Ensemble>(middle: usize) {
             );
         }
     }
-    // The first checkpoint is at the first sample at or after EVERY_MS,
-    // the middle one later.
+    // The first checkpoint is at the first sample at or after EVERY_MS
+    // (1e-9 ms: the round-off of a sample time in ms), the middle one later
+    // (or, in the next batch of realizations, at the same time of its own
+    // run).
     assert!(
-        times[0] >= EVERY_MS - 1e-9 && times[1] > times[0],
+        times[0] >= EVERY_MS - 1e-9 && times[1] >= times[0],
         "{times:?}"
     );
 }
@@ -177,6 +218,15 @@ fn cooling_resumes_to_the_same_bytes() {
     // 6 ms, a sample every 1 ms: checkpoints at 1 to 5 ms; the 3rd is the
     // middle.
     resumes_to_the_same_bytes::<SmallGas>(3);
+}
+
+#[test]
+fn runs_of_several_batches_resume_to_the_same_bytes() {
+    // One checkpoint per batch (0.5 ms of the short falls' 1 ms, 1 ms of
+    // the gases' 2 ms): the 2nd is in the second batch, after 16
+    // finished realizations.
+    resumes_to_the_same_bytes::<ManyFalls>(2);
+    resumes_to_the_same_bytes::<ManyGases>(2);
 }
 
 #[test]

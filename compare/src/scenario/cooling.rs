@@ -67,7 +67,7 @@ pub use member::EdPart;
 pub use params::CoolingParams;
 pub use records::{CoolingRun, EngineRun, Realization};
 
-use super::ensemble::{self, Checkpoints, EnsembleState};
+use super::ensemble::{self, Checkpoints, Ensemble, EnsembleState};
 use super::pipe_fall::RunOptions;
 use super::{ComparisonScenario, Progress, Steps};
 use crate::checkpoint::{self, CheckpointData};
@@ -236,10 +236,10 @@ pub fn gas(p: &CoolingParams) -> Gas {
     }
 }
 
-/// Both engines of every realization at `t = 0` (protocol steps 1 and 2,
-/// the seeds `seed .. seed + runs` in parallel).
-fn start(p: &CoolingParams) -> Result<Vec<InProgress>, CompareError> {
-    let seeds = ensemble::seeds(p.seed, p.runs);
+/// Both engines of the realizations `ks` at `t = 0` (protocol steps 1
+/// and 2, seeds `seed + k`, in parallel).
+fn start(p: &CoolingParams, ks: std::ops::Range<usize>) -> Result<Vec<InProgress>, CompareError> {
+    let seeds: Vec<u64> = ks.map(|k| p.seed.wrapping_add(k as u64)).collect();
     ensemble::realize(&seeds, |&seed| {
         let (scene, _) = initial_scene(&CoolingParams { seed, ..p.clone() })?;
         InProgress::new(p, seed, &scene)
@@ -253,9 +253,8 @@ fn steps<'a>(p: &CoolingParams, times: &[f64], progress: &'a dyn Progress) -> St
 }
 
 /// The ensemble means of the finished realizations.
-fn finish(p: &CoolingParams, members: Vec<InProgress>) -> CoolingRun {
+fn finish(p: &CoolingParams, realizations: Vec<Realization>) -> CoolingRun {
     let gas = gas(p);
-    let realizations: Vec<Realization> = members.into_iter().map(InProgress::finish).collect();
     let ed = EngineRun::mean(
         &realizations.iter().map(|r| &r.ed).collect::<Vec<_>>(),
         gas.n,
@@ -281,15 +280,10 @@ fn finish(p: &CoolingParams, members: Vec<InProgress>) -> CoolingRun {
 pub fn run(p: &CoolingParams, progress: &dyn Progress) -> Result<CoolingRun, CompareError> {
     p.validate()?;
     let times = schedule(p);
-    let mut members = start(p)?;
-    ensemble::drive(
-        &mut members,
-        &times,
-        &mut 0,
-        &steps(p, &times, progress),
-        None,
-    )?;
-    Ok(finish(p, members))
+    let mut e = Ensemble::new();
+    let steps = steps(p, &times, progress);
+    ensemble::drive(&mut e, p.runs, &|ks| start(p, ks), &times, &steps, None)?;
+    Ok(finish(p, e.done))
 }
 
 /// Where a run of `p` into `out` writes its checkpoints.
@@ -319,7 +313,7 @@ pub fn run_with(
     let ck = checkpoints(p, out)?;
     ck.write_params()?;
     ensemble::remove_checkpoint(out)?;
-    go(p, start(p)?, 0, true, &ck, progress, opts)
+    go(p, Ensemble::new(), true, &ck, progress, opts)
 }
 
 /// Goes on with the run whose checkpoint `data` was read from `out`, with
@@ -334,54 +328,69 @@ pub fn resume(
     progress: &dyn Progress,
     opts: &RunOptions<'_>,
 ) -> Result<Comparison, CompareError> {
-    let (p, state): (CoolingParams, EnsembleState<member::Saved>) =
+    let (p, state): (CoolingParams, EnsembleState<member::Saved, Realization>) =
         ensemble::resumed(data, out, Cooling::NAME, |p| (p.seed, p.runs), schedule)?;
-    let times = schedule(&p);
-    let t = state.next.checked_sub(1).map_or(0.0, |k| times[k]);
-    let members = (0..)
-        .zip(state.members)
-        .map(|(k, s)| {
-            InProgress::restore(&p, s, p.seed.wrapping_add(k), state.next, t)
-                .map_err(|m| format!("its realization {k}: {m}"))
-        })
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(|message| CompareError::Checkpoint {
-            path: checkpoint::path_in(out),
-            message,
-        })?;
+    let run = restored(&p, state).map_err(|message| CompareError::Checkpoint {
+        path: checkpoint::path_in(out),
+        message,
+    })?;
     let opts = RunOptions {
         checkpoint_every_ms: data.checkpoint_every_ms,
         ..*opts
     };
     let ck = checkpoints(&p, out)?;
     ck.write_params()?;
-    go(&p, members, state.next, false, &ck, progress, &opts)
+    go(&p, run, false, &ck, progress, &opts)
 }
 
-/// Takes the samples from `next` on (a `fresh` run: from the start), then
-/// writes the outputs and removes the checkpoint.
+/// The run of a checkpoint's `state` (its shape checked by
+/// [`ensemble::resumed`]): its finished realizations checked, those in
+/// progress rebuilt from their engines' states; else what is wrong.
+fn restored(
+    p: &CoolingParams,
+    state: EnsembleState<member::Saved, Realization>,
+) -> Result<Ensemble<InProgress>, String> {
+    let times = schedule(p);
+    let seed = |k: usize| p.seed.wrapping_add(k as u64);
+    for (k, r) in state.done.iter().enumerate() {
+        member::check_record(r, seed(k), times.len())
+            .map_err(|m| format!("its realization {k}: {m}"))?;
+    }
+    let (k0, next) = (state.done.len(), state.next);
+    let t = next.checked_sub(1).map_or(0.0, |k| times[k]);
+    let batch = (k0..)
+        .zip(state.members)
+        .map(|(k, s)| {
+            InProgress::restore(p, s, seed(k), next, t)
+                .map_err(|m| format!("its realization {k}: {m}"))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    Ok(Ensemble {
+        done: state.done,
+        batch,
+        next,
+    })
+}
+
+/// Runs what is left of `run` (a `fresh` run: all of it), then writes the
+/// outputs and removes the checkpoint.
 fn go(
     p: &CoolingParams,
-    mut members: Vec<InProgress>,
-    mut next: usize,
+    mut run: Ensemble<InProgress>,
     fresh: bool,
     ck: &Checkpoints<'_>,
     progress: &dyn Progress,
     opts: &RunOptions<'_>,
 ) -> Result<Comparison, CompareError> {
     let times = schedule(p);
-    let steps = ensemble::count_done(steps(p, &times, progress), &members);
-    let ends = ensemble::drive(
-        &mut members,
-        &times,
-        &mut next,
-        &steps,
-        Some((ck, opts, fresh)),
-    )?;
+    let steps = ensemble::count_done(steps(p, &times, progress), &run);
+    let start = |ks| start(p, ks);
+    let how = Some((ck, opts, fresh));
+    let ends = ensemble::drive(&mut run, p.runs, &start, &times, &steps, how)?;
     if let Some((t_ms, path)) = ends {
         return Err(ensemble::interrupted(t_ms, path, ck.out));
     }
-    let c = finish(p, members).comparison()?;
+    let c = finish(p, run.done).comparison()?;
     c.write_outputs(ck.out)?;
     ensemble::remove_checkpoint(ck.out)?;
     Ok(c)

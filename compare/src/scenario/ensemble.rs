@@ -116,30 +116,80 @@ pub fn mean_sem(x: &[f64]) -> (f64, f64) {
     (mean, (var / n).sqrt())
 }
 
+/// How many realizations are in progress at once, at most: the
+/// realizations run in batches of consecutive seeds, so memory holds this
+/// many realizations' engines whatever `runs` is (and the finished ones'
+/// records). The default ensembles (8 and 4 realizations) are one batch.
+pub(crate) const BATCH: usize = 16;
+
 /// A realization in progress: its engines, sampled at the run's times.
-pub(crate) trait Member: Send {
+pub(crate) trait Member: Send + Sized {
     /// What a checkpoint keeps of it.
     type Saved: Serialize + DeserializeOwned;
+    /// What it leaves once every sample is taken.
+    type Record: Serialize + DeserializeOwned;
     /// Advances its engines to the sample time `t` s and samples them.
     fn sample(&mut self, t: f64, steps: &Steps<'_>) -> Result<(), CompareError>;
     /// Its state at the sample just taken, for a checkpoint.
     fn save(&self) -> Result<Self::Saved, CompareError>;
     /// DEM steps taken so far (for the progress counter of a resumed run).
     fn dem_steps(&self) -> u64;
+    /// DEM steps a finished realization took.
+    fn record_steps(r: &Self::Record) -> u64;
+    /// Its record, once every sample is taken.
+    fn finish(self) -> Self::Record;
+}
+
+/// An ensemble run in progress: the finished realizations' records, in
+/// seed order, then the batch in progress (the realizations after them)
+/// and the samples it has taken.
+pub(crate) struct Ensemble<M: Member> {
+    pub done: Vec<M::Record>,
+    pub batch: Vec<M>,
+    pub next: usize,
+}
+
+impl<M: Member> Ensemble<M> {
+    /// A run that has not begun.
+    pub fn new() -> Self {
+        Self {
+            done: Vec::new(),
+            batch: Vec::new(),
+            next: 0,
+        }
+    }
+}
+
+/// The realizations of the batch that follows `done` finished ones, of
+/// `runs`.
+pub(crate) fn batch_after(done: usize, runs: usize) -> std::ops::Range<usize> {
+    done..(done + BATCH).min(runs)
 }
 
 /// The run state of an ensemble checkpoint (the `state` of its
-/// [`CheckpointData`]): the parameters it was written with, the samples
-/// taken and every realization's state, in seed order.
+/// [`CheckpointData`]): the parameters it was written with, the finished
+/// realizations' records, the samples taken by the batch in progress and
+/// its realizations' states, in seed order.
 #[derive(Debug, Serialize, Deserialize)]
-pub(crate) struct EnsembleState<S> {
+pub(crate) struct EnsembleState<S, R> {
     /// The parameters as TOML, as the checkpoint's `params_toml` (which a
     /// resume must find unchanged: the state is of the run they give).
     pub params_toml: String,
-    /// Samples taken by every realization.
+    /// The finished realizations' records.
+    pub done: Vec<R>,
+    /// Samples taken by every realization of the batch.
     pub next: usize,
-    /// The realizations' states.
+    /// The batch's realizations' states.
     pub members: Vec<S>,
+}
+
+/// [`EnsembleState`] as it is written (the same encoding), borrowing.
+#[derive(Serialize)]
+struct StateOut<'a, S, R> {
+    params_toml: &'a str,
+    done: &'a [R],
+    next: usize,
+    members: Vec<S>,
 }
 
 /// Where and for what an ensemble run writes its checkpoints.
@@ -163,19 +213,23 @@ impl Checkpoints<'_> {
         crate::output::write_text(&self.out.join("params.toml"), &file)
     }
 
-    /// Writes the checkpoint of `members` after `next` samples, the last at
-    /// `t_ms`.
+    /// Writes the checkpoint of `run`, whose batch's last sample is at
+    /// `t_ms` (0 before the first).
     fn write<M: Member>(
         &self,
-        members: &[M],
-        next: usize,
+        run: &Ensemble<M>,
         t_ms: f64,
         every_ms: Option<f64>,
     ) -> Result<PathBuf, CompareError> {
-        let state = EnsembleState {
-            params_toml: self.params_toml.clone(),
-            next,
-            members: members.iter().map(M::save).collect::<Result<Vec<_>, _>>()?,
+        let state = StateOut {
+            params_toml: &self.params_toml,
+            done: &run.done,
+            next: run.next,
+            members: run
+                .batch
+                .iter()
+                .map(M::save)
+                .collect::<Result<Vec<_>, _>>()?,
         };
         CheckpointData {
             scenario: self.scenario.into(),
@@ -211,48 +265,79 @@ fn next_after(every: Option<f64>, tm: f64) -> Option<f64> {
     every.map(|dt| ((tm + 1e-9) / dt).floor() * dt + dt)
 }
 
-/// The progress counter of a run whose `members` have taken DEM steps
+/// The progress counter of a run whose realizations have taken DEM steps
 /// already (a resumed run): `steps` with those counted.
-pub(crate) fn count_done<'a, M: Member>(steps: Steps<'a>, members: &[M]) -> Steps<'a> {
-    steps
-        .done
-        .store(members.iter().map(M::dem_steps).sum(), Ordering::Relaxed);
+pub(crate) fn count_done<'a, M: Member>(steps: Steps<'a>, run: &Ensemble<M>) -> Steps<'a> {
+    let done: u64 = run.done.iter().map(M::record_steps).sum();
+    let batch: u64 = run.batch.iter().map(M::dem_steps).sum();
+    steps.done.store(done + batch, Ordering::Relaxed);
     steps
 }
 
-/// Takes the samples at `times[*next..]`, every realization in parallel
-/// for each sample, with the checkpoints and early stops of `opts` when
-/// `ck` is given (a checkpoint at the first sample at or after every
-/// `checkpoint_every_ms`, and one before the first sample of a `fresh` run
-/// that may stop or checkpoint, not counted in `stop_after_checkpoints`).
-/// `opts.stop` is polled after every sample. `None` once the last sample
-/// is taken; else the time (ms) and the checkpoint of the early stop.
+/// How a run checkpoints: where, its options, and whether it is fresh (a
+/// run that has not begun, not a resumed one).
+pub(crate) type Checkpointing<'a> = (&'a Checkpoints<'a>, &'a RunOptions<'a>, bool);
+
+/// Runs the realizations left of `runs`, batch by batch (`start` builds
+/// the realizations of a range at `t = 0`, [`batch_after`]), each batch
+/// sampled at `times` s, all its realizations in parallel for each sample,
+/// with the checkpoints and early stops of the options when `ck` is given:
+/// a checkpoint at the first sample at or after every
+/// `checkpoint_every_ms` of a batch (never at its last sample), and one
+/// before the first sample of a fresh run that may stop or checkpoint, not
+/// counted in `stop_after_checkpoints`. The stop flag is polled after
+/// every sample. `None` once every realization is finished; else the time
+/// (ms) and the checkpoint of the early stop.
 pub(crate) fn drive<M: Member>(
-    members: &mut [M],
+    run: &mut Ensemble<M>,
+    runs: usize,
+    start: &dyn Fn(std::ops::Range<usize>) -> Result<Vec<M>, CompareError>,
     times: &[f64],
-    next: &mut usize,
     steps: &Steps<'_>,
-    ck: Option<(&Checkpoints<'_>, &RunOptions<'_>, bool)>,
+    ck: Option<Checkpointing<'_>>,
+) -> Result<Option<(f64, PathBuf)>, CompareError> {
+    let mut fresh = ck.is_some_and(|(_, _, f)| f);
+    let mut written = 0;
+    while run.done.len() < runs {
+        if run.batch.is_empty() {
+            run.batch = start(batch_after(run.done.len(), runs))?;
+            run.next = 0;
+        }
+        if let Some((c, o, _)) = ck.filter(|_| std::mem::take(&mut fresh)) {
+            if o.stop.is_some() || o.checkpoint_every_ms.is_some() {
+                c.write(run, 0.0, o.checkpoint_every_ms)?;
+            }
+        }
+        if let Some(end) = drive_batch(run, times, steps, ck, &mut written)? {
+            return Ok(Some(end));
+        }
+        run.done.extend(run.batch.drain(..).map(M::finish));
+    }
+    Ok(None)
+}
+
+/// Takes the samples at `times[run.next..]` of the batch in progress (the
+/// checkpoints and stops of [`drive`], counted in `written`).
+fn drive_batch<M: Member>(
+    run: &mut Ensemble<M>,
+    times: &[f64],
+    steps: &Steps<'_>,
+    ck: Option<Checkpointing<'_>>,
+    written: &mut usize,
 ) -> Result<Option<(f64, PathBuf)>, CompareError> {
     let every = ck.and_then(|(_, o, _)| o.checkpoint_every_ms);
-    if let Some((c, o, true)) = ck {
-        if o.stop.is_some() || every.is_some() {
-            c.write(members, *next, 0.0, every)?;
-        }
-    }
-    let mut next_checkpoint = match *next {
+    let mut next_checkpoint = match run.next {
         0 => every,
         k => next_after(every, times[k - 1] * 1e3),
     };
-    let mut written = 0;
-    while *next < times.len() {
-        let t = times[*next];
-        members
+    while run.next < times.len() {
+        let t = times[run.next];
+        run.batch
             .par_iter_mut()
             .map(|m| m.sample(t, steps))
             .collect::<Result<Vec<()>, _>>()?;
-        *next += 1;
-        let Some((c, o, _)) = ck.filter(|_| *next < times.len()) else {
+        run.next += 1;
+        let Some((c, o, _)) = ck.filter(|_| run.next < times.len()) else {
             continue;
         };
         let tm = t * 1e3;
@@ -260,10 +345,10 @@ pub(crate) fn drive<M: Member>(
         if !(stop || next_checkpoint.is_some_and(|tc| tm + 1e-9 >= tc)) {
             continue;
         }
-        let path = c.write(members, *next, tm, every)?;
-        written += 1;
+        let path = c.write(run, tm, every)?;
+        *written += 1;
         next_checkpoint = next_after(every, tm);
-        if stop || o.stop_after_checkpoints.is_some_and(|n| written >= n) {
+        if stop || o.stop_after_checkpoints.is_some_and(|n| *written >= n) {
             return Ok(Some((tm, path)));
         }
     }
@@ -309,13 +394,13 @@ fn checked_params<P: ScenarioParams>(name: &str, text: &str) -> Result<P, Compar
 /// seed, its checkpoint interval, and a run state that decodes, has `runs`
 /// realizations and took the samples of `times` (s) up to the checkpoint's
 /// time. The error of a refused one names the checkpoint.
-pub(crate) fn resumed<P: ScenarioParams, S: DeserializeOwned>(
+pub(crate) fn resumed<P: ScenarioParams, S: DeserializeOwned, R: DeserializeOwned>(
     data: &CheckpointData,
     out: &Path,
     name: &str,
     seed_runs: fn(&P) -> (u64, usize),
     times: fn(&P) -> Vec<f64>,
-) -> Result<(P, EnsembleState<S>), CompareError> {
+) -> Result<(P, EnsembleState<S, R>), CompareError> {
     let path = checkpoint::path_in(out);
     let bad = |message: String| CompareError::Checkpoint {
         path: path.clone(),
@@ -351,17 +436,17 @@ pub(crate) fn resumed<P: ScenarioParams, S: DeserializeOwned>(
             "it says it has frames or one engine's state, which {name} checkpoints do not; expected a checkpoint as it was written"
         )));
     }
-    let state: EnsembleState<S> = checkpoint::decode(&data.state, &path)?;
+    let state: EnsembleState<S, R> = checkpoint::decode(&data.state, &path)?;
     check_state(&state, data, &times(&p), runs).map_err(bad)?;
     Ok((p, state))
 }
 
 /// Whether the run `state` of the checkpoint `data` was written with the
-/// checkpoint's parameters, has `runs` realizations and took the samples
-/// at `times` (s) up to the checkpoint's time, before the last; else what
-/// is wrong.
-fn check_state<S>(
-    state: &EnsembleState<S>,
+/// checkpoint's parameters, has fewer than `runs` realizations done and the
+/// batch after them in progress, and took the samples at `times` (s) up to
+/// the checkpoint's time, before the last; else what is wrong.
+fn check_state<S, R>(
+    state: &EnsembleState<S, R>,
     data: &CheckpointData,
     times: &[f64],
     runs: usize,
@@ -375,9 +460,11 @@ fn check_state<S>(
         None => data.t_ms == 0.0,
         Some(k) => k + 1 < times.len() && times[k] * 1e3 == data.t_ms,
     };
-    if !t_ok || state.members.len() != runs {
+    let batch = batch_after(state.done.len(), runs).len();
+    if !t_ok || state.done.len() >= runs || state.members.len() != batch {
         return Err(format!(
-            "its run state ({} realizations after {} samples) does not fit its parameters ({runs} realizations, {} samples) and its time {} ms; expected a checkpoint as it was written",
+            "its run state ({} realizations done, {} in progress after {} samples) does not fit its parameters ({runs} realizations in batches of {BATCH}, {} samples) and its time {} ms; expected a checkpoint as it was written",
+            state.done.len(),
             state.members.len(),
             state.next,
             times.len(),

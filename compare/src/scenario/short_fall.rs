@@ -56,7 +56,7 @@ pub mod params;
 pub use params::ShortFallParams;
 
 pub use super::ensemble::mean_sem;
-use super::ensemble::{self, Checkpoints, EnsembleState};
+use super::ensemble::{self, Checkpoints, Ensemble, EnsembleState};
 use super::pipe_fall::RunOptions;
 use super::{ComparisonScenario, Progress, Steps};
 use crate::checkpoint::{self, CheckpointData};
@@ -227,7 +227,7 @@ impl EngineRun {
 }
 
 /// One realization of the protocol: one seed, both engines.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Realization {
     /// The packing's seed.
     pub seed: u64,
@@ -316,16 +316,18 @@ fn setup(p: &ShortFallParams) -> Result<(Vec<Packing>, Frame), CompareError> {
     Ok((packings, frame))
 }
 
-/// Both engines of every realization at `t = 0` (protocol step 2), in
-/// parallel.
+/// Both engines of the realizations `ks` at `t = 0` (protocol step 2,
+/// seeds `seed + k`, their `packings`), in parallel.
 fn start(
     p: &ShortFallParams,
     packings: &[Packing],
     frame: &Frame,
+    ks: std::ops::Range<usize>,
 ) -> Result<Vec<InProgress>, CompareError> {
-    let seeds = ensemble::seeds(p.seed, p.runs);
-    let items: Vec<_> = seeds.iter().zip(packings).collect();
-    ensemble::realize(&items, |&(&seed, packing)| {
+    let items: Vec<(u64, &Packing)> = ks
+        .map(|k| (p.seed.wrapping_add(k as u64), &packings[k]))
+        .collect();
+    ensemble::realize(&items, |&(seed, packing)| {
         InProgress::new(p, seed, packing, frame)
     })
 }
@@ -337,8 +339,7 @@ fn steps<'a>(p: &ShortFallParams, progress: &'a dyn Progress) -> Steps<'a> {
 }
 
 /// The ensemble means of the finished realizations.
-fn finish(p: &ShortFallParams, frame: &Frame, members: Vec<InProgress>) -> ShortFallRun {
-    let realizations: Vec<Realization> = members.into_iter().map(InProgress::finish).collect();
+fn finish(p: &ShortFallParams, frame: &Frame, realizations: Vec<Realization>) -> ShortFallRun {
     let ed = EngineRun::mean(&realizations.iter().map(|r| &r.ed).collect::<Vec<_>>());
     let dem = EngineRun::mean(&realizations.iter().map(|r| &r.dem).collect::<Vec<_>>());
     ShortFallRun {
@@ -357,10 +358,11 @@ fn finish(p: &ShortFallParams, frame: &Frame, members: Vec<InProgress>) -> Short
 pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun, CompareError> {
     p.validate()?;
     let (packings, frame) = setup(p)?;
-    let mut members = start(p, &packings, &frame)?;
+    let start = |ks| start(p, &packings, &frame, ks);
+    let mut e = Ensemble::new();
     let times = schedule(p);
-    ensemble::drive(&mut members, &times, &mut 0, &steps(p, progress), None)?;
-    Ok(finish(p, &frame, members))
+    ensemble::drive(&mut e, p.runs, &start, &times, &steps(p, progress), None)?;
+    Ok(finish(p, &frame, e.done))
 }
 
 /// Where a run of `p` into `out` writes its checkpoints.
@@ -392,8 +394,15 @@ pub fn run_with(
     ck.write_params()?;
     ensemble::remove_checkpoint(out)?;
     let (packings, frame) = setup(p)?;
-    let members = start(p, &packings, &frame)?;
-    go(p, &frame, members, 0, true, &ck, progress, opts)
+    go(
+        p,
+        (&packings, &frame),
+        Ensemble::new(),
+        true,
+        &ck,
+        progress,
+        opts,
+    )
 }
 
 /// Goes on with the run whose checkpoint `data` was read from `out`, with
@@ -409,20 +418,11 @@ pub fn resume(
     progress: &dyn Progress,
     opts: &RunOptions<'_>,
 ) -> Result<Comparison, CompareError> {
-    let (p, state): (ShortFallParams, EnsembleState<member::Saved>) =
+    let (p, state): (ShortFallParams, EnsembleState<member::Saved, Realization>) =
         ensemble::resumed(data, out, ShortFall::NAME, |p| (p.seed, p.runs), schedule)?;
     let (packings, frame) = setup(&p)?;
-    let times = schedule(&p);
-    let t = state.next.checked_sub(1).map_or(0.0, |k| times[k]);
-    let members = (0..)
-        .zip(state.members.into_iter().zip(&packings))
-        .map(|(k, (s, packing))| {
-            let of = (p.seed.wrapping_add(k), Pile::of(packing), &frame);
-            InProgress::restore(&p, s, of, state.next, t)
-                .map_err(|m| format!("its realization {k}: {m}"))
-        })
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(|message| CompareError::Checkpoint {
+    let run =
+        restored(&p, state, &packings, &frame).map_err(|message| CompareError::Checkpoint {
             path: checkpoint::path_in(out),
             message,
         })?;
@@ -432,35 +432,61 @@ pub fn resume(
     };
     let ck = checkpoints(&p, out)?;
     ck.write_params()?;
-    go(&p, &frame, members, state.next, false, &ck, progress, &opts)
+    go(&p, (&packings, &frame), run, false, &ck, progress, &opts)
 }
 
-/// Takes the samples from `next` on (a `fresh` run: from the start), then
-/// writes the outputs and removes the checkpoint.
-#[allow(clippy::too_many_arguments)]
+/// The run of a checkpoint's `state` (its shape checked by
+/// [`ensemble::resumed`]) with the `packings` and `frame` of its
+/// parameters `p`: its finished realizations checked, those in progress
+/// rebuilt from their engines' states; else what is wrong.
+fn restored(
+    p: &ShortFallParams,
+    state: EnsembleState<member::Saved, Realization>,
+    packings: &[Packing],
+    frame: &Frame,
+) -> Result<Ensemble<InProgress>, String> {
+    let times = schedule(p);
+    let seed = |k: usize| p.seed.wrapping_add(k as u64);
+    for (k, r) in state.done.iter().enumerate() {
+        member::check_record(r, seed(k), times.len(), &frame.slices)
+            .map_err(|m| format!("its realization {k}: {m}"))?;
+    }
+    let (k0, next) = (state.done.len(), state.next);
+    let t = next.checked_sub(1).map_or(0.0, |k| times[k]);
+    let batch = (k0..)
+        .zip(state.members)
+        .map(|(k, s)| {
+            let of = (seed(k), Pile::of(&packings[k]), frame);
+            InProgress::restore(p, s, of, next, t).map_err(|m| format!("its realization {k}: {m}"))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    Ok(Ensemble {
+        done: state.done,
+        batch,
+        next,
+    })
+}
+
+/// Runs what is left of `run` (a `fresh` run: all of it) on the packings
+/// and frame of `p`, then writes the outputs and removes the checkpoint.
 fn go(
     p: &ShortFallParams,
-    frame: &Frame,
-    mut members: Vec<InProgress>,
-    mut next: usize,
+    (packings, frame): (&[Packing], &Frame),
+    mut run: Ensemble<InProgress>,
     fresh: bool,
     ck: &Checkpoints<'_>,
     progress: &dyn Progress,
     opts: &RunOptions<'_>,
 ) -> Result<Comparison, CompareError> {
     let times = schedule(p);
-    let steps = ensemble::count_done(steps(p, progress), &members);
-    let ends = ensemble::drive(
-        &mut members,
-        &times,
-        &mut next,
-        &steps,
-        Some((ck, opts, fresh)),
-    )?;
+    let steps = ensemble::count_done(steps(p, progress), &run);
+    let start = |ks| start(p, packings, frame, ks);
+    let how = Some((ck, opts, fresh));
+    let ends = ensemble::drive(&mut run, p.runs, &start, &times, &steps, how)?;
     if let Some((t_ms, path)) = ends {
         return Err(ensemble::interrupted(t_ms, path, ck.out));
     }
-    let r = finish(p, frame, members);
+    let r = finish(p, frame, run.done);
     let c = r.comparison()?;
     c.write_outputs(ck.out)?;
     r.write_profiles(ck.out, &c.scenario_file())?;

@@ -284,9 +284,32 @@ impl InProgress {
         };
         Ok(Self { seed, ed, dem })
     }
+}
 
-    /// The realization's record, once every sample is taken.
-    pub(super) fn finish(self) -> Realization {
+/// Whether the finished realization `r` of a checkpoint is of seed `seed`
+/// with `samples` samples in both engines (the pressure columns between
+/// them); else what is wrong.
+pub(super) fn check_record(r: &Realization, seed: u64, samples: usize) -> Result<(), String> {
+    let whole = |e: &EngineRun| {
+        let columns = [&e.t, &e.t_tr, &e.t_rot, &e.tau, &e.e_diss];
+        let intervals = [&e.t_mid, &e.t_tr_interval, &e.pressure, &e.z];
+        columns.iter().all(|c| c.len() == samples)
+            && intervals.iter().all(|c| c.len() + 1 == samples)
+    };
+    if r.seed != seed || !whole(&r.ed) || !whole(&r.dem) {
+        return Err(format!(
+            "its record (seed {}) is not a finished realization of seed {seed} with {samples} samples; expected a checkpoint as it was written",
+            r.seed
+        ));
+    }
+    Ok(())
+}
+
+impl Member for InProgress {
+    type Saved = Saved;
+    type Record = Realization;
+
+    fn finish(self) -> Realization {
         let (ed, ed_events, ed_max_overlap_rel) = self.ed.finish();
         let (dem, dem_steps) = self.dem.finish();
         Realization {
@@ -298,10 +321,10 @@ impl InProgress {
             ed_max_overlap_rel,
         }
     }
-}
 
-impl Member for InProgress {
-    type Saved = Saved;
+    fn record_steps(r: &Realization) -> u64 {
+        r.dem_steps
+    }
 
     fn sample(&mut self, t: f64, steps: &Steps<'_>) -> Result<(), CompareError> {
         self.ed.sample(t)?;

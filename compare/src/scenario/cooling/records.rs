@@ -86,7 +86,7 @@ impl EngineRun {
 }
 
 /// One realization: one seed's initial state in both engines.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Realization {
     /// The seed of the initial state.
     pub seed: u64,

@@ -268,9 +268,31 @@ impl InProgress {
         self.dem_run.wall_s += started.elapsed().as_secs_f64();
         Ok(())
     }
+}
 
-    /// The realization's record, once every sample is taken.
-    pub(super) fn finish(self) -> Realization {
+/// Whether the finished realization `r` of a checkpoint is of seed `seed`
+/// with `samples` samples in both engines, each profile over `slices`;
+/// else what is wrong.
+pub(super) fn check_record(
+    r: &Realization,
+    seed: u64,
+    samples: usize,
+    slices: &Slices,
+) -> Result<(), String> {
+    if r.seed != seed || !sampled(&r.ed, samples, slices) || !sampled(&r.dem, samples, slices) {
+        return Err(format!(
+            "its record (seed {}) is not a finished realization of seed {seed} with {samples} samples of {} slices; expected a checkpoint as it was written",
+            r.seed, slices.n
+        ));
+    }
+    Ok(())
+}
+
+impl Member for InProgress {
+    type Saved = Saved;
+    type Record = Realization;
+
+    fn finish(self) -> Realization {
         let (mut ed, mut dem) = (self.ed_run, self.dem_run);
         ed.events = self.ed.stats().events;
         ed.exits = self.ed.stats().exits;
@@ -286,10 +308,10 @@ impl InProgress {
             ed_max_overlap_rel: self.ed_checks.max_overlap,
         }
     }
-}
 
-impl Member for InProgress {
-    type Saved = Saved;
+    fn record_steps(r: &Realization) -> u64 {
+        r.dem.events
+    }
 
     fn sample(&mut self, t: f64, steps: &Steps<'_>) -> Result<(), CompareError> {
         self.sample_ed(t)?;
