@@ -130,6 +130,47 @@ fn valid_at(scene: &Scene, s: &Snapshot) -> bool {
     moved.validate().is_ok()
 }
 
+/// Protocol step 2: relaxes the placement `scene` with an elastic, smooth
+/// event-driven run of `relax_collisions` collisions per particle, its
+/// velocities rescaled to exactly `T_tr(0)`; the collisions done.
+fn relax(p: &CoolingParams, scene: &mut Scene) -> Result<u64, CompareError> {
+    let target = (p.relax_collisions * p.n as f64 / 2.0).ceil() as u64;
+    // At extreme dilution (phi = 1e-12) a collision takes millions of cell
+    // crossings: the relaxation stops after RELAX_EVENTS_PER_COLLISION
+    // events per collision asked for (an RSA placement so dilute is already
+    // the uniform ideal gas the relaxation aims at; the collisions done are
+    // reported).
+    let budget = RELAX_EVENTS_PER_COLLISION.saturating_mul(target.saturating_add(p.n as u64));
+    if target == 0 {
+        return Ok(0);
+    }
+    let mut e = ed::Engine::new(scene, ed::EdParams::default())?;
+    while e.stats().pair_collisions < target && e.stats().events < budget {
+        if e.step(&mut ())?.is_none() {
+            break;
+        }
+    }
+    // The last collision leaves its pair touching, which round-off at
+    // the large coordinates of a dilute box can turn into an overlap of
+    // a few ulps: then take the state a few events later, the pair apart.
+    for _ in 0..RELAX_EXTRA_EVENTS {
+        if valid_at(scene, &e.snapshot()) || e.step(&mut ())?.is_none() {
+            break;
+        }
+    }
+    let relaxed = e.stats().pair_collisions;
+    let s = e.snapshot();
+    // Elastic collisions keep the energy to round-off; rescale anyway so
+    // T_tr(0) is exact.
+    let (t_tr, _) = temperatures(&s);
+    let k = (p.t_tr0() / t_tr).sqrt();
+    for (d, (&x, &v)) in scene.disks.iter_mut().zip(s.pos.iter().zip(&s.vel)) {
+        d.pos = x;
+        d.vel = v * k;
+    }
+    Ok(relaxed)
+}
+
 /// The initial state (protocol steps 1 and 2): the scene at `t = 0` with
 /// the run's material, and the number of relaxation collisions.
 pub fn initial_scene(p: &CoolingParams) -> Result<(Scene, u64), CompareError> {
@@ -150,40 +191,7 @@ pub fn initial_scene(p: &CoolingParams) -> Result<(Scene, u64), CompareError> {
     for (x, v) in pos.iter().zip(&vel) {
         scene.add_disk(Disk::new(Vec2::new(x[0], x[1]), a, m).with_vel(Vec2::new(v[0], v[1])));
     }
-    let target = (p.relax_collisions * p.n as f64 / 2.0).ceil() as u64;
-    // At extreme dilution (phi = 1e-12) a collision takes millions of cell
-    // crossings: the relaxation stops after RELAX_EVENTS_PER_COLLISION
-    // events per collision asked for (an RSA placement so dilute is already
-    // the uniform ideal gas the relaxation aims at; the collisions done are
-    // reported).
-    let budget = RELAX_EVENTS_PER_COLLISION.saturating_mul(target.saturating_add(p.n as u64));
-    let mut relaxed = 0;
-    if target > 0 {
-        let mut e = ed::Engine::new(&scene, ed::EdParams::default())?;
-        while e.stats().pair_collisions < target && e.stats().events < budget {
-            if e.step(&mut ())?.is_none() {
-                break;
-            }
-        }
-        // The last collision leaves its pair touching, which round-off at
-        // the large coordinates of a dilute box can turn into an overlap of
-        // a few ulps: then take the state a few events later, the pair apart.
-        for _ in 0..RELAX_EXTRA_EVENTS {
-            if valid_at(&scene, &e.snapshot()) || e.step(&mut ())?.is_none() {
-                break;
-            }
-        }
-        relaxed = e.stats().pair_collisions;
-        let s = e.snapshot();
-        // Elastic collisions keep the energy to round-off; rescale anyway so
-        // T_tr(0) is exact.
-        let (t_tr, _) = temperatures(&s);
-        let k = (p.t_tr0() / t_tr).sqrt();
-        for (d, (&x, &v)) in scene.disks.iter_mut().zip(s.pos.iter().zip(&s.vel)) {
-            d.pos = x;
-            d.vel = v * k;
-        }
-    }
+    let relaxed = relax(p, &mut scene)?;
     let spins = init::maxwell_spins(p.n, Q_DISK * m * a * a, p.rot_ratio * p.t_tr0(), &mut rng);
     for (d, w) in scene.disks.iter_mut().zip(spins) {
         d.spin = w;
