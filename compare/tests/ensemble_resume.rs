@@ -14,8 +14,9 @@ use compare::params::ScenarioParams;
 use compare::scenario::cooling::{self, CoolingParams};
 use compare::scenario::pipe_fall::RunOptions;
 use compare::scenario::short_fall::{self, ShortFallParams};
+use compare::scenario::Progress;
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One of the two scenarios, by its library calls.
 trait Ensemble {
@@ -230,7 +231,7 @@ fn runs_of_several_batches_resume_to_the_same_bytes() {
 }
 
 #[test]
-#[ignore = "the default cooling run: some 20 s in release"]
+#[ignore = "the default cooling run three times over: 5 s in release, 20 s on a busy machine"]
 fn default_cooling_resumes_to_the_same_bytes() {
     // 60 ms: checkpoints at 1, 2, ..., 59 ms; the 30th is the middle.
     resumes_to_the_same_bytes::<DefaultGas>(30);
@@ -264,6 +265,49 @@ fn stop_flag_stops_at_the_first_sample<E: Ensemble>() {
 fn a_stop_request_stops_at_the_next_sample() {
     stop_flag_stops_at_the_first_sample::<SmallFall>();
     stop_flag_stops_at_the_first_sample::<SmallGas>();
+}
+
+/// Sets `stop` once the progress passes `at_s` of simulated time: a Ctrl-C
+/// during the run.
+struct StopAt<'a> {
+    stop: &'a AtomicBool,
+    at_s: f64,
+}
+
+impl Progress for StopAt<'_> {
+    fn update(&self, t_s: f64, _: f64, _: u64) {
+        if t_s >= self.at_s {
+            self.stop.store(true, Ordering::SeqCst);
+        }
+    }
+}
+
+#[test]
+fn a_stop_during_a_cooling_run_stops_at_the_next_sample() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (whole, dir) = (tmp.path().join("whole"), tmp.path().join("stopped"));
+    let p = small_gas();
+    cooling::run_with(&p, &whole, &(), &RunOptions::default()).unwrap();
+    let stop = AtomicBool::new(false);
+    let opts = RunOptions {
+        stop: Some(&stop),
+        ..RunOptions::default()
+    };
+    // The progress is the fraction of all DEM steps done, reported as each
+    // realization reaches a sample: after the 2 ms sample it shows 2 ms of
+    // 6, and 2.5 ms is passed while the 3 realizations go to 3 ms (by the
+    // second of them, 2/6 + 2/18 of the way). The run stops there.
+    let at = StopAt {
+        stop: &stop,
+        at_s: 2.5e-3,
+    };
+    match cooling::run_with(&p, &dir, &at, &opts) {
+        Err(CompareError::Interrupted { t_ms, .. }) => assert_eq!(t_ms, 3.0),
+        other => panic!("expected a stop, got {other:?}"),
+    }
+    let data = CheckpointData::read(&dir).unwrap();
+    cooling::resume(&data, &dir, &(), &RunOptions::default()).unwrap();
+    assert_eq!(common::files(&dir), common::files(&whole));
 }
 
 /// `E`'s checkpoint after its first, with the parameter line `from`

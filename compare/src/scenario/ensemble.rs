@@ -4,11 +4,12 @@
 //! for progress, each engine advanced sample by sample the same way, and
 //! the mean with its standard error over the realizations.
 //!
-//! The realizations advance in step, one sample of every realization at a
-//! time (`drive`); between samples a run can stop and write a checkpoint
-//! of every realization's engines and records (docs/checkpoints.md,
-//! "Ensemble runs"), from which the scenario's `resume` goes
-//! on to the same bytes as an uninterrupted run.
+//! The realizations run in batches of at most `BATCH` consecutive seeds;
+//! a batch advances in step, one sample of every realization at a time
+//! (`drive`). Between samples a run can stop and write a checkpoint of the
+//! finished realizations' records and the batch's engines and samples
+//! (docs/checkpoints.md, "Ensemble runs"), from which the scenario's
+//! `resume` goes on to the same bytes as an uninterrupted run.
 
 mod resume;
 
