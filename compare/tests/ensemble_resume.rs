@@ -231,7 +231,7 @@ fn runs_of_several_batches_resume_to_the_same_bytes() {
 }
 
 #[test]
-#[ignore = "the default cooling run three times over: 5 s in release, 20 s on a busy machine"]
+#[ignore = "the default cooling run three times over, longer than a few seconds"]
 fn default_cooling_resumes_to_the_same_bytes() {
     // 60 ms: checkpoints at 1, 2, ..., 59 ms; the 30th is the middle.
     resumes_to_the_same_bytes::<DefaultGas>(30);
