@@ -19,6 +19,12 @@
 //!    paired, as the mean and standard error over the realizations of the
 //!    per-seed difference, which scatters far less than either engine.
 //!
+//! The realizations advance in step, sample by sample (`member`: one
+//! realization in progress); [`run_with`] writes checkpoints between
+//! samples and stops early as its options say, and [`resume`] goes on from
+//! a checkpoint to the uninterrupted run's bytes (docs/checkpoints.md,
+//! "Ensemble runs").
+//!
 //! Observables at each sample (engine-independent, on the snapshots):
 //!
 //! - centre of mass `y_cm = sum m y / sum m` and its velocity, against the
@@ -44,24 +50,27 @@
 //!   occupies.
 
 mod comparison;
+mod member;
 pub mod params;
+mod records;
 
 pub use params::ShortFallParams;
+pub use records::{EngineRun, Realization, Sample, ShortFallRun};
 
 pub use super::ensemble::mean_sem;
-use super::ensemble::{self, Dissipated};
+use super::ensemble::{self, Checkpoints, Ensemble, EnsembleState};
+use super::pipe_fall::RunOptions;
 use super::{ComparisonScenario, Progress, Steps};
+use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
-use crate::harness::{Comparison, Curve, Observable, Series, Source};
-use crate::observables::energy::Energies;
-use crate::observables::profile::{core_fraction, packing_profile, Slices};
-use crate::observables::velocity::{centre_of_mass, free_fall, layer_velocities};
+use crate::harness::Comparison;
+use crate::observables::profile::Slices;
 use crate::observables::Pipe;
-use crate::output::{num, CsvOut};
 use crate::params::ScenarioParams;
-use scene::{CollisionRecord, Snapshot, WallRole};
+use member::{Frame, InProgress, Pile};
+use scene::packing::Packing;
+use scene::Snapshot;
 use std::path::Path;
-use std::time::Instant;
 
 /// The short-fall scenario.
 #[derive(Debug, Clone, Copy, Default)]
@@ -84,47 +93,8 @@ impl ComparisonScenario for ShortFall {
         out: &Path,
         progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
-        let r = run(p, progress)?;
-        let c = r.comparison()?;
-        c.write_outputs(out)?;
-        r.write_profiles(out, &c.scenario_file())?;
-        Ok(c)
+        run_with(p, out, progress, &RunOptions::default())
     }
-}
-
-/// The observables of one snapshot.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sample {
-    /// Time, s.
-    pub t: f64,
-    /// Centre of mass height, m.
-    pub y_cm: f64,
-    /// Centre of mass vertical velocity, m/s.
-    pub vy_cm: f64,
-    /// Translational kinetic energy, J/m.
-    pub e_tr: f64,
-    /// Rotational kinetic energy, J/m.
-    pub e_rot: f64,
-    /// Potential energy from the removed bottom, J/m.
-    pub e_pot: f64,
-    /// Energy dissipated by collisions so far, J/m.
-    pub e_diss: f64,
-    /// Mean vertical velocity of the wall-layer disks' contact points, m/s
-    /// (NaN if the layer is empty).
-    pub slip: f64,
-    /// Disks in the wall layer (a mean over runs need not be whole).
-    pub n_wall: f64,
-    /// Mean vertical velocity of the wall layer (one `d0`), m/s.
-    pub vy_wall: f64,
-    /// Mean vertical velocity of the centre layer (one `d0`), m/s.
-    pub vy_centre: f64,
-    /// Packing fraction of the core.
-    pub phi_core: f64,
-    /// Packing fraction of each slice.
-    pub profile: Vec<f64>,
-    /// Collisions per particle so far, `2 C / N` (DEM: contacts begun;
-    /// wall collisions count once).
-    pub collisions: f64,
 }
 
 /// Mean vertical velocity of the contact point of the disks whose gap to
@@ -147,168 +117,6 @@ pub fn wall_slip(snap: &Snapshot, pipe: &Pipe, gap: f64) -> (f64, usize) {
     (if n > 0 { sum / n as f64 } else { f64::NAN }, n)
 }
 
-/// What both engines' runs share: the frame of the profiles and the pipe.
-struct Frame {
-    pipe: Pipe,
-    slices: Slices,
-    d0: f64,
-    gap: f64,
-    g: scene::Vec2,
-}
-
-impl Frame {
-    fn sample(&self, snap: &Snapshot, e_diss: f64, collisions: u64, n: f64) -> Sample {
-        let (y_cm, vy_cm) = centre_of_mass(snap);
-        let e = Energies::of(snap, self.g);
-        let (slip, n_wall) = wall_slip(snap, &self.pipe, self.gap);
-        let (vy_wall, vy_centre) = layer_velocities(snap, &self.pipe, self.d0);
-        Sample {
-            t: snap.time,
-            y_cm,
-            vy_cm,
-            e_tr: e.translational,
-            e_rot: e.rotational,
-            e_pot: e.potential,
-            e_diss,
-            slip,
-            n_wall: n_wall as f64,
-            vy_wall,
-            vy_centre,
-            phi_core: core_fraction(snap, &self.pipe),
-            profile: packing_profile(snap, &self.pipe, &self.slices),
-            collisions: 2.0 * collisions as f64 / n,
-        }
-    }
-}
-
-/// One engine's samples.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct EngineRun {
-    /// The samples, in time order.
-    pub samples: Vec<Sample>,
-    /// Events (ED: collisions, crossings; DEM: steps).
-    pub events: u64,
-    /// Disks that left through the outflow.
-    pub exits: u64,
-    /// Wall time, s.
-    pub wall_s: f64,
-}
-
-impl EngineRun {
-    /// The values of one observable over the samples.
-    pub fn values(&self, f: impl Fn(&Sample) -> f64) -> Vec<f64> {
-        self.samples.iter().map(f).collect()
-    }
-
-    /// Sample times, ms.
-    pub fn t_ms(&self) -> Vec<f64> {
-        self.values(|s| s.t * 1e3)
-    }
-
-    /// The ensemble mean of runs sampled at the same times: every field
-    /// averaged sample by sample (the slip over the runs whose wall layer
-    /// is not empty), events and exits summed.
-    pub fn mean(runs: &[&EngineRun]) -> EngineRun {
-        let Some(first) = runs.first() else {
-            return EngineRun::default();
-        };
-        let n = runs.len() as f64;
-        let samples = (0..first.samples.len())
-            .map(|k| {
-                let at: Vec<&Sample> = runs.iter().map(|r| &r.samples[k]).collect();
-                let avg = |f: &dyn Fn(&Sample) -> f64| at.iter().map(|s| f(s)).sum::<f64>() / n;
-                let slips: Vec<f64> = at
-                    .iter()
-                    .map(|s| s.slip)
-                    .filter(|x| x.is_finite())
-                    .collect();
-                let slip = if slips.is_empty() {
-                    f64::NAN
-                } else {
-                    slips.iter().sum::<f64>() / slips.len() as f64
-                };
-                Sample {
-                    t: at[0].t,
-                    y_cm: avg(&|s| s.y_cm),
-                    vy_cm: avg(&|s| s.vy_cm),
-                    e_tr: avg(&|s| s.e_tr),
-                    e_rot: avg(&|s| s.e_rot),
-                    e_pot: avg(&|s| s.e_pot),
-                    e_diss: avg(&|s| s.e_diss),
-                    slip,
-                    n_wall: avg(&|s| s.n_wall),
-                    vy_wall: avg(&|s| s.vy_wall),
-                    vy_centre: avg(&|s| s.vy_centre),
-                    phi_core: avg(&|s| s.phi_core),
-                    profile: (0..at[0].profile.len())
-                        .map(|j| at.iter().map(|s| s.profile[j]).sum::<f64>() / n)
-                        .collect(),
-                    collisions: avg(&|s| s.collisions),
-                }
-            })
-            .collect();
-        EngineRun {
-            samples,
-            events: runs.iter().map(|r| r.events).sum(),
-            exits: runs.iter().map(|r| r.exits).sum(),
-            wall_s: runs.iter().map(|r| r.wall_s).sum(),
-        }
-    }
-}
-
-/// One realization of the protocol: one seed, both engines.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Realization {
-    /// The packing's seed.
-    pub seed: u64,
-    /// The event-driven run.
-    pub ed: EngineRun,
-    /// The DEM run.
-    pub dem: EngineRun,
-    /// Total mass, kg/m.
-    pub mass: f64,
-    /// Packing fraction of the initial bulk band, if the pile has one.
-    pub phi_bulk: Option<f64>,
-    /// Largest `|E_kin + E_pot + E_diss - E(0)|` of the ED run over the
-    /// samples, relative to the kinetic plus dissipated energy (NaN once a
-    /// disk has left).
-    pub ed_balance_rel: f64,
-    /// Largest relative overlap the ED engine's check found at a sample.
-    pub ed_max_overlap_rel: f64,
-}
-
-/// The result of a short-fall run: the ensemble means over the
-/// realizations and the realizations themselves.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ShortFallRun {
-    /// The parameters.
-    pub params: ShortFallParams,
-    /// The slices of the packing profiles.
-    pub slices: Slices,
-    /// Mean total mass, kg/m.
-    pub mass: f64,
-    /// Vertical gravity, m/s^2 (negative).
-    pub g_y: f64,
-    /// The event-driven runs' ensemble mean.
-    pub ed: EngineRun,
-    /// The DEM runs' ensemble mean.
-    pub dem: EngineRun,
-    /// Every realization, in seed order.
-    pub realizations: Vec<Realization>,
-}
-
-struct EdTally {
-    dissipated: f64,
-    collisions: u64,
-}
-
-impl ed::Observer for EdTally {
-    fn on_collision(&mut self, rec: &CollisionRecord) {
-        self.dissipated += rec.energy_lost;
-        self.collisions += 1;
-    }
-}
-
 /// Sample times, s: every `sample` from 0 to `t_end` (included).
 pub fn schedule(p: &ShortFallParams) -> Vec<f64> {
     let n = (p.t_end_ms / p.sample_ms + 1e-9).floor() as usize;
@@ -319,103 +127,12 @@ pub fn schedule(p: &ShortFallParams) -> Vec<f64> {
     t
 }
 
-/// Runs both engines on one packing (protocol steps 2 and 3).
-fn run_realization(
-    p: &ShortFallParams,
-    seed: u64,
-    packing: &scene::packing::Packing,
-    frame: &Frame,
-    steps: &Steps<'_>,
-) -> Result<Realization, CompareError> {
-    let scene = &packing.scene;
-    let bottom = scene
-        .wall_with_role(WallRole::Bottom)
-        .ok_or_else(|| CompareError::Inconsistent("the packing has no bottom wall".into()))?;
-    let times = schedule(p);
-    let walls = scene.materials_with_sides(p.wall_material());
-    let n = scene.disks.len() as f64;
-
-    // Event-driven run.
-    let started = Instant::now();
-    let mut ed_engine = ed::Engine::new(
-        scene,
-        ed::EdParams {
-            t_c: p.ed_t_c_s,
-            ..ed::EdParams::default()
-        },
-    )?;
-    ed_engine.remove_wall(bottom)?;
-    ed_engine.set_materials(p.disk_material(), &walls)?;
-    let mut tally = EdTally {
-        dissipated: 0.0,
-        collisions: 0,
-    };
-    let mut ed_run = EngineRun::default();
-    let mut max_overlap: f64 = 0.0;
-    let mut balance: f64 = 0.0;
-    let mut e0 = None;
-    for &t in &times {
-        let overlap = ensemble::ed_to(&mut ed_engine, t, &mut tally, p.ed_t_c_s, p.dem_t_c_s)?;
-        max_overlap = max_overlap.max(overlap);
-        let s = frame.sample(&ed_engine.snapshot(), tally.dissipated, tally.collisions, n);
-        let e = s.e_tr + s.e_rot + s.e_pot + s.e_diss;
-        let (e_start, k0) = *e0.get_or_insert((e, s.e_tr + s.e_rot));
-        if ed_engine.stats().exits > 0 {
-            balance = f64::NAN;
-        } else if !balance.is_nan() {
-            balance = balance.max((e - e_start).abs() / (k0 + s.e_diss).max(f64::MIN_POSITIVE));
-        }
-        ed_run.samples.push(s);
-    }
-    ed_run.events = ed_engine.stats().events;
-    ed_run.exits = ed_engine.stats().exits;
-    ed_run.wall_s = started.elapsed().as_secs_f64();
-
-    // DEM run.
-    let started = Instant::now();
-    let mut dem_engine = dem::Engine::new(
-        scene,
-        dem::DemParams {
-            t_c: p.dem_t_c_s,
-            dt_fraction: p.dem_dt_fraction,
-            ..dem::DemParams::default()
-        },
-    )?;
-    dem_engine.remove_wall(bottom)?;
-    dem_engine.set_materials(p.disk_material(), &walls)?;
-    let mut dtally = Dissipated::default();
-    let mut dem_run = EngineRun::default();
-    for &t in &times {
-        ensemble::dem_to(&mut dem_engine, t, &mut dtally, steps, |_| ())?;
-        let s = frame.sample(
-            &dem_engine.snapshot(),
-            dtally.0,
-            dem_engine.stats().contacts_begun,
-            n,
-        );
-        dem_run.samples.push(s);
-    }
-    dem_run.events = dem_engine.stats().steps;
-    dem_run.exits = dem_engine.stats().exits;
-    dem_run.wall_s = started.elapsed().as_secs_f64();
-
-    Ok(Realization {
-        seed,
-        ed: ed_run,
-        dem: dem_run,
-        mass: scene.disks.iter().map(|d| d.mass).sum(),
-        phi_bulk: packing.bulk_fraction,
-        ed_balance_rel: balance,
-        ed_max_overlap_rel: max_overlap,
-    })
-}
-
-/// Runs the protocol (module docs) for the seeds `seed .. seed + runs`, in
-/// parallel, and averages.
-pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun, CompareError> {
-    p.validate()?;
-    let seeds = ensemble::seeds(p.seed, p.runs);
-    let packings = seeds
+/// The realizations' packings (protocol step 1, the seeds `seed .. seed +
+/// runs`) and the frame their samples share: the pipe, and slices from
+/// below the deepest free fall (plus the initial spread of velocities) to
+/// above the highest pile.
+fn setup(p: &ShortFallParams) -> Result<(Vec<Packing>, Frame), CompareError> {
+    let packings = ensemble::seeds(p.seed, p.runs)
         .iter()
         .map(|&seed| scene::packing::pipe_packing(&ShortFallParams { seed, ..p.clone() }.packing()))
         .collect::<Result<Vec<_>, _>>()?;
@@ -423,12 +140,9 @@ pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun,
     let pipe = Pipe::from_scene(scene).ok_or_else(|| {
         CompareError::Inconsistent("the packing has no pair of side walls".into())
     })?;
-    let times = schedule(p);
-    let t_end = *times.last().expect("at least t = 0");
+    let t_end = *schedule(p).last().expect("at least t = 0");
     let d0 = p.d0_mm * 1e-3;
     let g = scene.gravity;
-    // Profiles from below the deepest free fall (plus the initial spread of
-    // velocities) to above the highest pile.
     let slice = p.slice_mm * 1e-3;
     let fall = 0.5 * g.length() * t_end * t_end + 3.0 * p.v_rms_m_s * t_end;
     let y_lo = ((-fall - 2.0 * d0) / slice).floor() * slice;
@@ -449,22 +163,185 @@ pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun,
         gap: p.wall_gap_mm * 1e-3,
         g,
     };
-    let steps = ensemble::dem_steps(t_end, p.dem_dt_fraction, p.dem_t_c_s, p.runs, progress);
-    let items: Vec<_> = seeds.iter().zip(&packings).collect();
-    let realizations = ensemble::realize(&items, |&(&seed, packing)| {
-        run_realization(p, seed, packing, &frame, &steps)
-    })?;
+    Ok((packings, frame))
+}
+
+/// Both engines of the realizations `ks` at `t = 0` (protocol step 2,
+/// seeds `seed + k`, their `packings`), in parallel.
+fn start(
+    p: &ShortFallParams,
+    packings: &[Packing],
+    frame: &Frame,
+    ks: std::ops::Range<usize>,
+) -> Result<Vec<InProgress>, CompareError> {
+    let items: Vec<(u64, &Packing)> = ks
+        .map(|k| (p.seed.wrapping_add(k as u64), &packings[k]))
+        .collect();
+    ensemble::realize(&items, |&(seed, packing)| {
+        InProgress::new(p, seed, packing, frame)
+    })
+}
+
+/// The progress counter of the DEM runs of `p`.
+fn steps<'a>(p: &ShortFallParams, progress: &'a dyn Progress) -> Steps<'a> {
+    let t_end = *schedule(p).last().expect("at least t = 0");
+    ensemble::dem_steps(t_end, p.dem_dt_fraction, p.dem_t_c_s, p.runs, progress)
+}
+
+/// The ensemble means of the finished realizations.
+fn finish(p: &ShortFallParams, frame: &Frame, realizations: Vec<Realization>) -> ShortFallRun {
     let ed = EngineRun::mean(&realizations.iter().map(|r| &r.ed).collect::<Vec<_>>());
     let dem = EngineRun::mean(&realizations.iter().map(|r| &r.dem).collect::<Vec<_>>());
-    Ok(ShortFallRun {
+    ShortFallRun {
         params: p.clone(),
-        slices,
+        slices: frame.slices,
         mass: realizations.iter().map(|r| r.mass).sum::<f64>() / realizations.len() as f64,
-        g_y: g.y,
+        g_y: frame.g.y,
         ed,
         dem,
         realizations,
+    }
+}
+
+/// Runs the protocol (module docs) for the seeds `seed .. seed + runs`, in
+/// parallel, and averages.
+pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun, CompareError> {
+    p.validate()?;
+    let (packings, frame) = setup(p)?;
+    let start = |ks| start(p, &packings, &frame, ks);
+    let mut e = Ensemble::new();
+    let times = schedule(p);
+    ensemble::drive(&mut e, p.runs, &start, &times, &steps(p, progress), None)?;
+    Ok(finish(p, &frame, e.done))
+}
+
+/// Where a run of `p` into `out` writes its checkpoints.
+fn checkpoints<'a>(p: &ShortFallParams, out: &'a Path) -> Result<Checkpoints<'a>, CompareError> {
+    Ok(Checkpoints {
+        out,
+        scenario: ShortFall::NAME,
+        params_toml: p.to_toml()?,
+        seed: p.seed,
     })
+}
+
+/// Runs like [`run`] and writes the comparison's outputs and the packing
+/// profiles into `out`, with the checkpoints and early stops of `opts`
+/// (docs/checkpoints.md, "Ensemble runs"): a checkpoint
+/// `out/checkpoint.bin` at the first sample at or after every
+/// `checkpoint_every_ms`; a stop with a final checkpoint at the next sample
+/// once `opts.stop` is set, or after `opts.stop_after_checkpoints`
+/// checkpoints, is [`CompareError::Interrupted`]. [`resume`] goes on from
+/// the checkpoint.
+pub fn run_with(
+    p: &ShortFallParams,
+    out: &Path,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<Comparison, CompareError> {
+    p.validate()?;
+    let ck = checkpoints(p, out)?;
+    ck.write_params()?;
+    ensemble::remove_checkpoint(out)?;
+    let (packings, frame) = setup(p)?;
+    go(
+        p,
+        (&packings, &frame),
+        Ensemble::new(),
+        true,
+        &ck,
+        progress,
+        opts,
+    )
+}
+
+/// Goes on with the run whose checkpoint `data` was read from `out`, with
+/// its checkpoint interval, to `t_end` or the next early stop of `opts`
+/// (its `stop` and `stop_after_checkpoints`); the outputs are those of the
+/// uninterrupted run, byte for byte. The checkpoint's parameters go through
+/// the checks of a fresh run, and its run state must fit them and the
+/// packings they give (docs/checkpoints.md, "Ensemble runs"); nothing is
+/// written before.
+pub fn resume(
+    data: &CheckpointData,
+    out: &Path,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<Comparison, CompareError> {
+    let (p, state): (ShortFallParams, EnsembleState<member::Saved, Realization>) =
+        ensemble::resumed(data, out, ShortFall::NAME, |p| (p.seed, p.runs), schedule)?;
+    let (packings, frame) = setup(&p)?;
+    let run =
+        restored(&p, state, &packings, &frame).map_err(|message| CompareError::Checkpoint {
+            path: checkpoint::path_in(out),
+            message,
+        })?;
+    let opts = RunOptions {
+        checkpoint_every_ms: data.checkpoint_every_ms,
+        ..*opts
+    };
+    let ck = checkpoints(&p, out)?;
+    ck.write_params()?;
+    go(&p, (&packings, &frame), run, false, &ck, progress, &opts)
+}
+
+/// The run of a checkpoint's `state` (its shape checked by
+/// [`ensemble::resumed`]) with the `packings` and `frame` of its
+/// parameters `p`: its finished realizations checked, those in progress
+/// rebuilt from their engines' states; else what is wrong.
+fn restored(
+    p: &ShortFallParams,
+    state: EnsembleState<member::Saved, Realization>,
+    packings: &[Packing],
+    frame: &Frame,
+) -> Result<Ensemble<InProgress>, String> {
+    let times = schedule(p);
+    let seed = |k: usize| p.seed.wrapping_add(k as u64);
+    for (k, r) in state.done.iter().enumerate() {
+        member::check_record(r, seed(k), times.len(), &frame.slices)
+            .map_err(|m| format!("its realization {k}: {m}"))?;
+    }
+    let (k0, next) = (state.done.len(), state.next);
+    let t = next.checked_sub(1).map_or(0.0, |k| times[k]);
+    let batch = (k0..)
+        .zip(state.members)
+        .map(|(k, s)| {
+            let of = (seed(k), Pile::of(&packings[k]), frame);
+            InProgress::restore(p, s, of, next, t).map_err(|m| format!("its realization {k}: {m}"))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    Ok(Ensemble {
+        done: state.done,
+        batch,
+        next,
+    })
+}
+
+/// Runs what is left of `run` (a `fresh` run: all of it) on the packings
+/// and frame of `p`, then writes the outputs and removes the checkpoint.
+fn go(
+    p: &ShortFallParams,
+    (packings, frame): (&[Packing], &Frame),
+    mut run: Ensemble<InProgress>,
+    fresh: bool,
+    ck: &Checkpoints<'_>,
+    progress: &dyn Progress,
+    opts: &RunOptions<'_>,
+) -> Result<Comparison, CompareError> {
+    let times = schedule(p);
+    let steps = ensemble::count_done(steps(p, progress), &run);
+    let start = |ks| start(p, packings, frame, ks);
+    let how = Some((ck, opts, fresh));
+    let ends = ensemble::drive(&mut run, p.runs, &start, &times, &steps, how)?;
+    if let Some((t_ms, path)) = ends {
+        return Err(ensemble::interrupted(t_ms, path, ck.out));
+    }
+    let r = finish(p, frame, run.done);
+    let c = r.comparison()?;
+    c.write_outputs(ck.out)?;
+    r.write_profiles(ck.out, &c.scenario_file())?;
+    ensemble::remove_checkpoint(ck.out)?;
+    Ok(c)
 }
 
 #[cfg(test)]
