@@ -174,7 +174,7 @@ pub enum CompareError {
     Panicked(String),
     /// A run stopped on request (Ctrl-C) after writing a checkpoint; not a
     /// failure, but the run is not complete.
-    #[error("interrupted at t = {t_ms} ms{phase}: checkpoint written to {checkpoint}, CSV files complete up to that time; continue with: compare resume {dir}")]
+    #[error("interrupted at t = {t_ms} ms{phase}: checkpoint written to {checkpoint}, {tables}; continue with: compare resume {dir}")]
     Interrupted {
         /// Simulated time of the checkpoint, ms.
         t_ms: f64,
@@ -183,6 +183,9 @@ pub enum CompareError {
         phase: &'static str,
         /// The checkpoint file.
         checkpoint: PathBuf,
+        /// What the folder's tables hold: [`TABLES_SO_FAR`] or
+        /// [`TABLES_AT_END`].
+        tables: &'static str,
         /// The run's output folder.
         dir: PathBuf,
     },
@@ -281,3 +284,11 @@ fn collapse_message(t_c: f64, suggest: f64, source: &ed::EdError) -> String {
         Short(suggest)
     )
 }
+
+/// [`CompareError::Interrupted`] of a run that writes its tables as it
+/// goes (pipe-fall).
+pub const TABLES_SO_FAR: &str = "CSV files complete up to that time";
+
+/// [`CompareError::Interrupted`] of a run that writes its tables when it
+/// ends (the ensembles of short-fall and cooling).
+pub const TABLES_AT_END: &str = "tables written when the resumed run ends";

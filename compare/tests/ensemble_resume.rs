@@ -150,9 +150,11 @@ fn stop_after<E: Ensemble>(out: &Path, k: usize) -> f64 {
             t_ms,
             phase,
             checkpoint,
+            tables,
             dir,
         }) => {
             assert_eq!(phase, "");
+            assert_eq!(tables, compare::error::TABLES_AT_END);
             assert_eq!(checkpoint, checkpoint::path_in(out));
             assert_eq!(dir, out);
             assert!(checkpoint.exists());

@@ -283,7 +283,7 @@ fn missing_truncated_and_foreign_checkpoints_are_refused() {
         let e = refused(&dir);
         assert!(
             e.contains(&format!(
-                "it is a checkpoint of scenario '{name}'; only pipe-fall"
+                "it is a checkpoint of scenario '{name}'; only pipe-fall, short-fall and cooling"
             )),
             "{e}"
         );
@@ -303,7 +303,7 @@ fn checkpoint_flags_are_checked() {
     for (args, msg) in [
         (
             vec!["run", "free-fall", "--checkpoint-every", "1"],
-            "error: bad value 'free-fall' for parameter '--checkpoint-every': expected the pipe-fall scenario (the only one that writes checkpoints)",
+            "error: bad value 'free-fall' for parameter '--checkpoint-every': expected one of the scenarios that writes checkpoints: pipe-fall, short-fall, cooling",
         ),
         (
             vec!["run", "pipe-fall", "--checkpoint-every", "0"],
@@ -332,5 +332,69 @@ fn checkpoint_flags_are_checked() {
             "{flag}"
         );
         assert!(!out.exists(), "{flag}: {} created", out.display());
+    }
+}
+
+/// The ensemble scenarios through the command line: a short-fall run of
+/// two realizations stopped after its second checkpoint (exit 130, only
+/// `params.toml` and the checkpoint in the folder: its tables are written
+/// at the end), then `compare resume`: every file as in the uninterrupted
+/// run, and the checkpoint gone.
+#[test]
+fn a_short_fall_run_stopped_at_a_checkpoint_resumes_to_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (whole, parts) = (tmp.path().join("whole"), tmp.path().join("parts"));
+    let small = [
+        "--set", "runs=2", "--set", "n=40", "--set", "t_end=4", "--quiet",
+    ];
+    ok(&compare()
+        .args(["run", "short-fall"])
+        .args(small)
+        .arg("--out")
+        .arg(&whole)
+        .output()
+        .unwrap());
+    let o = compare()
+        .args(["run", "short-fall"])
+        .args(small)
+        .args(["--checkpoint-every", "1", "--stop-after-checkpoint", "2"])
+        .arg("--out")
+        .arg(&parts)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{e}");
+    assert!(
+        e.contains("tables written when the resumed run ends; continue with: compare resume"),
+        "{e}"
+    );
+    let names = |d: &Path| common::files(d).into_keys().collect::<Vec<_>>();
+    assert_eq!(
+        names(&parts),
+        [
+            PathBuf::from("checkpoint.bin"),
+            PathBuf::from("params.toml")
+        ]
+    );
+    ok(&compare()
+        .arg("resume")
+        .arg(&parts)
+        .arg("--quiet")
+        .output()
+        .unwrap());
+    let (a, b) = (common::files(&whole), common::files(&parts));
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "different sets of files (the checkpoint is removed at the end)"
+    );
+    // The tables, figures and parameters of a run of two realizations.
+    assert!(a.len() > 10, "{:?}", a.keys());
+    for (name, bytes) in &a {
+        assert!(
+            bytes == &b[name],
+            "{} differs after the resume",
+            name.display()
+        );
     }
 }

@@ -68,8 +68,8 @@ pub use params::CoolingParams;
 pub use records::{CoolingRun, EngineRun, Realization};
 
 use super::ensemble::{self, Checkpoints, Ensemble, EnsembleState};
-use super::pipe_fall::RunOptions;
-use super::{ComparisonScenario, Progress, Steps};
+
+use super::{Capabilities, ComparisonScenario, Progress, RunOptions, Steps};
 use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
 use crate::harness::Comparison;
@@ -91,6 +91,12 @@ impl ComparisonScenario for Cooling {
     const ABOUT: &'static str =
         "a granular gas of rough disks cooling in a periodic box: temperatures and pressure, ED vs DEM vs mean-field theory";
     const DEM_T_C_KEY: &'static str = "dem_t_c";
+    /// Checkpoints at sample times inside the realizations, and resume
+    /// (`docs/checkpoints.md`, "Ensemble runs"); no frames.
+    const CAPABILITIES: Capabilities = Capabilities {
+        frames: false,
+        checkpoints: true,
+    };
 
     fn compute(p: &CoolingParams, progress: &dyn Progress) -> Result<Comparison, CompareError> {
         run(p, progress)?.comparison()
@@ -102,6 +108,24 @@ impl ComparisonScenario for Cooling {
         progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
         run_with(p, out, progress, &RunOptions::default())
+    }
+
+    fn compute_with(
+        p: &Self::Params,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        run_with(p, out, progress, opts)
+    }
+
+    fn resume_from(
+        data: CheckpointData,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        resume(&data, out, progress, opts)
     }
 }
 

@@ -15,7 +15,7 @@ mod resume;
 
 pub(crate) use resume::{dem_from, ed_from, resumed};
 
-use super::pipe_fall::RunOptions;
+use super::RunOptions;
 use super::{Progress, Steps};
 use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
@@ -366,6 +366,7 @@ pub(crate) fn interrupted(t_ms: f64, path: PathBuf, out: &Path) -> CompareError 
         t_ms,
         phase: "",
         checkpoint: path,
+        tables: crate::error::TABLES_AT_END,
         dir: out.to_path_buf(),
     }
 }

@@ -248,6 +248,7 @@ fn comparison_of(p: &PipeFallParams, end: RunEnd, dir: &Path) -> Result<Comparis
                 ""
             },
             checkpoint,
+            tables: crate::error::TABLES_SO_FAR,
             dir: dir.to_path_buf(),
         }),
     }

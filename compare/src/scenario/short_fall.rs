@@ -59,8 +59,8 @@ pub use records::{EngineRun, Realization, Sample, ShortFallRun};
 
 pub use super::ensemble::mean_sem;
 use super::ensemble::{self, Checkpoints, Ensemble, EnsembleState};
-use super::pipe_fall::RunOptions;
-use super::{ComparisonScenario, Progress, Steps};
+
+use super::{Capabilities, ComparisonScenario, Progress, RunOptions, Steps};
 use crate::checkpoint::{self, CheckpointData};
 use crate::error::CompareError;
 use crate::harness::Comparison;
@@ -82,6 +82,12 @@ impl ComparisonScenario for ShortFall {
     const ABOUT: &'static str =
         "a small polydisperse pile released in a narrow pipe for 10 ms: centre of mass, energies, wall slip, packing, ED vs DEM";
     const DEM_T_C_KEY: &'static str = "dem_t_c";
+    /// Checkpoints at sample times inside the realizations, and resume
+    /// (`docs/checkpoints.md`, "Ensemble runs"); no frames.
+    const CAPABILITIES: Capabilities = Capabilities {
+        frames: false,
+        checkpoints: true,
+    };
 
     fn compute(p: &ShortFallParams, progress: &dyn Progress) -> Result<Comparison, CompareError> {
         run(p, progress)?.comparison()
@@ -94,6 +100,24 @@ impl ComparisonScenario for ShortFall {
         progress: &dyn Progress,
     ) -> Result<Comparison, CompareError> {
         run_with(p, out, progress, &RunOptions::default())
+    }
+
+    fn compute_with(
+        p: &Self::Params,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        run_with(p, out, progress, opts)
+    }
+
+    fn resume_from(
+        data: CheckpointData,
+        out: &Path,
+        progress: &dyn Progress,
+        opts: &RunOptions<'_>,
+    ) -> Result<Comparison, CompareError> {
+        resume(&data, out, progress, opts)
     }
 }
 

@@ -213,7 +213,7 @@ impl<'a> Run<'a> {
         };
         if data.scenario != PipeFall.name() {
             return Err(bad(format!(
-                "it is a checkpoint of scenario '{}'; only pipe-fall runs resume",
+                "it is a checkpoint of scenario '{}', not of pipe-fall",
                 data.scenario
             )));
         }
