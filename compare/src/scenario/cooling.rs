@@ -102,14 +102,7 @@ impl ComparisonScenario for Cooling {
         run(p, progress)?.comparison()
     }
 
-    fn compute_into(
-        p: &CoolingParams,
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Comparison, CompareError> {
-        run_with(p, out, progress, &RunOptions::default())
-    }
-
+    /// The run with the checkpoints and stops of `opts` ([`run_with`]).
     fn compute_with(
         p: &Self::Params,
         out: &Path,

@@ -93,15 +93,8 @@ impl ComparisonScenario for ShortFall {
         run(p, progress)?.comparison()
     }
 
-    /// Also writes the packing-fraction profiles ([`ShortFallRun::write_profiles`]).
-    fn compute_into(
-        p: &ShortFallParams,
-        out: &Path,
-        progress: &dyn Progress,
-    ) -> Result<Comparison, CompareError> {
-        run_with(p, out, progress, &RunOptions::default())
-    }
-
+    /// The run with the checkpoints and stops of `opts` ([`run_with`]),
+    /// which also writes the packing-fraction profiles (short-fall).
     fn compute_with(
         p: &Self::Params,
         out: &Path,
