@@ -22,9 +22,12 @@
 //! signature tells a foreign file, the version an older or newer format.
 //! FNV-1a (Fowler, Noll and Vo; the 64-bit offset basis 0xcbf29ce484222325
 //! and prime 0x100000001b3) is a check against accidents, not tampering.
+//! The header is `scene::container`'s header layout, shared with the
+//! engines' checkpoints.
 
 use crate::error::CompareError;
 use crate::output::write_atomic;
+use scene::container::{Container, ContainerError, Layout};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -37,7 +40,10 @@ pub const FORMAT_VERSION: u32 = 2;
 /// The checkpoint's file name in a run's output folder.
 pub const FILE_NAME: &str = "checkpoint.bin";
 
-const HEADER: usize = 28;
+/// The container of the file: signature, version, length and checksum.
+const CONTAINER: Container = Container::new(MAGIC, FORMAT_VERSION, Layout::Header);
+
+const HEADER: usize = CONTAINER.head_len();
 
 /// The checkpoint of a run's output folder.
 pub fn path_in(dir: &Path) -> PathBuf {
@@ -71,16 +77,6 @@ pub struct CheckpointData {
     pub state: Vec<u8>,
 }
 
-/// FNV-1a, 64 bits.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 /// Encodes a value with `postcard`.
 pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, CompareError> {
     postcard::to_allocvec(value)
@@ -104,19 +100,54 @@ fn bad(path: &Path, message: String) -> CompareError {
 /// for tests that change a payload and need a file whose checksum holds,
 /// so that what reads the payload, not the checksum, meets the change.
 pub fn seal(payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(HEADER + payload.len());
-    out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&fnv1a(payload).to_le_bytes());
-    out.extend_from_slice(payload);
-    out
+    CONTAINER.seal(payload)
 }
 
 /// The payload of a checkpoint file's bytes (after the header), unchecked;
 /// `None` if the file is shorter than the header.
 pub fn payload(bytes: &[u8]) -> Option<&[u8]> {
     bytes.get(HEADER..)
+}
+
+/// The message for what the container refused; `path` names the file.
+fn container_fault(e: ContainerError, path: &Path) -> CompareError {
+    let truncated = |what: String| {
+        bad(
+            path,
+            format!("the file is truncated ({what}); expected a complete checkpoint"),
+        )
+    };
+    let whole = |payload: u64| payload.saturating_add(HEADER as u64);
+    match e {
+        ContainerError::Truncated { len, .. } => truncated(format!(
+            "{len} bytes, shorter than the {HEADER}-byte header"
+        )),
+        ContainerError::Foreign => bad(
+            path,
+            "not a checkpoint of compare (it does not start with the checkpoint signature); expected a checkpoint.bin written by compare run --checkpoint-every or by an interrupted run".into(),
+        ),
+        ContainerError::Version { found, expected } => bad(
+            path,
+            format!(
+                "checkpoint format version {found}, but this compare reads version {expected}; resume it with the compare that wrote it"
+            ),
+        ),
+        ContainerError::Length { announced, found } if found < announced => {
+            truncated(format!("{} of {} bytes", whole(found), whole(announced)))
+        }
+        ContainerError::Length { announced, found } => bad(
+            path,
+            format!(
+                "the file has {} bytes after its end ({} bytes announced); expected a checkpoint as it was written",
+                found - announced,
+                whole(announced)
+            ),
+        ),
+        ContainerError::Checksum => bad(
+            path,
+            "the file is damaged (its checksum does not match); expected a checkpoint as it was written".into(),
+        ),
+    }
 }
 
 impl CheckpointData {
@@ -129,60 +160,9 @@ impl CheckpointData {
     /// Refuses, each with its own message, a foreign file, another format
     /// version, a truncated or overlong file and a damaged payload.
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, CompareError> {
-        let truncated = |what: String| {
-            bad(
-                path,
-                format!("the file is truncated ({what}); expected a complete checkpoint"),
-            )
-        };
-        if bytes.len() < HEADER && MAGIC.starts_with(&bytes[..bytes.len().min(MAGIC.len())]) {
-            return Err(truncated(format!(
-                "{} bytes, shorter than the {HEADER}-byte header",
-                bytes.len()
-            )));
-        }
-        if bytes.get(..MAGIC.len()) != Some(&MAGIC[..]) {
-            return Err(bad(
-                path,
-                "not a checkpoint of compare (it does not start with the checkpoint signature); expected a checkpoint.bin written by compare run --checkpoint-every or by an interrupted run".into(),
-            ));
-        }
-        let u64_at = |a: usize| u64::from_le_bytes(bytes[a..a + 8].try_into().expect("8 bytes"));
-        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != FORMAT_VERSION {
-            return Err(bad(
-                path,
-                format!(
-                    "checkpoint format version {version}, but this compare reads version {FORMAT_VERSION}; resume it with the compare that wrote it"
-                ),
-            ));
-        }
-        let len = u64_at(12);
-        let hash = u64_at(20);
-        let payload = &bytes[HEADER..];
-        if (payload.len() as u64) < len {
-            return Err(truncated(format!(
-                "{} of {} bytes",
-                bytes.len(),
-                len.saturating_add(HEADER as u64)
-            )));
-        }
-        if (payload.len() as u64) > len {
-            return Err(bad(
-                path,
-                format!(
-                    "the file has {} bytes after its end ({} bytes announced); expected a checkpoint as it was written",
-                    payload.len() as u64 - len,
-                    len.saturating_add(HEADER as u64)
-                ),
-            ));
-        }
-        if fnv1a(payload) != hash {
-            return Err(bad(
-                path,
-                "the file is damaged (its checksum does not match); expected a checkpoint as it was written".into(),
-            ));
-        }
+        let payload = CONTAINER
+            .open(bytes)
+            .map_err(|e| container_fault(e, path))?;
         decode(payload, path)
     }
 

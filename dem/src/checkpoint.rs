@@ -26,13 +26,14 @@
 //! [`DemError::Checkpoint`] on any mismatch; it never panics.
 
 use crate::DemError;
+use scene::container::{Container, ContainerError, Layout};
 use scene::Vec2;
 use serde::{Deserialize, Serialize};
 
-/// The first bytes of every checkpoint.
-pub(crate) const MAGIC: &[u8; 8] = b"GRDEMCKP";
-/// The format version this crate writes and reads.
-pub(crate) const VERSION: u32 = 2;
+/// The container: magic `GRDEMCKP`, format version 2 (the one this crate
+/// writes and reads), the payload and the trailing hash
+/// (`scene::container`, trailer layout).
+const CONTAINER: Container = Container::new(*b"GRDEMCKP", 2, Layout::Trailer);
 
 /// The complete state of a spring-dashpot [`crate::Engine`], from
 /// [`crate::Engine::checkpoint`]; [`crate::Engine::from_checkpoint`] resumes
@@ -111,20 +112,35 @@ impl From<Checkpoint> for Vec<u8> {
     }
 }
 
-/// FNV-1a, 64 bits.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 fn bad(problem: impl Into<String>, expected: &'static str) -> DemError {
     DemError::Checkpoint {
         problem: problem.into(),
         expected,
+    }
+}
+
+/// The message for what the container refused; bytes shorter than the
+/// magic cannot show it, so they are foreign too.
+fn container_fault(e: ContainerError) -> DemError {
+    match e {
+        ContainerError::Foreign | ContainerError::Truncated { len: 0..=7, .. } => bad(
+            "the bytes do not start with the magic header",
+            "a DEM checkpoint written by Checkpoint::to_bytes (header GRDEMCKP)",
+        ),
+        ContainerError::Truncated { len, .. } => bad(
+            format!("only {len} bytes"),
+            "at least a header, a version and a hash (20 bytes)",
+        ),
+        ContainerError::Version { found, .. } => bad(
+            format!("format version {found}"),
+            "format version 2 (the one this build reads)",
+        ),
+        // The trailer layout has no length field: a wrong length shows as
+        // a wrong hash.
+        ContainerError::Length { .. } | ContainerError::Checksum => bad(
+            "the hash does not match the contents (truncated or corrupted bytes)",
+            "the bytes exactly as Checkpoint::to_bytes wrote them",
+        ),
     }
 }
 
@@ -134,19 +150,16 @@ pub(crate) struct Writer {
 }
 
 impl Writer {
-    /// A writer with the header already in place.
+    /// An empty payload.
     pub(crate) fn new() -> Self {
-        let mut buf = Vec::with_capacity(4096);
-        buf.extend_from_slice(MAGIC);
-        buf.extend_from_slice(&VERSION.to_le_bytes());
-        Self { buf }
+        Self {
+            buf: Vec::with_capacity(4096),
+        }
     }
 
-    /// Appends the hash and returns the bytes.
-    pub(crate) fn finish(mut self) -> Vec<u8> {
-        let h = fnv1a(&self.buf);
-        self.buf.extend_from_slice(&h.to_le_bytes());
-        self.buf
+    /// The payload sealed in its container (header and hash).
+    pub(crate) fn finish(self) -> Vec<u8> {
+        CONTAINER.seal(&self.buf)
     }
 
     pub(crate) fn u8(&mut self, v: u8) {
@@ -201,41 +214,8 @@ impl<'a> Reader<'a> {
     /// Checks magic, version and hash; the reader then stands at the
     /// payload's start.
     pub(crate) fn new(bytes: &'a [u8]) -> Result<Self, DemError> {
-        let head = MAGIC.len() + 4;
-        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(bad(
-                "the bytes do not start with the magic header",
-                "a DEM checkpoint written by Checkpoint::to_bytes (header GRDEMCKP)",
-            ));
-        }
-        if bytes.len() < head + 8 {
-            return Err(bad(
-                format!("only {} bytes", bytes.len()),
-                "at least a header, a version and a hash (20 bytes)",
-            ));
-        }
-        let mut v = [0u8; 4];
-        v.copy_from_slice(&bytes[MAGIC.len()..head]);
-        let version = u32::from_le_bytes(v);
-        if version != VERSION {
-            return Err(bad(
-                format!("format version {version}"),
-                "format version 2 (the one this build reads)",
-            ));
-        }
-        let (body, hash) = bytes.split_at(bytes.len() - 8);
-        let mut h = [0u8; 8];
-        h.copy_from_slice(hash);
-        if fnv1a(body) != u64::from_le_bytes(h) {
-            return Err(bad(
-                "the hash does not match the contents (truncated or corrupted bytes)",
-                "the bytes exactly as Checkpoint::to_bytes wrote them",
-            ));
-        }
-        Ok(Self {
-            buf: body,
-            at: head,
-        })
+        let buf = CONTAINER.open(bytes).map_err(container_fault)?;
+        Ok(Self { buf, at: 0 })
     }
 
     /// Checks that the whole payload was read.

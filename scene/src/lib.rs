@@ -30,6 +30,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod container;
 mod disk;
 mod error;
 mod grid;

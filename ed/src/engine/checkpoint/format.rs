@@ -4,32 +4,24 @@
 //! in docs/ed.md "Checkpoints". Reading checks every length against the
 //! bytes left before anything is allocated.
 
+use scene::container::{Container, ContainerError, Layout};
 use scene::Material;
 
 use super::{bad, Checkpoint, ListsRecord, ParticleRecord, WallDiskRecord, WallRecord};
 use crate::cells::GridParts;
 use crate::{CollapseGuard, EdError, EdParams, Neighbours, QueueKind};
 
-/// The first bytes of every checkpoint.
-const MAGIC: &[u8; 8] = b"EDCKPT\r\n";
-/// The format version this build writes and reads.
-const VERSION: u32 = 4;
-/// Bytes before the body: magic, version, length, checksum.
-const HEADER: usize = 8 + 4 + 8 + 8;
+/// The container: magic "EDCKPT\r\n", version 4 (the one this build
+/// writes and reads), then body length and FNV-1a of the body, then the
+/// body (`scene::container`, header layout).
+const CONTAINER: Container = Container::new(*b"EDCKPT\r\n", 4, Layout::Header);
 
 impl Checkpoint {
     /// The checkpoint as bytes (format in the module docs).
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut w = Writer(Vec::with_capacity(256 + 160 * self.particles.len()));
         self.write_body(&mut w);
-        let body = w.0;
-        let mut out = Vec::with_capacity(HEADER + body.len());
-        out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&VERSION.to_le_bytes());
-        out.extend_from_slice(&(body.len() as u64).to_le_bytes());
-        out.extend_from_slice(&fnv1a(&body).to_le_bytes());
-        out.extend_from_slice(&body);
-        out
+        CONTAINER.seal(&w.0)
     }
 
     /// Reads what [`Checkpoint::to_bytes`] wrote. A foreign file (no magic
@@ -38,38 +30,7 @@ impl Checkpoint {
     /// [`EdError::Checkpoint`]. The contents are checked for consistency
     /// only by [`crate::Engine::from_checkpoint`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, EdError> {
-        if bytes.len() < 8 || &bytes[..8] != MAGIC {
-            return Err(bad(
-                "not an engine checkpoint: the file does not start with the magic header \"EDCKPT\\r\\n\"",
-            ));
-        }
-        if bytes.len() < HEADER {
-            return Err(bad(format!(
-                "truncated: {} bytes, expected at least the {HEADER}-byte header",
-                bytes.len()
-            )));
-        }
-        let u64_at = |k: usize| u64::from_le_bytes(bytes[k..k + 8].try_into().expect("8 bytes"));
-        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != VERSION {
-            return Err(bad(format!(
-                "format version {version}, expected version {VERSION} (written by another build of the engine)"
-            )));
-        }
-        let len = u64_at(12);
-        let body = &bytes[HEADER..];
-        if len != body.len() as u64 {
-            return Err(bad(format!(
-                "the body has {} bytes, expected {len} (a truncated or extended file)",
-                body.len()
-            )));
-        }
-        let sum = u64_at(20);
-        if fnv1a(body) != sum {
-            return Err(bad(
-                "checksum mismatch: the body is corrupted, expected the FNV-1a checksum of the header",
-            ));
-        }
+        let body = CONTAINER.open(bytes).map_err(container_fault)?;
         let mut r = Reader { buf: body, pos: 0 };
         let cp = Self::read_body(&mut r)?;
         if r.pos != body.len() {
@@ -391,12 +352,27 @@ impl ListsRecord {
     }
 }
 
-/// FNV-1a, 64 bits: a cheap guard against corrupted bytes (not against
-/// tampering).
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+/// The engine's message for what the container refused; bytes shorter
+/// than the magic are foreign, as they cannot show the magic.
+fn container_fault(e: ContainerError) -> EdError {
+    let header = CONTAINER.head_len();
+    match e {
+        ContainerError::Foreign | ContainerError::Truncated { len: 0..=7, .. } => bad(
+            "not an engine checkpoint: the file does not start with the magic header \"EDCKPT\\r\\n\"",
+        ),
+        ContainerError::Truncated { len, .. } => bad(format!(
+            "truncated: {len} bytes, expected at least the {header}-byte header"
+        )),
+        ContainerError::Version { found, expected } => bad(format!(
+            "format version {found}, expected version {expected} (written by another build of the engine)"
+        )),
+        ContainerError::Length { announced, found } => bad(format!(
+            "the body has {found} bytes, expected {announced} (a truncated or extended file)"
+        )),
+        ContainerError::Checksum => bad(
+            "checksum mismatch: the body is corrupted, expected the FNV-1a checksum of the header",
+        ),
+    }
 }
 
 struct Writer(Vec<u8>);
