@@ -283,3 +283,62 @@ fn a_second_ctrl_c_ends_at_once_and_leaves_no_lock() {
         .collect();
     assert!(temporaries.is_empty(), "{temporaries:?}");
 }
+
+/// The height profiles of `dir`'s `packing.csv`: the lowest slice centre,
+/// mm.
+fn lowest_slice_mm(dir: &Path) -> f64 {
+    let text = std::fs::read_to_string(dir.join("packing.csv")).unwrap();
+    let mut rows = text.lines().filter(|l| !l.starts_with('#'));
+    assert_eq!(rows.next(), Some("t_ms,y_mm,phi"));
+    rows.map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap())
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A long `t_end` with the default slices: the free fall of 4 s (some
+/// 78 m) was framed whole and refused for its 7.9e4 slices; framed down
+/// to the outflow level (docs/pipe-fall.md, "Observables") it runs. Thirty
+/// disks and a sample every 50 ms keep it short: they all leave within
+/// some 0.2 s, and the rest is empty samples.
+#[test]
+fn a_long_fall_is_framed_down_to_the_outflow_level() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("long");
+    let args = |slice: &str| {
+        let mut a: Vec<String> = [
+            "run",
+            "pipe-fall",
+            "--set",
+            "prep=geometric",
+            "--set",
+            "n=30",
+            "--set",
+            "t_end=4000",
+            "--set",
+            "sample=50",
+            "--set",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        a.push(format!("slice={slice}"));
+        a.extend(["--quiet", "--out", dir.to_str().unwrap()].map(String::from));
+        a
+    };
+    let o = compare().args(args("1")).output().unwrap();
+    ok(&o);
+    // The frame's floor: the outflow level 50 mm below the bottom, 2 d0
+    // (2 mm) lower, rounded down to a whole slice (1 mm): slice centres
+    // from -51.5 mm. Below -53 mm would be a frame past the outflow level;
+    // above -50 mm one that misses it.
+    let lowest = lowest_slice_mm(&dir);
+    assert!(
+        (-53.0..-50.0).contains(&lowest),
+        "lowest slice at {lowest} mm"
+    );
+    // Slices that really are too many are still refused: 1 um slices over
+    // the same frame (some 1e5 of them, above the bound 5e4).
+    let o = compare().args(args("0.001")).output().unwrap();
+    let err = refused(&o);
+    assert!(err.contains("slice = 0.001 mm gives some"), "{err}");
+    assert!(err.contains("expected at most 5e4"), "{err}");
+}

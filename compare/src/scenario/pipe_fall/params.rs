@@ -266,11 +266,19 @@ impl PipeFallParams {
         (self.n as f64 * mean_area / (fill_width * phi)).max(d_max)
     }
 
-    /// How far the pile may fall during the run, mm, as the height profiles
-    /// frame it: `g t_end^2 / 2 + 3 v_rms t_end`.
+    /// How far the pile may fall during the run, mm: `g t_end^2 / 2 + 3
+    /// v_rms t_end`.
     pub fn fall_mm(&self) -> f64 {
         let t = self.t_end_ms * 1e-3;
         (0.5 * 9.81 * t * t + 3.0 * self.v_rms_m_s * t) * 1e3
+    }
+
+    /// How far below the bottom the height profiles reach, mm: the fall
+    /// ([`Self::fall_mm`]) down to the outflow level at most, where disks
+    /// leave (docs/pipe-fall.md, "Observables"), so that a long `t_end`
+    /// does not frame an empty depth.
+    pub fn framed_fall_mm(&self) -> f64 {
+        self.fall_mm().min(self.packing().outflow_depth_m * 1e3)
     }
 
     /// How far the wall disks reach into the pipe from each wall line, mm:

@@ -71,11 +71,14 @@ impl Setup {
         let pipe = Pipe::new(geo.x_left + inset, geo.x_right - inset);
         let g = scene::Vec2::new(geo.gravity[0], geo.gravity[1]);
         let d0 = p.d0_mm * 1e-3;
-        // Fixed frames for the profiles: from below the deepest free fall to
-        // above the pile (disks start at rest-ish, so none rises more than
-        // v_rms^2 / 2g, a micrometre).
+        // Fixed frames for the profiles: from below the deepest free fall,
+        // or the outflow level if that is higher (a disk whose centre
+        // passes it leaves), to above the pile (disks start at rest-ish, so
+        // none rises more than v_rms^2 / 2g, a micrometre); docs/pipe-fall.md,
+        // "Observables".
         let t_end = p.t_end_ms * 1e-3;
-        let fall = 0.5 * g.length() * t_end * t_end + 3.0 * p.v_rms_m_s * t_end;
+        let fall = (0.5 * g.length() * t_end * t_end + 3.0 * p.v_rms_m_s * t_end)
+            .min(p.packing().outflow_depth_m);
         let slice = p.slice_mm * 1e-3;
         let y_lo = ((-fall - 2.0 * d0) / slice).floor() * slice;
         let y_hi = geo.top_m + 2.0 * d0;

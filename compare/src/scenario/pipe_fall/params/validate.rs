@@ -166,9 +166,10 @@ impl PipeFallParams {
             )))
         };
         let height = self.pile_height_estimate_mm();
-        // The height profiles span the fall and the pile, 2 d0 more at
-        // each end (the frame of the run's slices).
-        let span = height + self.fall_mm() + 4.0 * self.d0_mm;
+        // The height profiles span the fall (to the outflow level at
+        // most) and the pile, 2 d0 more at each end (the frame of the
+        // run's slices, `Setup::new`).
+        let span = height + self.framed_fall_mm() + 4.0 * self.d0_mm;
         let slices = (span / self.slice_mm).ceil();
         if slices > MAX_SLICES {
             return too_big(
