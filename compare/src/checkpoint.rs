@@ -182,7 +182,7 @@ impl CheckpointData {
                 return Err(bad(
                     dir,
                     format!(
-                        "no checkpoint {} (a pipe-fall run keeps one while it runs, at every --checkpoint-every T, and a final one when interrupted; a run that completed removes it)",
+                        "no checkpoint {} (a run of pipe-fall, short-fall or cooling keeps one while it runs, at every --checkpoint-every T, and a final one when interrupted; a run that completed removes it)",
                         path.display()
                     ),
                 ));
