@@ -235,32 +235,10 @@ pub fn draw_line_chart<DB: DrawingBackend>(
         Axis::fit(&xs, chart.x_scale, 0.015, 6),
         Axis::fit(&ys, chart.y_scale, 0.05, 5),
     ) else {
-        let (w, h) = root.dim_in_pixel();
-        root.draw_text(
-            &pretty(&chart.title),
-            &font(TITLE_SIZE, s),
-            (px(10.0, s), px(10.0, s)),
-        )
-        .map_err(err)?;
-        return root
-            .draw_text(
-                "no data",
-                &font(LABEL_SIZE, s),
-                (w as i32 / 2 - px(25.0, s), h as i32 / 2),
-            )
-            .map_err(err);
+        return no_data(root, chart, s);
     };
     let (w, _) = root.dim_in_pixel();
-    let legend_w = if with_data.is_empty() || !chart.legend {
-        0
-    } else {
-        let longest = with_data
-            .iter()
-            .map(|l| l.name.chars().count())
-            .max()
-            .unwrap_or(0);
-        px(44.0 + 7.5 * longest as f64, s)
-    };
+    let legend_w = legend_width(chart, &with_data, s);
     let (plot_area, legend_area) = root.split_horizontally(w as i32 - legend_w);
     let mut ctx = ChartBuilder::on(&plot_area)
         .caption(pretty(&chart.title), font(TITLE_SIZE, s))
@@ -322,9 +300,56 @@ pub fn draw_line_chart<DB: DrawingBackend>(
             }
         }
     }
-    // Legend: a sample of each curve with data, beside the box.
-    let top = px(12.0 + TITLE_SIZE + 16.0, s);
     let entries = if chart.legend { &with_data[..] } else { &[] };
+    legend(&legend_area, entries, s)?;
+    root.present().map_err(err)
+}
+
+/// The title and "no data", for a chart without a drawable point.
+fn no_data<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &LineChart,
+    s: f64,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let (w, h) = root.dim_in_pixel();
+    root.draw_text(
+        &pretty(&chart.title),
+        &font(TITLE_SIZE, s),
+        (px(10.0, s), px(10.0, s)),
+    )
+    .map_err(err)?;
+    root.draw_text(
+        "no data",
+        &font(LABEL_SIZE, s),
+        (w as i32 / 2 - px(25.0, s), h as i32 / 2),
+    )
+    .map_err(err)
+}
+
+/// The legend's width in backend pixels: room for the longest name, or
+/// none without a legend.
+fn legend_width(chart: &LineChart, with_data: &[&Line], s: f64) -> i32 {
+    if with_data.is_empty() || !chart.legend {
+        return 0;
+    }
+    let longest = with_data
+        .iter()
+        .map(|l| l.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    px(44.0 + 7.5 * longest as f64, s)
+}
+
+/// The legend: a sample of each curve of `entries` (those with data),
+/// beside the plot box.
+fn legend<DB: DrawingBackend>(
+    legend_area: &DrawingArea<DB, Shift>,
+    entries: &[&Line],
+    s: f64,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let top = px(12.0 + TITLE_SIZE + 16.0, s);
     for (k, line) in entries.iter().enumerate() {
         let yc = top + k as i32 * px(20.0, s);
         let (a, b) = (px(4.0, s), px(30.0, s));
@@ -350,7 +375,7 @@ pub fn draw_line_chart<DB: DrawingBackend>(
             ))
             .map_err(err)?;
     }
-    root.present().map_err(err)
+    Ok(())
 }
 
 /// Draws with `f` onto an RGB buffer of `w x h` pixels, supersampled
