@@ -362,7 +362,7 @@ fn legend<DB: DrawingBackend>(
                 .map_err(err)?;
         }
         if line.points.len() <= MARKER_MAX {
-            draw_marker(&legend_area, ((a + b) / 2, yc), line.marker, line.colour, s)?;
+            draw_marker(legend_area, ((a + b) / 2, yc), line.marker, line.colour, s)?;
         }
         legend_area
             .draw(&Text::new(

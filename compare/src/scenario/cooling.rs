@@ -91,34 +91,10 @@ impl ComparisonScenario for Cooling {
     const ABOUT: &'static str =
         "a granular gas of rough disks cooling in a periodic box: temperatures and pressure, ED vs DEM vs mean-field theory";
     const DEM_T_C_KEY: &'static str = "dem_t_c";
-    /// Checkpoints at sample times inside the realizations, and resume
-    /// (`docs/checkpoints.md`, "Ensemble runs"); no frames.
-    const CAPABILITIES: Capabilities = Capabilities {
-        frames: false,
-        checkpoints: true,
-    };
+    ensemble::checkpointed_ensemble!();
 
     fn compute(p: &CoolingParams, progress: &dyn Progress) -> Result<Comparison, CompareError> {
         run(p, progress)?.comparison()
-    }
-
-    /// The run with the checkpoints and stops of `opts` ([`run_with`]).
-    fn compute_with(
-        p: &Self::Params,
-        out: &Path,
-        progress: &dyn Progress,
-        opts: &RunOptions<'_>,
-    ) -> Result<Comparison, CompareError> {
-        run_with(p, out, progress, opts)
-    }
-
-    fn resume_from(
-        data: CheckpointData,
-        out: &Path,
-        progress: &dyn Progress,
-        opts: &RunOptions<'_>,
-    ) -> Result<Comparison, CompareError> {
-        resume(&data, out, progress, opts)
     }
 }
 

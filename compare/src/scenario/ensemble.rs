@@ -15,6 +15,40 @@ mod resume;
 
 pub(crate) use resume::{dem_from, ed_from, resumed};
 
+/// The [`ComparisonScenario`](super::ComparisonScenario) items of an
+/// ensemble scenario: checkpoints (no frames), its run through the
+/// module's `run_with` and its resumption through the module's `resume`
+/// (docs/checkpoints.md, "Ensemble runs"). Used inside the scenario's
+/// `impl ComparisonScenario` block, where `run_with`, `resume`,
+/// `Capabilities`, `CheckpointData`, `RunOptions` and `Path` are in scope.
+macro_rules! checkpointed_ensemble {
+    () => {
+        const CAPABILITIES: Capabilities = Capabilities {
+            frames: false,
+            checkpoints: true,
+        };
+
+        fn compute_with(
+            p: &Self::Params,
+            out: &Path,
+            progress: &dyn Progress,
+            opts: &RunOptions<'_>,
+        ) -> Result<Comparison, CompareError> {
+            run_with(p, out, progress, opts)
+        }
+
+        fn resume_from(
+            data: CheckpointData,
+            out: &Path,
+            progress: &dyn Progress,
+            opts: &RunOptions<'_>,
+        ) -> Result<Comparison, CompareError> {
+            resume(&data, out, progress, opts)
+        }
+    };
+}
+pub(crate) use checkpointed_ensemble;
+
 use super::RunOptions;
 use super::{Progress, Steps};
 use crate::checkpoint::{self, CheckpointData};

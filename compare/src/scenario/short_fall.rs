@@ -82,35 +82,10 @@ impl ComparisonScenario for ShortFall {
     const ABOUT: &'static str =
         "a small polydisperse pile released in a narrow pipe for 10 ms: centre of mass, energies, wall slip, packing, ED vs DEM";
     const DEM_T_C_KEY: &'static str = "dem_t_c";
-    /// Checkpoints at sample times inside the realizations, and resume
-    /// (`docs/checkpoints.md`, "Ensemble runs"); no frames.
-    const CAPABILITIES: Capabilities = Capabilities {
-        frames: false,
-        checkpoints: true,
-    };
+    ensemble::checkpointed_ensemble!();
 
     fn compute(p: &ShortFallParams, progress: &dyn Progress) -> Result<Comparison, CompareError> {
         run(p, progress)?.comparison()
-    }
-
-    /// The run with the checkpoints and stops of `opts` ([`run_with`]),
-    /// which also writes the packing-fraction profiles (short-fall).
-    fn compute_with(
-        p: &Self::Params,
-        out: &Path,
-        progress: &dyn Progress,
-        opts: &RunOptions<'_>,
-    ) -> Result<Comparison, CompareError> {
-        run_with(p, out, progress, opts)
-    }
-
-    fn resume_from(
-        data: CheckpointData,
-        out: &Path,
-        progress: &dyn Progress,
-        opts: &RunOptions<'_>,
-    ) -> Result<Comparison, CompareError> {
-        resume(&data, out, progress, opts)
     }
 }
 
