@@ -326,6 +326,16 @@ fn a_long_fall_is_framed_down_to_the_outflow_level() {
     };
     let o = compare().args(args("1")).output().unwrap();
     ok(&o);
+    // Every disk has left by the panel times: the summary says so, the
+    // activity is "n/a" (not a mean over no disks, once printed "-0.0"),
+    // and no empty fig1.png is written.
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("fig1.png not drawn: no disk is left"),
+        "{table}"
+    );
+    assert!(!table.contains("-0.0"), "{table}");
+    assert!(!dir.join("fig1.png").exists());
     // The frame's floor: the outflow level 50 mm below the bottom, 2 d0
     // (2 mm) lower, rounded down to a whole slice (1 mm): slice centres
     // from -51.5 mm. Below -53 mm would be a frame past the outflow level;

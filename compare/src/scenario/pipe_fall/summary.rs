@@ -259,13 +259,23 @@ impl PipeFallResult {
         let act: Vec<String> = self
             .panels
             .iter()
-            .map(|ps| format!("{:.0} ms: {:.1}", ps.t_ms, ps.activity_mean))
+            .map(|ps| match ps.activity_mean {
+                a if a.is_nan() => format!("{:.0} ms: n/a", ps.t_ms),
+                a => format!("{:.0} ms: {a:.1}", ps.t_ms),
+            })
             .collect();
         text.push(format!(
             "mean activity (collisions per disk in the last {} ms): {}",
             p.window_ms,
             act.join(", ")
         ));
+        // The mean activity is NaN at a panel time without disks.
+        if !self.panels.is_empty() && self.panels.iter().all(|ps| ps.activity_mean.is_nan()) {
+            text.push(
+                "fig1.png not drawn: no disk is left in the pipe at any panel time (n/a above)"
+                    .into(),
+            );
+        }
         text.push(format!(
             "energy: dissipated {:.3e} J/m; balance closes to {:.1e} relative{}",
             self.e_diss,

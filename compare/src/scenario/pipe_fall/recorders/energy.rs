@@ -45,7 +45,13 @@ impl Recorder for EnergyRecorder {
             self.max_abs = self.max_abs.max(bal.abs());
         }
         let present: Vec<u32> = snap.id.iter().map(|&i| s.activity[i]).collect();
-        let mean_act = present.iter().map(|&a| a as f64).sum::<f64>() / present.len().max(1) as f64;
+        // NaN once no disk is left (a mean over none; an empty float sum
+        // is -0.0, which would print as a negative activity).
+        let mean_act = if present.is_empty() {
+            f64::NAN
+        } else {
+            present.iter().map(|&a| a as f64).sum::<f64>() / present.len() as f64
+        };
         let max_act = present.iter().copied().max().unwrap_or(0);
         m.activity_mean = mean_act;
         tables.energy.row([
