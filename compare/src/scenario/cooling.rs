@@ -70,7 +70,7 @@ pub use records::{CoolingRun, EngineRun, Realization};
 use super::ensemble::{self, Checkpoints, Ensemble, EnsembleState};
 
 use super::{Capabilities, ComparisonScenario, Progress, RunOptions, Steps};
-use crate::checkpoint::{self, CheckpointData};
+use crate::checkpoint::CheckpointData;
 use crate::error::CompareError;
 use crate::harness::Comparison;
 use crate::observables::energy::Energies;
@@ -289,12 +289,7 @@ pub fn run(p: &CoolingParams, progress: &dyn Progress) -> Result<CoolingRun, Com
 
 /// Where a run of `p` into `out` writes its checkpoints.
 fn checkpoints<'a>(p: &CoolingParams, out: &'a Path) -> Result<Checkpoints<'a>, CompareError> {
-    Ok(Checkpoints {
-        out,
-        scenario: Cooling::NAME,
-        params_toml: p.to_toml()?,
-        seed: p.seed,
-    })
+    Checkpoints::of(Cooling::NAME, p, p.seed, out)
 }
 
 /// Runs like [`run`] and writes the comparison's outputs into `out`, with
@@ -312,8 +307,7 @@ pub fn run_with(
 ) -> Result<Comparison, CompareError> {
     p.validate()?;
     let ck = checkpoints(p, out)?;
-    ck.write_params()?;
-    ensemble::remove_checkpoint(out)?;
+    ck.start_fresh()?;
     go(p, Ensemble::new(), true, &ck, progress, opts)
 }
 
@@ -331,14 +325,8 @@ pub fn resume(
 ) -> Result<Comparison, CompareError> {
     let (p, state): (CoolingParams, EnsembleState<member::Saved, Realization>) =
         ensemble::resumed(data, out, Cooling::NAME, |p| (p.seed, p.runs), schedule)?;
-    let run = restored(&p, state).map_err(|message| CompareError::Checkpoint {
-        path: checkpoint::path_in(out),
-        message,
-    })?;
-    let opts = RunOptions {
-        checkpoint_every_ms: data.checkpoint_every_ms,
-        ..*opts
-    };
+    let run = restored(&p, state).map_err(ensemble::unfit(out))?;
+    let opts = ensemble::resumed_options(data, opts);
     let ck = checkpoints(&p, out)?;
     ck.write_params()?;
     go(&p, run, false, &ck, progress, &opts)

@@ -243,7 +243,30 @@ pub(crate) struct Checkpoints<'a> {
     pub seed: u64,
 }
 
-impl Checkpoints<'_> {
+impl<'a> Checkpoints<'a> {
+    /// Where a run of `scenario` with parameters `p`, its first seed
+    /// `seed`, into `out` writes its checkpoints.
+    pub fn of(
+        scenario: &'static str,
+        p: &impl crate::params::ScenarioParams,
+        seed: u64,
+        out: &'a Path,
+    ) -> Result<Self, CompareError> {
+        Ok(Self {
+            out,
+            scenario,
+            params_toml: p.to_toml()?,
+            seed,
+        })
+    }
+
+    /// The start of a fresh run: `params.toml` first, and an earlier run's
+    /// checkpoint removed.
+    pub fn start_fresh(&self) -> Result<(), CompareError> {
+        self.write_params()?;
+        remove_checkpoint(self.out)
+    }
+
     /// Writes `params.toml`, as the finished run writes it.
     pub fn write_params(&self) -> Result<(), CompareError> {
         crate::output::create_dir(self.out)?;
@@ -293,6 +316,24 @@ pub(crate) fn remove_checkpoint(out: &Path) -> Result<(), CompareError> {
     match std::fs::remove_file(&path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(CompareError::io(&path, e)),
         _ => Ok(()),
+    }
+}
+
+/// `opts` for the resumption of the run of checkpoint `data`: its
+/// checkpoint interval is the checkpoint's.
+pub(crate) fn resumed_options<'o>(data: &CheckpointData, opts: &RunOptions<'o>) -> RunOptions<'o> {
+    RunOptions {
+        checkpoint_every_ms: data.checkpoint_every_ms,
+        ..*opts
+    }
+}
+
+/// The refusal of the checkpoint in `out` whose run state does not fit
+/// its parameters; the message says what.
+pub(crate) fn unfit(out: &Path) -> impl Fn(String) -> CompareError + '_ {
+    move |message| CompareError::Checkpoint {
+        path: checkpoint::path_in(out),
+        message,
     }
 }
 

@@ -61,7 +61,7 @@ pub use super::ensemble::mean_sem;
 use super::ensemble::{self, Checkpoints, Ensemble, EnsembleState};
 
 use super::{Capabilities, ComparisonScenario, Progress, RunOptions, Steps};
-use crate::checkpoint::{self, CheckpointData};
+use crate::checkpoint::CheckpointData;
 use crate::error::CompareError;
 use crate::harness::Comparison;
 use crate::observables::profile::Slices;
@@ -209,12 +209,7 @@ pub fn run(p: &ShortFallParams, progress: &dyn Progress) -> Result<ShortFallRun,
 
 /// Where a run of `p` into `out` writes its checkpoints.
 fn checkpoints<'a>(p: &ShortFallParams, out: &'a Path) -> Result<Checkpoints<'a>, CompareError> {
-    Ok(Checkpoints {
-        out,
-        scenario: ShortFall::NAME,
-        params_toml: p.to_toml()?,
-        seed: p.seed,
-    })
+    Checkpoints::of(ShortFall::NAME, p, p.seed, out)
 }
 
 /// Runs like [`run`] and writes the comparison's outputs and the packing
@@ -233,8 +228,7 @@ pub fn run_with(
 ) -> Result<Comparison, CompareError> {
     p.validate()?;
     let ck = checkpoints(p, out)?;
-    ck.write_params()?;
-    ensemble::remove_checkpoint(out)?;
+    ck.start_fresh()?;
     let (packings, frame) = setup(p)?;
     go(
         p,
@@ -263,15 +257,8 @@ pub fn resume(
     let (p, state): (ShortFallParams, EnsembleState<member::Saved, Realization>) =
         ensemble::resumed(data, out, ShortFall::NAME, |p| (p.seed, p.runs), schedule)?;
     let (packings, frame) = setup(&p)?;
-    let run =
-        restored(&p, state, &packings, &frame).map_err(|message| CompareError::Checkpoint {
-            path: checkpoint::path_in(out),
-            message,
-        })?;
-    let opts = RunOptions {
-        checkpoint_every_ms: data.checkpoint_every_ms,
-        ..*opts
-    };
+    let run = restored(&p, state, &packings, &frame).map_err(ensemble::unfit(out))?;
+    let opts = ensemble::resumed_options(data, opts);
     let ck = checkpoints(&p, out)?;
     ck.write_params()?;
     go(&p, (&packings, &frame), run, false, &ck, progress, &opts)
