@@ -7,6 +7,7 @@
 //! row at the field of its parameter struct that stores it.
 
 use super::{param, Access, Param, Range, Unit};
+use crate::error::CompareError;
 
 /// Where a field of the parameter struct `P` holding a real number is.
 pub type F64Field<P> = fn(&mut P) -> &mut f64;
@@ -312,3 +313,41 @@ macro_rules! packing_fields {
     };
 }
 pub(crate) use packing_fields;
+
+/// The combinations of a polydisperse pile its `--set` ranges cannot
+/// check: the spread `w0_mm` below half the mean diameter `d0_mm` (so
+/// every diameter in `[d0 - w0, d0 + w0]` stays positive; `why` follows
+/// the refusal, "" or " (...)"), and a pipe `width_mm` the largest disk
+/// fits in.
+pub fn check_pile(d0_mm: f64, w0_mm: f64, width_mm: f64, why: &str) -> Result<(), CompareError> {
+    if w0_mm >= 0.5 * d0_mm {
+        return Err(CompareError::Inconsistent(format!(
+            "w0 = {w0_mm} mm must be below d0 / 2 = {} mm{why}",
+            0.5 * d0_mm
+        )));
+    }
+    if width_mm < d0_mm + w0_mm {
+        return Err(CompareError::Inconsistent(format!(
+            "width = {width_mm} mm must be at least the largest diameter d0 + w0 = {} mm",
+            d0_mm + w0_mm
+        )));
+    }
+    Ok(())
+}
+
+/// A sample interval `sample_ms` within the run's `t_end_ms`, and at most
+/// `max_samples` samples (the tables' and series' length bound).
+pub fn check_schedule(sample_ms: f64, t_end_ms: f64, max_samples: f64) -> Result<(), CompareError> {
+    if sample_ms > t_end_ms {
+        return Err(CompareError::Inconsistent(format!(
+            "sample = {sample_ms} ms must not exceed t_end = {t_end_ms} ms"
+        )));
+    }
+    if t_end_ms / sample_ms > max_samples {
+        return Err(CompareError::Inconsistent(format!(
+            "t_end / sample = {} samples, expected at most {max_samples:e}",
+            t_end_ms / sample_ms
+        )));
+    }
+    Ok(())
+}

@@ -197,18 +197,7 @@ impl ScenarioParams for CoolingParams {
     /// Checks what the `--set` ranges cannot: combinations.
     fn validate(&self) -> Result<(), CompareError> {
         let bad = |msg: String| Err(CompareError::Inconsistent(msg));
-        if self.sample_ms > self.t_end_ms {
-            return bad(format!(
-                "sample = {} ms must not exceed t_end = {} ms",
-                self.sample_ms, self.t_end_ms
-            ));
-        }
-        if self.t_end_ms / self.sample_ms > 1e5 {
-            return bad(format!(
-                "t_end / sample = {} samples, expected at most 1e5",
-                self.t_end_ms / self.sample_ms
-            ));
-        }
+        groups::check_schedule(self.sample_ms, self.t_end_ms, 1e5)?;
         let side = self.side_m();
         if side < 2.0 * self.d_mm * 1e-3 {
             return bad(format!(

@@ -174,32 +174,8 @@ impl ScenarioParams for ShortFallParams {
     /// Checks what the `--set` ranges cannot: combinations.
     fn validate(&self) -> Result<(), CompareError> {
         let bad = |msg: String| Err(CompareError::Inconsistent(msg));
-        if self.w0_mm >= 0.5 * self.d0_mm {
-            return bad(format!(
-                "w0 = {} mm must be below d0 / 2 = {} mm",
-                self.w0_mm,
-                0.5 * self.d0_mm
-            ));
-        }
-        if self.width_mm < self.d0_mm + self.w0_mm {
-            return bad(format!(
-                "width = {} mm must be at least the largest diameter d0 + w0 = {} mm",
-                self.width_mm,
-                self.d0_mm + self.w0_mm
-            ));
-        }
-        if self.sample_ms > self.t_end_ms {
-            return bad(format!(
-                "sample = {} ms must not exceed t_end = {} ms",
-                self.sample_ms, self.t_end_ms
-            ));
-        }
-        if self.t_end_ms / self.sample_ms > 1e5 {
-            return bad(format!(
-                "t_end / sample = {} samples, expected at most 1e5",
-                self.t_end_ms / self.sample_ms
-            ));
-        }
+        groups::check_pile(self.d0_mm, self.w0_mm, self.width_mm, "")?;
+        groups::check_schedule(self.sample_ms, self.t_end_ms, 1e5)?;
         if self.v_rms_m_s > 0.0 && self.n < 2 {
             return bad("v_rms > 0 needs n >= 2 (the net momentum is removed)".into());
         }

@@ -29,32 +29,13 @@ impl PipeFallParams {
     /// Checks what the `--set` ranges cannot: combinations.
     pub fn validate(&self) -> Result<(), CompareError> {
         let bad = |msg: String| Err(CompareError::Inconsistent(msg));
-        if self.w0_mm >= 0.5 * self.d0_mm {
-            return bad(format!(
-                "w0 = {} mm must be below d0 / 2 = {} mm (diameters in [d0 - w0, d0 + w0] must stay positive and within a factor 3)",
-                self.w0_mm,
-                0.5 * self.d0_mm
-            ));
-        }
-        if self.width_mm < self.d0_mm + self.w0_mm {
-            return bad(format!(
-                "width = {} mm must be at least the largest diameter d0 + w0 = {} mm",
-                self.width_mm,
-                self.d0_mm + self.w0_mm
-            ));
-        }
-        if self.sample_ms > self.t_end_ms {
-            return bad(format!(
-                "sample = {} ms must not exceed t_end = {} ms",
-                self.sample_ms, self.t_end_ms
-            ));
-        }
-        if self.t_end_ms / self.sample_ms > 1e6 {
-            return bad(format!(
-                "t_end / sample = {} samples, expected at most 1e6",
-                self.t_end_ms / self.sample_ms
-            ));
-        }
+        crate::params::groups::check_pile(
+            self.d0_mm,
+            self.w0_mm,
+            self.width_mm,
+            " (diameters in [d0 - w0, d0 + w0] must stay positive and within a factor 3)",
+        )?;
+        crate::params::groups::check_schedule(self.sample_ms, self.t_end_ms, 1e6)?;
         if self.width_mm > MAX_WIDTH_D0 * self.d0_mm {
             return bad(format!(
                 "width = {} mm must be at most {MAX_WIDTH_D0:e} d0 = {} mm (beyond, positions in the pipe cannot resolve the contact gap)",
